@@ -1,0 +1,1 @@
+"""The bridge: scenarios, solver adapters, metrics, verdicts, campaigns, reports and the CLI."""

@@ -1,0 +1,1 @@
+"""Numerical truth for prioritised pointing problems: IPOPT, a convex bound and sampling."""
