@@ -1,0 +1,458 @@
+"""Campaigns: scenarios x solvers judged against a truth solver, in chunks, as JSON Lines.
+
+A campaign directory holds
+- `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
+- `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
+  seconds), appended chunk by chunk, flushed and fsynced after each chunk,
+- `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
+- `reproducers/`: one scenario file per disagreement.
+
+Re-running the same spec into the same directory skips the chunks already complete, drops a
+torn last line and any partial chunk, and never writes a row twice.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import multiprocessing
+import os
+import sys
+from collections import Counter, defaultdict
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from comparisons.errors import InputError
+
+MANIFEST = "manifest.json"
+RESULTS = "results.jsonl"
+PERCENTILES = (50, 90, 99, 100)
+WORST_PER_SOLVER = 5
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a campaign's scenarios come from.
+
+    kind: `random` (options n, seed), `edge_cases` (no options), `figure2` (options n_beta,
+    n_delta, seed), `k_sweep` (options A, B, C, n, seed) or `files` (option paths).
+    """
+
+    kind: str
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """A campaign: the scenario sources, the solvers checked, the truth, the chunk size."""
+
+    name: str
+    sources: tuple[Source, ...]
+    solvers: tuple[str, ...]
+    truth: str = "oracle"
+    chunk_size: int = 8
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form written to the manifest."""
+        return json.loads(json.dumps(asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> CampaignSpec:
+        """Inverse of `to_dict`."""
+        try:
+            sources = tuple(Source(s["kind"], dict(s.get("options", {}))) for s in data["sources"])
+            return cls(
+                name=str(data["name"]),
+                sources=sources,
+                solvers=tuple(data["solvers"]),
+                truth=str(data.get("truth", "oracle")),
+                chunk_size=int(data.get("chunk_size", 8)),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError("spec", f"not a campaign spec ({exc})") from exc
+
+    def validate(self) -> None:
+        """Raise InputError naming the field if the spec cannot run."""
+        if not self.name or "/" in self.name:
+            raise InputError("name", f"campaign name {self.name!r} must be a non-empty file name")
+        if self.chunk_size < 1:
+            raise InputError("chunk_size", f"must be >= 1, got {self.chunk_size}")
+        if not self.sources:
+            raise InputError("sources", "a campaign needs at least one scenario source")
+        if not self.solvers:
+            raise InputError("solvers", "a campaign needs at least one solver to check")
+        if self.truth in self.solvers:
+            raise InputError("solvers", f"the truth {self.truth!r} cannot also be a candidate")
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    """One unit of work shipped to a worker: a slice of scenarios and the solver names."""
+
+    index: int
+    scenario_ids: tuple[str, ...]
+    scenarios: tuple[Any, ...]
+    solvers: tuple[str, ...]
+    truth: str
+
+
+@dataclass
+class CampaignResult:
+    """What a campaign run leaves behind (rows sorted by chunk, then scenario, then solver)."""
+
+    directory: Path
+    records: list[dict[str, Any]]
+    summary: dict[str, Any]
+    complete: bool
+
+    @property
+    def disagreements(self) -> int:
+        """Rows whose verdict is a disagreement."""
+        return sum(1 for r in self.records if r["disagreement"])
+
+
+# --- executing chunks -------------------------------------------------------------------------
+
+
+def map_chunks(
+    fn: Callable[[Any], Any],
+    tasks: Sequence[Any],
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, fn(task)) as each task finishes, in completion order.
+
+    workers: processes of the local pool (None: one per core; 0: run in this process).
+    dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
+    `fn` and the tasks must be picklable (module-level function, plain data).
+    """
+    if not tasks:
+        return
+    if dask is not None:
+        yield from _map_dask(fn, tasks, dask)
+    elif workers == 0:
+        for task in tasks:
+            yield task, fn(task)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(fn, task): task for task in tasks}
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+
+
+def parse_dask(address: str) -> tuple[str, int | None]:
+    """Split `local:N` into ("local", N); any other string is a scheduler address."""
+    if address.startswith("local"):
+        _, _, n = address.partition(":")
+        try:
+            workers = int(n) if n else 2
+        except ValueError:
+            raise InputError("dask", f"expected local:N, N an integer; got {address!r}") from None
+        if workers < 1:
+            raise InputError("dask", f"local cluster needs at least 1 worker, got {workers}")
+        return "local", workers
+    if not address:
+        raise InputError("dask", "empty scheduler address")
+    return address, None
+
+
+def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
+    try:
+        from distributed import Client, LocalCluster
+        from distributed import as_completed as dask_completed
+    except ImportError as exc:  # the dask extra is optional
+        raise InputError("dask", "dask[distributed] is not installed") from exc
+    kind, n = parse_dask(address)
+    cluster = None
+    if kind == "local":
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(kind, timeout="10s")
+        except OSError as exc:
+            raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
+    try:
+        futures = client.map(fn, list(tasks), pure=False)
+        owner = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        for future, result in dask_completed(futures, with_results=True):
+            yield owner[future.key], result
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+# --- the results file -------------------------------------------------------------------------
+
+
+def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
+    """The rows of a JSON Lines file and whether it was clean (False: a torn or bad line)."""
+    if not path.exists():
+        return [], True
+    rows, clean = [], True
+    with path.open("rb") as fh:
+        data = fh.read()
+    for line in data.split(b"\n"):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            clean = False
+            continue
+        if isinstance(row, dict) and {"chunk", "scenario", "solver"} <= row.keys():
+            rows.append(row)
+        else:
+            clean = False
+    if data and not data.endswith(b"\n"):
+        clean = False
+    return rows, clean
+
+
+def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
+    """Append rows as JSON Lines in one write, then flush and fsync."""
+    text = "".join(json.dumps(r, sort_keys=True, allow_nan=False) + "\n" for r in rows)
+    with path.open("a", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def rewrite_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
+    """Replace the file atomically with exactly these rows."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.unlink(missing_ok=True)
+    append_rows(tmp, rows)
+    os.replace(tmp, path)
+
+
+def complete_chunks(
+    rows: Sequence[dict[str, Any]], expected: dict[int, set[tuple[str, str]]]
+) -> set[int]:
+    """Chunks whose rows are exactly the expected (scenario, solver) pairs, each once."""
+    seen: dict[int, list[tuple[str, str]]] = defaultdict(list)
+    for r in rows:
+        seen[r["chunk"]].append((r["scenario"], r["solver"]))
+    return {
+        c
+        for c, keys in seen.items()
+        if c in expected and len(keys) == len(expected[c]) and set(keys) == expected[c]
+    }
+
+
+def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> set[int]:
+    """Keep the complete chunks of a results file (rewriting it if anything else is there)."""
+    rows, clean = read_results(path)
+    done = complete_chunks(rows, expected)
+    kept = [r for r in rows if r["chunk"] in done]
+    if not clean or len(kept) != len(rows):
+        rewrite_rows(path, kept)
+    return done
+
+
+def check_manifest(directory: Path, spec: CampaignSpec) -> None:
+    """Write the manifest, or refuse (InputError) if the directory holds another spec."""
+    path = directory / MANIFEST
+    wanted = {"spec": spec.to_dict()}
+    if path.exists():
+        try:
+            found = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            raise InputError("manifest", f"{path} is not valid JSON") from None
+        if found != wanted:
+            raise InputError(
+                "spec",
+                f"{directory} holds a different campaign; use another --out or delete it",
+            )
+        return
+    path.write_text(json.dumps(wanted, indent=2, sort_keys=True) + "\n")
+
+
+# --- chunks of scenarios ----------------------------------------------------------------------
+
+
+def scenario_ids(scenarios: Sequence[Any]) -> list[str]:
+    """Stable ids: position in the campaign and the scenario's name."""
+    return [f"{i:05d}-{s.name}" for i, s in enumerate(scenarios)]
+
+
+def make_tasks(spec: CampaignSpec, scenarios: Sequence[Any]) -> list[ChunkTask]:
+    """Cut the scenarios into chunks of `spec.chunk_size`."""
+    ids = scenario_ids(scenarios)
+    k = spec.chunk_size
+    return [
+        ChunkTask(
+            index=j,
+            scenario_ids=tuple(ids[i : i + k]),
+            scenarios=tuple(scenarios[i : i + k]),
+            solvers=spec.solvers,
+            truth=spec.truth,
+        )
+        for j, i in enumerate(range(0, len(scenarios), k))
+    ]
+
+
+def expected_keys(tasks: Sequence[ChunkTask]) -> dict[int, set[tuple[str, str]]]:
+    """The (scenario, solver) pairs each chunk must produce."""
+    return {t.index: {(s, v) for s in t.scenario_ids for v in t.solvers} for t in tasks}
+
+
+def sort_rows(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows in campaign order, independent of completion order."""
+    return sorted(rows, key=lambda r: (r["chunk"], r["scenario"], r["solver"]))
+
+
+def progress_bar(total: int, initial: int, enabled: bool):
+    """A tqdm bar over chunks on stderr (silent when disabled)."""
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total, initial=initial, unit="chunk", disable=not enabled, file=sys.stderr,
+        desc="campaign",
+    )
+
+
+def execute(
+    spec: CampaignSpec,
+    scenarios: Sequence[Any],
+    directory: Path,
+    fn: Callable[[ChunkTask], list[dict[str, Any]]],
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    max_chunks: int | None = None,
+    progress: bool = False,
+) -> tuple[list[dict[str, Any]], bool]:
+    """Run the missing chunks of a campaign into `directory`; return (rows, complete).
+
+    `fn` maps a ChunkTask to its rows (each with at least scenario and solver); the runner
+    adds the chunk index. `max_chunks` stops after that many new chunks (a partial run).
+    """
+    spec.validate()
+    directory.mkdir(parents=True, exist_ok=True)
+    check_manifest(directory, spec)
+    tasks = make_tasks(spec, scenarios)
+    expected = expected_keys(tasks)
+    path = directory / RESULTS
+    done = resume_rows(path, expected)
+    pending = [t for t in tasks if t.index not in done]
+    if max_chunks is not None:
+        pending = pending[: max(0, max_chunks)]
+    with progress_bar(len(tasks), len(done), progress) as bar:
+        for task, rows in map_chunks(fn, pending, workers=workers, dask=dask):
+            append_rows(path, [{**r, "chunk": task.index} for r in rows])
+            done.add(task.index)
+            bar.update(1)
+    rows, _ = read_results(path)
+    return sort_rows(rows), len(done) == len(tasks)
+
+
+# --- summaries --------------------------------------------------------------------------------
+
+
+def percentile(values: Sequence[float], p: float) -> float:
+    """The p-th percentile (linear interpolation between order statistics)."""
+    ordered = sorted(values)
+    if not ordered:
+        return math.nan
+    pos = (len(ordered) - 1) * p / 100.0
+    lo, hi = math.floor(pos), math.ceil(pos)
+    return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
+
+
+def numeric_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
+    """Flatten the finite numeric scalars of a (nested) metrics dict to dotted names."""
+    flat: dict[str, float] = {}
+    for key, value in metrics.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(numeric_metrics(value, name + "."))
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            if math.isfinite(value):
+                flat[name] = float(value)
+    return flat
+
+
+def summarise(
+    rows: Sequence[dict[str, Any]], spec: CampaignSpec, complete: bool
+) -> dict[str, Any]:
+    """Verdict counts per solver, metric percentiles per solver, and the worst cases.
+
+    The worst cases of a solver are its disagreements ranked by `severity` (largest first).
+    """
+    by_solver: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in rows:
+        by_solver[r["solver"]].append(r)
+    solvers = {}
+    for solver in spec.solvers:
+        mine = by_solver.get(solver, [])
+        values: dict[str, list[float]] = defaultdict(list)
+        for r in mine:
+            for name, v in numeric_metrics(r.get("metrics", {})).items():
+                values[name].append(v)
+            values["seconds"].append(float(r.get("seconds", 0.0)))
+        worst = sorted(
+            (r for r in mine if r["disagreement"]), key=lambda r: -float(r.get("severity", 0.0))
+        )[:WORST_PER_SOLVER]
+        solvers[solver] = {
+            "rows": len(mine),
+            "verdicts": dict(sorted(Counter(r["verdict"]["kind"] for r in mine).items())),
+            "disagreements": sum(1 for r in mine if r["disagreement"]),
+            "percentiles": {
+                name: {f"p{p}": percentile(v, p) for p in PERCENTILES}
+                for name, v in sorted(values.items())
+            },
+            "worst": [
+                {
+                    "scenario": r["scenario"],
+                    "verdict": r["verdict"]["kind"],
+                    "severity": r.get("severity", 0.0),
+                    "detail": r["verdict"].get("detail", ""),
+                }
+                for r in worst
+            ],
+        }
+    return {
+        "campaign": spec.name,
+        "complete": complete,
+        "scenarios": len({r["scenario"] for r in rows}),
+        "rows": len(rows),
+        "solvers": solvers,
+    }
+
+
+def write_summary(directory: Path, summary: dict[str, Any]) -> None:
+    """summary.json (everything) and summary.csv (one line per solver and verdict kind)."""
+    (directory / "summary.json").write_text(
+        json.dumps(summary, indent=2, sort_keys=True, default=_json_default) + "\n"
+    )
+    kinds = sorted({k for s in summary["solvers"].values() for k in s["verdicts"]})
+    metric_names = sorted({m for s in summary["solvers"].values() for m in s["percentiles"]})
+    header = ["solver", "rows", "disagreements", *kinds]
+    header += [f"{m}.p{p}" for m in metric_names for p in PERCENTILES]
+    with (directory / "summary.csv").open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for solver, s in summary["solvers"].items():
+            line = [solver, s["rows"], s["disagreements"]]
+            line += [s["verdicts"].get(k, 0) for k in kinds]
+            line += [
+                s["percentiles"].get(m, {}).get(f"p{p}", "") for m in metric_names
+                for p in PERCENTILES
+            ]
+            writer.writerow(line)
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")

@@ -1,0 +1,166 @@
+"""The campaign runner: executors, JSON Lines store, resume without duplicates, summaries."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from comparisons import campaign
+from comparisons.campaign import CampaignSpec, Source
+from comparisons.errors import InputError
+from comparisons.scenario import Requirement, Scenario
+
+
+def toy_scenarios(n: int) -> list[Scenario]:
+    rng = np.random.default_rng(7)
+    align = Requirement("align", (0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+    return [
+        Scenario(f"toy{i}", tuple(float(x) for x in rng.uniform(-0.5, 0.5, 3)), (align,))
+        for i in range(n)
+    ]
+
+
+def norm_chunk(task: campaign.ChunkTask) -> list[dict]:
+    """A real per-chunk function: |sigma| per scenario, 'worse' when it exceeds 0.5."""
+    rows = []
+    for sid, scenario in zip(task.scenario_ids, task.scenarios, strict=True):
+        size = math.sqrt(sum(x * x for x in scenario.sigma_BN))
+        for solver in task.solvers:
+            bad = size > 0.5
+            rows.append(
+                {
+                    "scenario": sid,
+                    "solver": solver,
+                    "verdict": {"kind": "worse" if bad else "agree"},
+                    "disagreement": bad,
+                    "severity": size,
+                    "metrics": {"size": size, "nested": {"double": 2 * size}},
+                    "seconds": 0.0,
+                }
+            )
+    return rows
+
+
+def cube(x: int) -> int:
+    return x**3
+
+
+SPEC = CampaignSpec("toy", (Source("random", {"n": 11, "seed": 1}),), ("a", "b"), "truth", 3)
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_map_chunks_returns_every_result_once(workers):
+    got = dict(campaign.map_chunks(cube, list(range(9)), workers=workers))
+    assert got == {x: x**3 for x in range(9)}
+
+
+@pytest.mark.dask
+def test_map_chunks_on_a_local_dask_cluster():
+    pytest.importorskip("distributed")
+    got = dict(campaign.map_chunks(cube, list(range(6)), dask="local:2"))
+    assert got == {x: x**3 for x in range(6)}
+
+
+def test_rows_hold_every_scenario_and_solver_once(tmp_path):
+    scenarios = toy_scenarios(11)
+    rows, complete = campaign.execute(SPEC, scenarios, tmp_path, norm_chunk, workers=0)
+    assert complete
+    keys = [(r["scenario"], r["solver"]) for r in rows]
+    assert len(keys) == len(set(keys)) == 22
+    assert sorted({r["chunk"] for r in rows}) == [0, 1, 2, 3]  # ceil(11 / 3)
+    for r in rows:
+        i = int(r["scenario"].split("-")[0])
+        assert r["metrics"]["size"] == pytest.approx(np.linalg.norm(scenarios[i].sigma_BN))
+
+
+def test_partial_run_then_resume_equals_uninterrupted(tmp_path):
+    scenarios = toy_scenarios(11)
+    whole, _ = campaign.execute(SPEC, scenarios, tmp_path / "whole", norm_chunk, workers=0)
+    part, complete = campaign.execute(
+        SPEC, scenarios, tmp_path / "part", norm_chunk, workers=0, max_chunks=2
+    )
+    assert not complete and len(part) == 2 * 3 * 2
+    resumed, complete = campaign.execute(SPEC, scenarios, tmp_path / "part", norm_chunk, workers=2)
+    assert complete
+    assert resumed == whole
+
+
+def test_torn_line_and_partial_chunk_are_rewritten(tmp_path):
+    scenarios = toy_scenarios(11)
+    whole, _ = campaign.execute(SPEC, scenarios, tmp_path / "whole", norm_chunk, workers=0)
+    path = tmp_path / "whole" / campaign.RESULTS
+    lines = path.read_text().splitlines(keepends=True)
+    # drop chunk 3 entirely, keep one row of chunk 2 and half of another: a torn write
+    chunk_of = [json.loads(x)["chunk"] for x in lines]
+    kept = [x for x, c in zip(lines, chunk_of, strict=True) if c < 2]
+    two = [x for x, c in zip(lines, chunk_of, strict=True) if c == 2]
+    path.write_text("".join(kept) + two[0] + two[1][: len(two[1]) // 2])
+    resumed, complete = campaign.execute(SPEC, scenarios, tmp_path / "whole", norm_chunk)
+    assert complete and resumed == whole
+    rows, clean = campaign.read_results(path)
+    assert clean and len(rows) == len(whole)
+
+
+def test_resume_into_a_different_spec_is_refused(tmp_path):
+    scenarios = toy_scenarios(4)
+    campaign.execute(SPEC, scenarios, tmp_path, norm_chunk, workers=0)
+    other = CampaignSpec("toy", SPEC.sources, ("a",), "truth", 3)
+    with pytest.raises(InputError) as err:
+        campaign.execute(other, scenarios, tmp_path, norm_chunk, workers=0)
+    assert err.value.field == "spec"
+
+
+@pytest.mark.parametrize(
+    ("spec", "field"),
+    [
+        (CampaignSpec("x", SPEC.sources, ("a",), "a", 3), "solvers"),
+        (CampaignSpec("x", SPEC.sources, ("a",), "t", 0), "chunk_size"),
+        (CampaignSpec("x", (), ("a",), "t", 3), "sources"),
+        (CampaignSpec("", SPEC.sources, ("a",), "t", 3), "name"),
+    ],
+)
+def test_bad_specs_name_the_field(tmp_path, spec, field):
+    with pytest.raises(InputError) as err:
+        campaign.execute(spec, toy_scenarios(2), tmp_path, norm_chunk, workers=0)
+    assert err.value.field == field
+
+
+def test_spec_round_trips_through_its_dict():
+    assert CampaignSpec.from_dict(json.loads(json.dumps(SPEC.to_dict()))) == SPEC
+    with pytest.raises(InputError):
+        CampaignSpec.from_dict({"name": "x"})
+
+
+@pytest.mark.parametrize("bad", ["local:x", "local:0", ""])
+def test_bad_dask_addresses(bad):
+    with pytest.raises(InputError) as err:
+        campaign.parse_dask(bad)
+    assert err.value.field == "dask"
+
+
+def test_percentile_matches_numpy():
+    values = list(np.random.default_rng(3).normal(size=37))
+    for p in (0, 13, 50, 90, 99, 100):
+        assert campaign.percentile(values, p) == pytest.approx(np.percentile(values, p))
+
+
+def test_summary_counts_and_worst_cases(tmp_path):
+    scenarios = toy_scenarios(11)
+    rows, complete = campaign.execute(SPEC, scenarios, tmp_path, norm_chunk, workers=0)
+    summary = campaign.summarise(rows, SPEC, complete)
+    sizes = [float(np.linalg.norm(s.sigma_BN)) for s in scenarios]
+    n_bad = sum(x > 0.5 for x in sizes)
+    assert 0 < n_bad < 11
+    for solver in ("a", "b"):
+        s = summary["solvers"][solver]
+        assert s["verdicts"] == {"agree": 11 - n_bad, "worse": n_bad}
+        assert s["percentiles"]["size"]["p100"] == pytest.approx(max(sizes))
+        assert s["percentiles"]["nested.double"]["p50"] == pytest.approx(2 * np.median(sizes))
+        assert s["worst"][0]["severity"] == pytest.approx(max(sizes))
+    campaign.write_summary(tmp_path, summary)
+    lines = (tmp_path / "summary.csv").read_text().splitlines()
+    assert lines[0].startswith("solver,rows,disagreements,agree,worse")
+    assert lines[1].startswith(f"a,11,{n_bad},{11 - n_bad},{n_bad}")
