@@ -1,0 +1,168 @@
+"""The paper's Figures 2, 4 and 5, redrawn with the oracle overlaid (matplotlib Agg, PNG).
+
+Figure 2: best Sun incidence gamma (deg) over (beta, delta) in [0, pi]^2 (paper Eq. 22) from
+the analytic reference, from the closed form Eq. (23), from the oracle on a coarser grid, and
+their differences. Figures 4 and 5: the power solution space Psi (rad) against K in [0, 1] at
+fixed A, B, C (paper Eqs. 24-36), the oracle's arc boundaries as points.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+Arcs = list[tuple[float, float]]
+
+FIGURE4_ABC = (0.777, -1.112, -0.826)
+FIGURE5_ABC = (-0.863, -0.216, -0.483)
+
+
+@dataclass
+class Figure2Data:
+    """Incidence grids (rad) of Figure 2.
+
+    beta, delta: fine axes (rad); gamma_analytic, gamma_eq23: (len(beta), len(delta)).
+    beta_o, delta_o: coarse axes; gamma_oracle, gamma_analytic_o: the oracle's and the
+    analytic incidence on the coarse grid.
+    """
+
+    beta: np.ndarray
+    delta: np.ndarray
+    gamma_analytic: np.ndarray
+    gamma_eq23: np.ndarray
+    beta_o: np.ndarray
+    delta_o: np.ndarray
+    gamma_oracle: np.ndarray
+    gamma_analytic_o: np.ndarray
+
+
+def _image(ax, x, y, z, title, cmap="viridis", vmin=None, vmax=None):
+    extent = (math.degrees(x[0]), math.degrees(x[-1]), math.degrees(y[0]), math.degrees(y[-1]))
+    im = ax.imshow(np.degrees(z).T, origin="lower", extent=extent, aspect="equal", cmap=cmap,
+                   vmin=vmin, vmax=vmax, interpolation="nearest")
+    ax.set_xlabel("beta (deg)")
+    ax.set_ylabel("delta (deg)")
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks(range(0, 181, 45))
+    ax.set_yticks(range(0, 181, 45))
+    plt.colorbar(im, ax=ax, fraction=0.046, pad=0.04, label="deg")
+
+
+def plot_figure2(data: Figure2Data, path: Path) -> Path:
+    """Draw Figure 2: three incidence maps and three difference maps (deg)."""
+    fig, axes = plt.subplots(2, 3, figsize=(14, 8.5))
+    top = 90.0
+    _image(axes[0, 0], data.beta, data.delta, data.gamma_analytic,
+           "gamma: analytic reference (Alg. 1)", vmin=0, vmax=top)
+    _image(axes[0, 1], data.beta, data.delta, data.gamma_eq23, "gamma: Eq. (23)", vmin=0,
+           vmax=top)
+    _image(axes[0, 2], data.beta_o, data.delta_o, data.gamma_oracle, "gamma: oracle",
+           vmin=0, vmax=top)
+    diffs = (
+        (axes[1, 0], data.beta, data.delta, data.gamma_analytic - data.gamma_eq23,
+         "analytic - Eq. (23)"),
+        (axes[1, 1], data.beta_o, data.delta_o, data.gamma_analytic_o - data.gamma_oracle,
+         "analytic - oracle"),
+    )
+    for ax, xs, ys, z, title in diffs:
+        lim = max(float(np.degrees(np.nanmax(np.abs(z)))), 1e-9)
+        _image(ax, xs, ys, z, f"{title} (max |.| {lim:.2g} deg)", cmap="RdBu_r", vmin=-lim,
+               vmax=lim)
+    ax = axes[1, 2]
+    mid = len(data.delta) // 2
+    ax.plot(np.degrees(data.beta), np.degrees(data.gamma_analytic[:, 0]), label="delta = 0")
+    ax.plot(np.degrees(data.beta), np.degrees(data.gamma_analytic[:, mid]),
+            label=f"delta = {math.degrees(data.delta[mid]):.0f} deg")
+    ax.plot(np.degrees(data.beta_o), np.degrees(data.gamma_oracle[:, 0]), "o", ms=4,
+            label="oracle, delta = 0")
+    ax.set_xlabel("beta (deg)")
+    ax.set_ylabel("gamma (deg)")
+    ax.set_title("sections of the analytic map, oracle points", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.suptitle("Figure 2: Sun incidence on the array surface (paper Eqs. 22-23)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def arc_segments(arcs: Arcs) -> list[tuple[float, float]]:
+    """Split arcs (lo, hi), hi - lo in [0, 2 pi], into pieces inside [-pi, pi] to draw."""
+    pieces = []
+    for lo, hi in arcs:
+        if hi - lo >= 2 * math.pi:
+            pieces.append((-math.pi, math.pi))
+            continue
+        start = math.remainder(lo, 2 * math.pi)
+        end = start + (hi - lo)
+        if end > math.pi:
+            pieces += [(start, math.pi), (-math.pi, end - 2 * math.pi)]
+        else:
+            pieces.append((start, end))
+    return pieces
+
+
+def plot_psi_against_K(
+    K: np.ndarray,
+    arcs: Sequence[Arcs],
+    K_oracle: np.ndarray,
+    boundaries_oracle: Sequence[Sequence[float]],
+    abc: tuple[float, float, float],
+    critical: dict[str, float],
+    title: str,
+    path: Path,
+) -> Path:
+    """Draw Psi(K): analytic arcs as vertical bars, oracle arc ends as points, critical K."""
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    width = 0.9 * (K[1] - K[0]) if len(K) > 1 else 0.01
+    for k, arc_list in zip(K, arcs, strict=True):
+        for lo, hi in arc_segments(arc_list):
+            if hi - lo < 1e-3:
+                ax.plot([k], [lo], ".", color="tab:green", ms=2)
+            else:
+                ax.bar(k, hi - lo, bottom=lo, width=width, color="tab:green", alpha=0.5,
+                       linewidth=0)
+    xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
+    ys = [math.remainder(p, 2 * math.pi) for b in boundaries_oracle for p in b]
+    ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)")
+    for name, value in critical.items():
+        if 0.0 <= value <= 1.0:
+            ax.axvline(value, color="tab:red", ls="--", lw=1)
+            ax.text(value, math.pi * 1.02, f"{name} = {value:.3f}", color="tab:red",
+                    ha="center", fontsize=8)
+    ax.bar([], [], color="tab:green", alpha=0.5, label="analytic Psi (power_space)")
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-math.pi * 1.05, math.pi * 1.1)
+    ax.set_xlabel("K = sin(gamma_max)")
+    ax.set_ylabel("psi (rad)")
+    A, B, C = abc
+    ax.set_title(f"{title}: A = {A}, B = {B}, C = {C}", fontsize=10)
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def critical_K(A: float, B: float, C: float) -> dict[str, float]:
+    """The critical K values of Eq. (31), after the sign flip that makes A >= 0 (Section 4).
+
+    Delta >= 0: K1+ and K1- (the positive roots of Eqs. 31a, 31b, Eq. 33); Delta < 0: K1-, K2-
+    (Eq. 31b, both of one sign, Eq. 36).
+    """
+    if A < 0:
+        A, B, C = -A, -B, -C
+    root = math.sqrt((A - C) ** 2 + B**2)
+    if B * B - 4 * A * C >= 0:
+        return {"K+": (root - (A + C)) / 2, "K-": (root + (A + C)) / 2}
+    return {"K1-": ((A + C) - root) / 2, "K2-": ((A + C) + root) / 2}

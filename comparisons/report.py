@@ -1,0 +1,128 @@
+"""Markdown reports of campaigns: verdict tables, percentiles, worst cases and their scatter."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from comparisons.campaign import PERCENTILES
+
+REPORT = "report.md"
+SCATTER = "worst-disagreements.png"
+KEY_METRICS_SHOWN = 8
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A GitHub-flavoured Markdown table (numbers in short scientific notation)."""
+    def cell(v: Any) -> str:
+        if isinstance(v, float):
+            return "-" if not math.isfinite(v) else f"{v:.3g}"
+        return str(v).replace("|", "\\|")
+
+    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(cell, r)) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def verdict_section(summary: dict[str, Any]) -> str:
+    """Counts of each verdict kind per solver."""
+    kinds = sorted({k for s in summary["solvers"].values() for k in s["verdicts"]})
+    rows = [
+        [name, s["rows"], *(s["verdicts"].get(k, 0) for k in kinds), s["disagreements"]]
+        for name, s in summary["solvers"].items()
+    ]
+    return "## Verdicts\n\n" + markdown_table(["solver", "rows", *kinds, "disagreements"], rows)
+
+
+def percentile_section(summary: dict[str, Any]) -> str:
+    """Percentiles of every metric, one table per solver."""
+    parts = ["## Metric percentiles"]
+    for name, s in summary["solvers"].items():
+        rows = [[m, *(v[f"p{p}"] for p in PERCENTILES)] for m, v in s["percentiles"].items()]
+        parts.append(f"### {name}\n\n" + markdown_table(
+            ["metric", *(f"p{p}" if p < 100 else "max" for p in PERCENTILES)], rows))
+    return "\n\n".join(parts)
+
+
+def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
+    """The worst disagreements of each solver, with their reproducer files."""
+    rows = [
+        [name, w["scenario"], w["verdict"], w["severity"], w["detail"],
+         reproducers.get(f"{w['scenario']}|{name}", "")]
+        for name, s in summary["solvers"].items()
+        for w in s["worst"]
+    ]
+    if not rows:
+        return "## Worst disagreements\n\nNone: every verdict agrees."
+    table = markdown_table(["solver", "scenario", "verdict", "severity", "detail",
+                            "reproducer"], rows)
+    return f"## Worst disagreements\n\n{table}\n\n![worst disagreements]({SCATTER})"
+
+
+def scatter_worst(rows: Sequence[dict[str, Any]], path: Path) -> bool:
+    """Scatter of every disagreement's severity against its scenario index, per solver;
+    the five worst are labelled. Returns False (and draws nothing) without disagreements."""
+    bad = [r for r in rows if r["disagreement"]]
+    if not bad:
+        return False
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for solver in sorted({r["solver"] for r in bad}):
+        mine = [r for r in bad if r["solver"] == solver]
+        x = [int(r["scenario"].split("-", 1)[0]) for r in mine]
+        y = [max(float(r.get("severity", 0.0)), 1e-18) for r in mine]
+        ax.scatter(x, y, label=solver, alpha=0.75)
+    for r in sorted(bad, key=lambda r: -float(r.get("severity", 0.0)))[:5]:
+        ax.annotate(r["scenario"], (int(r["scenario"].split("-", 1)[0]),
+                                    max(float(r.get("severity", 0.0)), 1e-18)),
+                    fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.set_yscale("log")
+    ax.set_xlabel("scenario index in the campaign")
+    ax.set_ylabel("severity (violation excess at the first differing level)")
+    ax.set_title("Disagreements with the truth")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def write_report(
+    directory: Path,
+    summary: dict[str, Any],
+    rows: Sequence[dict[str, Any]],
+    spec: dict[str, Any],
+    reproducers: dict[str, str] | None = None,
+    figures: Sequence[Path] = (),
+) -> Path:
+    """Write report.md (and the scatter PNG) into `directory`; return the report's path.
+
+    reproducers: "scenario|solver" -> reproducer file path relative to `directory`.
+    figures: further PNG files to embed, relative to `directory`.
+    """
+    reproducers = reproducers or {}
+    scatter_worst(rows, directory / SCATTER)
+    sources = ", ".join(
+        s["kind"] + (f" {s['options']}" if s["options"] else "") for s in spec["sources"]
+    )
+    head = (
+        f"# Campaign `{summary['campaign']}`\n\n"
+        f"- scenarios: {summary['scenarios']} ({sources})\n"
+        f"- candidates: {', '.join(spec['solvers'])}; truth: {spec['truth']}\n"
+        f"- complete: {'yes' if summary['complete'] else 'no (resume with the same command)'}"
+    )
+    parts = [head, verdict_section(summary), worst_section(summary, reproducers),
+             percentile_section(summary)]
+    if figures:
+        parts.append("## Figures\n\n" + "\n\n".join(f"![{f.stem}]({f.as_posix()})"
+                                                      for f in figures))
+    path = directory / REPORT
+    path.write_text("\n\n".join(parts) + "\n")
+    return path
