@@ -356,6 +356,165 @@ def execute(
     return sort_rows(rows), len(done) == len(tasks)
 
 
+# --- scenarios, solvers, verdicts -------------------------------------------------------------
+
+# `worse` points at the candidate; a candidate that fails where the truth answers does too.
+DISAGREEMENTS = ("worse", "solver_error")
+_SOLVERS: dict[str, Any] = {}
+
+
+def solver_by_name(name: str) -> Any:
+    """The solver called `name` (built-in or module:function), built once per process."""
+    if name not in _SOLVERS:
+        from comparisons.solvers import registry
+
+        _SOLVERS[name] = registry.get(name)
+    return _SOLVERS[name]
+
+
+def build_scenarios(spec: CampaignSpec) -> list[Any]:
+    """The campaign's scenarios, source by source, deterministic for a given spec."""
+    from comparisons import edge_cases, generators, scenario
+
+    out: list[Any] = []
+    for i, src in enumerate(spec.sources):
+        o = src.options
+        try:
+            if src.kind == "random":
+                out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)))
+            elif src.kind == "edge_cases":
+                out += edge_cases.library()
+            elif src.kind == "figure2":
+                out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
+                                                                          o["n_beta"])))
+            elif src.kind == "k_sweep":
+                K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
+                out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
+            elif src.kind == "files":
+                out += [scenario.load(p) for p in o["paths"]]
+            else:
+                raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
+        except (KeyError, TypeError) as exc:
+            raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
+    if not out:
+        raise InputError("sources", "the campaign has no scenarios")
+    return out
+
+
+def solve_safely(name: str, scenarios: list[Any]) -> list[Any]:
+    """Solve with the named solver; an exception becomes a failed Solution per scenario."""
+    from comparisons.solvers import Solution
+
+    try:
+        solutions = list(solver_by_name(name).solve(scenarios))
+    except Exception as exc:  # a solver bug must cost its rows, not the campaign
+        return [Solution("failed", message=f"{type(exc).__name__}: {exc}") for _ in scenarios]
+    if len(solutions) != len(scenarios):
+        message = f"{name} returned {len(solutions)} solutions for {len(scenarios)} scenarios"
+        return [Solution("failed", message=message) for _ in scenarios]
+    return solutions
+
+
+def row_metrics(scenario: Any, candidate: Any, truth: Any) -> dict[str, float]:
+    """The candidate's alignment error, incidence, keep margin, slew and array error (rad),
+    and its incidence excess over the truth's."""
+    from comparisons import metrics
+
+    if candidate.status != "ok" or candidate.RN is None:
+        return {}
+    try:
+        m = metrics.evaluate(scenario, candidate.RN, candidate.alpha)
+    except InputError:
+        return {}
+    keep = [d["margin_rad"] for d in m["requirements"] if d["kind"] in ("keep_in", "keep_out")]
+    out = {
+        "alignment_rad": m["alignment_rad"],
+        "incidence_rad": m["incidence_rad"],
+        "keep_margin_rad": min(keep) if keep else None,
+        "slew_rad": m["slew_rad"],
+        "array_error_rad": m.get("array_error_rad"),
+    }
+    if truth.status == "ok" and truth.RN is not None and m["incidence_rad"] is not None:
+        try:
+            t = metrics.evaluate(scenario, truth.RN)
+            out["incidence_excess_rad"] = m["incidence_rad"] - t["incidence_rad"]
+            out["distance_to_truth_rad"] = metrics.attitude_distance(candidate.RN, truth.RN)
+        except InputError:
+            pass
+    return {k: v for k, v in out.items() if v is not None}
+
+
+def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
+    """Solve a chunk with the truth and every candidate; one row per scenario x candidate."""
+    from comparisons import verdict
+
+    scenarios = list(task.scenarios)
+    truths = solve_safely(task.truth, scenarios)
+    rows = []
+    for name in task.solvers:
+        for sid, sc, cand, truth in zip(
+            task.scenario_ids, scenarios, solve_safely(name, scenarios), truths, strict=True
+        ):
+            v = verdict.judge(sc, cand, truth)
+            rows.append({
+                "scenario": sid,
+                "solver": name,
+                "verdict": v.to_dict(),
+                "disagreement": v.outcome in DISAGREEMENTS,
+                "severity": abs(v.amount) if v.amount is not None else 0.0,
+                "metrics": row_metrics(sc, cand, truth),
+                "seconds": float(cand.seconds),
+                "truth_seconds": float(truth.seconds),
+                "message": cand.message,
+            })
+    return rows
+
+
+def write_reproducers(
+    directory: Path, rows: Sequence[dict[str, Any]], scenarios: Sequence[Any]
+) -> dict[str, str]:
+    """One scenario file per disagreement under reproducers/<solver>/, named by scenario id.
+
+    Returns "scenario|solver" -> path relative to `directory`.
+    """
+    from dataclasses import replace
+
+    from comparisons import verdict
+
+    by_id = dict(zip(scenario_ids(scenarios), scenarios, strict=True))
+    written = {}
+    for r in rows:
+        if not r["disagreement"]:
+            continue
+        v = verdict.Verdict(**{**r["verdict"], "scenario": r["scenario"]})
+        scenario = replace(by_id[r["scenario"]], name=r["scenario"])
+        path = verdict.write_reproducer(scenario, v, directory / "reproducers" / r["solver"])
+        written[f"{r['scenario']}|{r['solver']}"] = str(path.relative_to(directory))
+    return written
+
+
+def run_campaign(
+    spec: CampaignSpec,
+    directory: Path,
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    max_chunks: int | None = None,
+    progress: bool = False,
+) -> CampaignResult:
+    """Run (or resume) a campaign into `directory`: results, summary, reproducers."""
+    spec.validate()
+    for name in (spec.truth, *spec.solvers):
+        solver_by_name(name)  # unknown names fail here, before any work
+    scenarios = build_scenarios(spec)
+    rows, complete = execute(spec, scenarios, directory, evaluate_chunk, workers=workers,
+                             dask=dask, max_chunks=max_chunks, progress=progress)
+    summary = summarise(rows, spec, complete)
+    summary["reproducers"] = write_reproducers(directory, rows, scenarios)
+    write_summary(directory, summary)
+    return CampaignResult(directory, rows, summary, complete)
+
+
 # --- summaries --------------------------------------------------------------------------------
 
 
@@ -405,7 +564,7 @@ def summarise(
         )[:WORST_PER_SOLVER]
         solvers[solver] = {
             "rows": len(mine),
-            "verdicts": dict(sorted(Counter(r["verdict"]["kind"] for r in mine).items())),
+            "verdicts": dict(sorted(Counter(r["verdict"]["outcome"] for r in mine).items())),
             "disagreements": sum(1 for r in mine if r["disagreement"]),
             "percentiles": {
                 name: {f"p{p}": percentile(v, p) for p in PERCENTILES}
@@ -414,9 +573,10 @@ def summarise(
             "worst": [
                 {
                     "scenario": r["scenario"],
-                    "verdict": r["verdict"]["kind"],
+                    "verdict": r["verdict"]["outcome"],
                     "severity": r.get("severity", 0.0),
-                    "detail": r["verdict"].get("detail", ""),
+                    "level": r["verdict"].get("level_name", ""),
+                    "reason": r["verdict"].get("reason", ""),
                 }
                 for r in worst
             ],

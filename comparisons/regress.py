@@ -34,7 +34,7 @@ def verdict_table(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, str]]:
     table: dict[str, dict[str, str]] = {}
     for r in rows:
         level = r["verdict"].get("level")
-        label = r["verdict"]["kind"] + (f"@{level}" if level is not None else "")
+        label = r["verdict"]["outcome"] + (f"@{level}" if level is not None else "")
         table.setdefault(r["scenario"], {})[r["solver"]] = label
     return table
 

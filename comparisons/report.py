@@ -54,14 +54,14 @@ def percentile_section(summary: dict[str, Any]) -> str:
 def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
     """The worst disagreements of each solver, with their reproducer files."""
     rows = [
-        [name, w["scenario"], w["verdict"], w["severity"], w["detail"],
+        [name, w["scenario"], w["verdict"], w["level"], w["severity"], w["reason"],
          reproducers.get(f"{w['scenario']}|{name}", "")]
         for name, s in summary["solvers"].items()
         for w in s["worst"]
     ]
     if not rows:
         return "## Worst disagreements\n\nNone: every verdict agrees."
-    table = markdown_table(["solver", "scenario", "verdict", "severity", "detail",
+    table = markdown_table(["solver", "scenario", "verdict", "level", "severity", "reason",
                             "reproducer"], rows)
     return f"## Worst disagreements\n\n{table}\n\n![worst disagreements]({SCATTER})"
 

@@ -34,7 +34,7 @@ def norm_chunk(task: campaign.ChunkTask) -> list[dict]:
                 {
                     "scenario": sid,
                     "solver": solver,
-                    "verdict": {"kind": "worse" if bad else "agree"},
+                    "verdict": {"outcome": "worse" if bad else "agree"},
                     "disagreement": bad,
                     "severity": size,
                     "metrics": {"size": size, "nested": {"double": 2 * size}},
