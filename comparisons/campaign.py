@@ -356,6 +356,18 @@ def execute(
     return sort_rows(rows), len(done) == len(tasks)
 
 
+DEFAULT_RANDOM = 60
+
+
+def default_spec(n_random: int | None = None, seed: int = 0) -> CampaignSpec:
+    """The campaign of `xcheck run`: random scenarios and the edge-case library, the analytic
+    solver and Basilisk against the oracle (sized to finish in under two minutes on 2 cores).
+    """
+    n = DEFAULT_RANDOM if n_random is None else n_random
+    sources = (Source("random", {"n": n, "seed": seed}), Source("edge_cases"))
+    return CampaignSpec("default", sources if n else sources[1:], ("analytic", "basilisk"))
+
+
 # --- scenarios, solvers, verdicts -------------------------------------------------------------
 
 # `worse` points at the candidate; a candidate that fails where the truth answers does too.

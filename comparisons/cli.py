@@ -10,6 +10,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from comparisons.errors import InputError
 
@@ -171,6 +172,213 @@ def build_parser() -> Parser:
     return root
 
 
+def _out(args: argparse.Namespace, name: str) -> Path:
+    return args.out if args.out is not None else RUNS / name
+
+
+def _print_summary(result: Any, directory: Path) -> None:
+    """One line per solver: verdict counts; then where the files are."""
+    for name, s in result.summary["solvers"].items():
+        counts = ", ".join(f"{k} {n}" for k, n in s["verdicts"].items())
+        print(f"{name}: {s['rows']} scenarios: {counts}")
+    state = "complete" if result.complete else "partial (re-run the same command to resume)"
+    print(f"{result.disagreements} disagreements; campaign {state}; results in {directory}/")
+
+
+def _campaign_exit(result: Any) -> int:
+    return EXIT_DISAGREE if result.disagreements else EXIT_OK
+
+
+def _report(result: Any, spec: Any, directory: Path) -> Path:
+    from comparisons import report
+
+    path = report.write_report(directory, result.summary, result.records, spec.to_dict(),
+                               result.summary.get("reproducers", {}))
+    print(f"report: {path}")
+    return path
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """The default campaign and its report."""
+    from comparisons import campaign
+
+    spec = campaign.default_spec(args.random, args.seed)
+    directory = _out(args, spec.name)
+    result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
+                                   progress=not args.quiet)
+    _print_summary(result, directory)
+    _report(result, spec, directory)
+    return _campaign_exit(result)
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    """The analytic reference of one scenario, as text or JSON."""
+    import json
+
+    from comparisons import scenario
+    from comparisons.campaign import solve_safely
+
+    sc = scenario.load(args.file) if args.file is not None else scenario.default_scenario()
+    (solution,) = solve_safely("analytic", [sc])
+    if solution.status != "ok":
+        sys.stderr.write(f"xcheck solve: {sc.name}: analytic solver {solution.status}: "
+                         f"{solution.message}\n")
+        return EXIT_INPUT if solution.status == "unsupported" else EXIT_DISAGREE
+    data = describe(sc, solution)
+    print(json.dumps(data, indent=2) if args.json else format_reference(data))
+    return EXIT_OK
+
+
+def describe(sc: Any, solution: Any) -> dict[str, Any]:
+    """The reference of a solved scenario as plain data (attitude three ways, metrics)."""
+    import numpy as np
+
+    from comparisons import frames, metrics
+
+    RN = np.asarray(solution.RN)
+    m = metrics.evaluate(sc, RN, solution.alpha)
+    return {
+        "scenario": sc.name,
+        "order": list(sc.order),
+        "RN": RN.tolist(),
+        "sigma_RN": frames.dcm_to_mrp(RN).tolist(),
+        "q_RN": frames.dcm_to_quat(RN).tolist(),
+        "psi_rad": solution.psi,
+        "alpha_rad": solution.alpha,
+        "spaces": solution.spaces,
+        "requirements": [
+            {k: d[k] for k in ("kind", "cosine", "violation", "margin_rad") if k in d}
+            | {"holds": d["violation"] <= sc.tolerances.violation}
+            for d in m["requirements"]
+        ],
+        "incidence_rad": m["incidence_rad"],
+        "slew_rad": m["slew_rad"],
+        "case": solution.extra.get("case"),
+    }
+
+
+def format_reference(d: dict[str, Any]) -> str:
+    """Readable text of `describe`'s output (angles also in degrees)."""
+    import math
+
+    def deg(x: float | None) -> str:
+        return "-" if x is None else f"{x:.9g} rad ({math.degrees(x):.6g} deg)"
+
+    def vec(v: Sequence[float]) -> str:
+        return "[" + ", ".join(f"{x: .12f}" for x in v) + "]"
+
+    lines = [f"scenario  {d['scenario']}  (priority: {' > '.join(d['order'])})"]
+    if d["case"] is not None:
+        lines.append(f"case      {d['case']}")
+    lines.append("RN        " + "\n          ".join(vec(row) for row in d["RN"]))
+    lines += [f"sigma_RN  {vec(d['sigma_RN'])}", f"q_RN      {vec(d['q_RN'])}  (scalar first)",
+              f"psi       {deg(d['psi_rad'])}", f"alpha     {deg(d['alpha_rad'])}",
+              f"incidence {deg(d['incidence_rad'])}", f"slew      {deg(d['slew_rad'])}"]
+    if d["spaces"]:
+        for i, arcs in enumerate(d["spaces"], start=1):
+            text = ", ".join(f"[{lo:.6f}, {hi:.6f}]" for lo, hi in arcs) or "(empty)"
+            lines.append(f"space {i}   {text}")
+    lines.append("requirement  cosine           violation   margin (deg)  holds")
+    for r in d["requirements"]:
+        margin = r.get("margin_rad")
+        m = "-" if margin is None else f"{math.degrees(margin):.6g}"
+        lines.append(f"{r['kind']:<12} {r['cosine']: .12f}  {r['violation']:.3e}   {m:<13} "
+                     f"{'yes' if r['holds'] else 'NO'}")
+    return "\n".join(lines)
+
+
+def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
+    """The campaign sources chosen on the command line."""
+    from comparisons.campaign import Source
+
+    sources = []
+    if args.random:
+        sources.append(Source("random", {"n": args.random, "seed": args.seed}))
+    if args.edge_cases:
+        sources.append(Source("edge_cases"))
+    if args.figure2:
+        sources.append(Source("figure2", {"n_beta": args.figure2, "n_delta": args.figure2}))
+    if args.k_sweep:
+        try:
+            A, B, C = (float(x) for x in args.k_sweep[:3])
+            n = int(args.k_sweep[3])
+        except ValueError:
+            raise InputError("--k-sweep", f"expected A B C N numbers, got {args.k_sweep}") from None
+        sources.append(Source("k_sweep", {"A": A, "B": B, "C": C, "n": n}))
+    if args.scenario:
+        sources.append(Source("files", {"paths": [str(p.resolve()) for p in args.scenario]}))
+    if not sources:
+        raise InputError("scenarios", "choose some: --random N, --edge-cases, --figure2 N, "
+                         "--k-sweep A B C N or --scenario FILE")
+    return tuple(sources)
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """A campaign from the command line's sources and solvers."""
+    from comparisons import campaign
+
+    spec = campaign.CampaignSpec(args.name, sources_of(args), tuple(args.solver or ["analytic"]),
+                                 args.truth, args.chunk_size)
+    directory = _out(args, args.name)
+    result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
+                                   max_chunks=args.max_chunks, progress=not args.quiet)
+    _print_summary(result, directory)
+    if args.report:
+        _report(result, spec, directory)
+    return _campaign_exit(result)
+
+
+def cmd_figures(args: argparse.Namespace) -> int:
+    """The paper's Figures 2, 4 and 5 with the oracle overlaid."""
+    from comparisons import figures
+
+    directory = args.out if args.out is not None else RUNS / "figures"
+    for path in figures.make_figures(directory, args.which, grid=args.grid,
+                                     oracle_grid=args.oracle_grid, oracle_k=args.oracle_k):
+        print(path)
+    return EXIT_OK
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    """The same scenarios under every priority order."""
+    from comparisons import experiment, generators, scenario
+
+    if args.scenario:
+        scenarios = [scenario.load(p) for p in args.scenario]
+    else:
+        scenarios = generators.random_scenarios(args.random, seed=args.seed)
+    result = experiment.run_experiment(scenarios, args.solver, workers=args.workers,
+                                       dask=args.dask)
+    paths = experiment.write_outputs(result, _out(args, args.name))
+    print(paths["md"].read_text().split("\n\n")[1])
+    print(f"written: {', '.join(str(p) for p in paths.values())}")
+    return EXIT_OK
+
+
+def cmd_regress(args: argparse.Namespace) -> int:
+    """The regression campaign against the committed baseline."""
+    from comparisons import campaign, regress
+
+    spec = regress.REGRESSION_SPEC
+    baseline = args.baseline if args.baseline is not None else regress.BASELINE
+    directory = _out(args, spec.name)
+    result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
+                                   progress=not args.quiet)
+    if args.update:
+        path = regress.save_baseline(regress.verdict_table(result.records), spec, baseline)
+        print(f"baseline rewritten: {path}")
+        return EXIT_OK
+    changes = regress.compare(result.records, spec, baseline)
+    for line in changes:
+        print(line)
+    print(f"{len(changes)} verdicts changed against {baseline}")
+    return EXIT_DISAGREE if changes else EXIT_OK
+
+
+COMMANDS = {"run": cmd_run, "solve": cmd_solve, "campaign": cmd_campaign,
+            "figures": cmd_figures, "experiment": cmd_experiment, "regress": cmd_regress}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `xcheck`; returns the exit code."""
     parser = build_parser()
@@ -178,10 +386,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
-    from comparisons import commands
-
     try:
-        return getattr(commands, args.command)(args)
+        return COMMANDS[args.command](args)
     except InputError as exc:
         sys.stderr.write(f"xcheck {args.command}: error: {exc}\n")
         return EXIT_INPUT
