@@ -1,0 +1,304 @@
+"""Verdicts: a candidate solver's answer judged against the truth (the certified oracle).
+
+Outcomes (`OUTCOMES`):
+
+- `agree`: equal violation vectors within tolerance and the same attitude (within
+  `attitude_rad`), and, when the candidate gives an array angle, the array sees the Sun at
+  the target angle (within `alpha_rad`).
+- `worse`: the candidate's violation vector is lexicographically worse; `level` is the first
+  requirement that decides (index into the scenario's requirements, or `len(requirements)`
+  for the array angle) and `amount` how much worse there (cosine units; radians for the
+  alignment and the array).
+- `tie`: equal violations, different attitudes (the slews to both are in `details`).
+- `truth_uncertified`: the oracle failed, is not certified, or the candidate beats it (a
+  candidate better than the truth means the truth failed).
+- `solver_error`: the candidate failed or returned something that is not an attitude.
+- `unsupported`: the candidate cannot express the scenario's priority order.
+
+Tolerances come from `Scenario.tolerances` (defaults in comparisons.scenario.Tolerances):
+
+- `violation` = 1e-8: absolute, on each violation `max(0, lo - c, c - hi)` (cosine units).
+- `alignment_rad` = 1e-7: on the alignment residual angle (the align level compares angles,
+  since 1 - c is quadratic in the angle).
+- `attitude_rad` = 1e-6: attitudes closer than this are the same (agree, not tie).
+- `alpha_rad` = 1e-6: array Sun angle against its target.
+- `psi_rad` = 1e-6: arc sets (Hausdorff distance, measure of the symmetric difference), on
+  top of the sampling oracle's own resolution.
+- `tangency` = 1e-3: an arc boundary where |dc/dpsi| is below this is ill-conditioned (near
+  tangency a cosine error e moves it by about sqrt(e)); such levels are judged by the extrema.
+- `extremum` = 1e-7: critical cosine values (min and max of c over the aligned circle, whose
+  absolute values are the paper's critical K of Eq. 31) against `oracle.extrema`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from comparisons import frames, metrics
+from comparisons.errors import InputError
+from comparisons.scenario import Scenario, dump
+from comparisons.solvers import Solution
+
+OUTCOMES: tuple[str, ...] = (
+    "agree",
+    "worse",
+    "tie",
+    "truth_uncertified",
+    "solver_error",
+    "unsupported",
+)
+
+
+@dataclass
+class Verdict:
+    """The judgement of one candidate on one scenario (see the module docstring)."""
+
+    outcome: str
+    scenario: str
+    reason: str = ""
+    level: int | None = None
+    level_name: str = ""
+    amount: float | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def disagrees(self) -> bool:
+        """True for outcomes that point at the candidate (worse)."""
+        return self.outcome == "worse"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable form."""
+        return {
+            "outcome": self.outcome,
+            "scenario": self.scenario,
+            "reason": self.reason,
+            "level": self.level,
+            "level_name": self.level_name,
+            "amount": self.amount,
+            "details": _jsonable(self.details),
+        }
+
+    def __str__(self) -> str:
+        where = f" at {self.level_name}" if self.level_name else ""
+        by = f" by {self.amount:.3g}" if self.amount is not None else ""
+        why = f": {self.reason}" if self.reason else ""
+        return f"{self.scenario}: {self.outcome}{where}{by}{why}"
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return repr(x)
+    return x
+
+
+def _level_name(scenario: Scenario, level: int) -> str:
+    if level >= len(scenario.requirements):
+        return "array"
+    r = scenario.requirements[level]
+    return f"{level}:{r.name or r.kind}"
+
+
+def _comparable(scenario: Scenario, m: dict[str, Any]) -> tuple[list[float], list[float]]:
+    """Per level the quantity compared and its tolerance: angle for align, else violation."""
+    tol = scenario.tolerances
+    values, tols = [], []
+    for d in m["requirements"]:
+        if d["kind"] == "align":
+            values.append(d["angle_rad"])
+            tols.append(tol.alignment_rad)
+        else:
+            values.append(d["violation"])
+            tols.append(tol.violation)
+    return values, tols
+
+
+def _evaluate(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
+    if s.status != "ok" or s.RN is None:
+        return None
+    try:
+        return metrics.evaluate(scenario, s.RN, s.alpha)
+    except InputError:
+        return None
+
+
+def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
+    """Judge the candidate's attitude (and array angle) against the truth's."""
+    name = scenario.name
+    if candidate.status == "unsupported":
+        return Verdict("unsupported", name, candidate.message or "order not supported")
+    m_c = _evaluate(scenario, candidate)
+    if m_c is None:
+        why = candidate.message or "no valid attitude returned"
+        return Verdict("solver_error", name, why)
+    m_t = _evaluate(scenario, truth)
+    if m_t is None or not truth.certified:
+        why = truth.message or ("truth not certified" if m_t is not None else "truth failed")
+        return Verdict("truth_uncertified", name, why, details={"candidate": m_c})
+    v_c, tols = _comparable(scenario, m_c)
+    v_t, _ = _comparable(scenario, m_t)
+    details: dict[str, Any] = {
+        "violations_candidate": m_c["violations"],
+        "violations_truth": m_t["violations"],
+        "distance_rad": metrics.attitude_distance(candidate.RN, truth.RN),
+        "slew_candidate_rad": m_c["slew_rad"],
+        "slew_truth_rad": m_t["slew_rad"],
+    }
+    for i, (a, b, t) in enumerate(zip(v_c, v_t, tols, strict=True)):
+        if abs(a - b) <= t:
+            continue
+        label = _level_name(scenario, i)
+        if a > b:
+            return Verdict("worse", name, "violation larger than the truth's", i, label, a - b,
+                           details)
+        return Verdict("truth_uncertified", name,
+                       f"candidate better than the truth by {b - a:.3g}: the truth failed",
+                       i, label, a - b, details)
+    if "array_error_rad" in m_c:
+        err = m_c["array_error_rad"]
+        details["array_error_rad"] = err
+        if abs(err) > scenario.tolerances.alpha_rad:
+            n = len(scenario.requirements)
+            return Verdict("worse", name, "array Sun angle off its target", n, "array",
+                           abs(err), details)
+    if details["distance_rad"] <= scenario.tolerances.attitude_rad:
+        return Verdict("agree", name, details=details)
+    return Verdict("tie", name, "different attitude, equal violations", details=details)
+
+
+# --------------------------------------------------------------------------------- spaces
+
+
+def sinusoid(u_B: np.ndarray, w_D: np.ndarray, e_B: np.ndarray) -> tuple[float, float, float]:
+    """(m, p, q) with u . PRV(e, psi) w = m + p cos(psi) + q sin(psi) (paper Eqs. 10-13).
+
+    u_B: body vector; w_D: the inertial vector in D components (DN v_N); e_B: the unit
+    rotation axis (h1). With e = h1: m = (u.e)(w.e), p = u.w - m, q = -u.(e x w); the
+    paper's Eq. 13 coefficients are A = m - p, B = 2 q, C = m + p.
+    """
+    u, w, e = (np.asarray(x, dtype=float) for x in (u_B, w_D, e_B))
+    m = float((u @ e) * (w @ e))
+    return m, float(u @ w) - m, float(-(u @ np.cross(e, w)))
+
+
+def circle_frame(scenario: Scenario, candidate: Solution) -> np.ndarray:
+    """The candidate's D frame (DN) from its own output: RN = PRV(h1, psi) DN."""
+    if candidate.RN is None or candidate.psi is None:
+        raise InputError("candidate", "needs RN and psi to define its circle")
+    h1 = np.asarray(scenario.requirements[0].body_B)
+    return frames.prv(h1, candidate.psi).T @ np.asarray(candidate.RN)
+
+
+def psi_offset(scenario: Scenario, DN: np.ndarray, R0: np.ndarray) -> float:
+    """phi with psi = psi' + phi: the angle of R0 DN^T about h1 (docs/architecture.md), rad."""
+    h1 = np.asarray(scenario.requirements[0].body_B)
+    return frames.angle_about(np.asarray(R0) @ DN.T, h1)
+
+
+def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs) -> float:
+    _, p, q = mpq
+    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi]
+    return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in ends), default=math.inf)
+
+
+def judge_spaces(
+    scenario: Scenario,
+    candidate: Solution,
+    sampled: Solution,
+    extrema: list[tuple[float, float] | None] | None = None,
+) -> Verdict:
+    """Judge the candidate's arcs per level against the sampling oracle's.
+
+    Needs the alignment first. The sampling arcs (its own psi', with `extra["R0"]`) are
+    mapped onto the candidate's psi. A level whose boundaries are near tangency (|dc/dpsi| <
+    `tangency`) is judged by the extrema of its cosine instead (`extrema[i]` = (min, max)
+    from `oracle.extrema` for requirement i), and the verdict says so. Extrema given for a
+    well-conditioned level are checked too.
+    """
+    name = scenario.name
+    tol = scenario.tolerances
+    if scenario.order[:1] != ("align",):
+        return Verdict("unsupported", name, "solution spaces need the alignment first")
+    if candidate.status == "unsupported":
+        return Verdict("unsupported", name, candidate.message or "order not supported")
+    if candidate.status != "ok" or candidate.spaces is None or candidate.psi is None:
+        return Verdict("solver_error", name, candidate.message or "no solution spaces")
+    if sampled.status != "ok" or sampled.spaces is None or "R0" not in sampled.extra:
+        return Verdict("truth_uncertified", name, sampled.message or "sampling failed")
+    DN = circle_frame(scenario, candidate)
+    phi = psi_offset(scenario, DN, np.asarray(sampled.extra["R0"]))
+    resolution = float(sampled.extra.get("resolution_rad", 0.0))
+    space_tol = tol.psi_rad + resolution
+    h1 = np.asarray(scenario.requirements[0].body_B)
+    levels: list[dict[str, Any]] = []
+    worst: tuple[float, int, str] | None = None
+    for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=False)):
+        i = k + 1
+        r = scenario.requirements[i]
+        mapped = [(lo + phi, hi + phi) for lo, hi in arcs_s]
+        mpq = sinusoid(np.asarray(r.body_B), DN @ np.asarray(r.inertial_N), h1)
+        slope = min(_slope_min(mpq, arcs_c), _slope_min(_shift(mpq, phi), arcs_s))
+        d: dict[str, Any] = {
+            "level": i,
+            "hausdorff_rad": metrics.hausdorff_circle(arcs_c, mapped),
+            "symmetric_difference_rad": metrics.symmetric_difference_measure(arcs_c, mapped),
+            "min_boundary_slope": slope,
+            "ill_conditioned": slope < tol.tangency,
+        }
+        amplitude = math.hypot(mpq[1], mpq[2])
+        d["extrema_candidate"] = (mpq[0] - amplitude, mpq[0] + amplitude)
+        if extrema is not None and extrema[i] is not None:
+            d["extrema_oracle"] = tuple(extrema[i])
+            d["extremum_error"] = max(
+                abs(a - b) for a, b in zip(d["extrema_candidate"], extrema[i], strict=True)
+            )
+        levels.append(d)
+        if d["ill_conditioned"]:
+            d["judged_by"] = "extrema"
+            bad = d.get("extremum_error", 0.0) > tol.extremum
+            amount, what = d.get("extremum_error", 0.0), "extrema"
+        else:
+            d["judged_by"] = "arcs"
+            bad = d["hausdorff_rad"] > space_tol or d.get("extremum_error", 0.0) > tol.extremum
+            amount, what = d["hausdorff_rad"], "arcs"
+        if bad and (worst is None or amount > worst[0]):
+            worst = (amount, i, what)
+    details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels}
+    notes = [f"level {d['level']} judged by the extrema (near tangency)" for d in levels
+             if d["ill_conditioned"]]
+    if worst is not None:
+        amount, i, what = worst
+        why = f"{what} differ from the sampling oracle's"
+        return Verdict("worse", name, "; ".join([why, *notes]), i, _level_name(scenario, i),
+                       amount, details)
+    return Verdict("agree", name, "; ".join(notes), details=details)
+
+
+def _shift(mpq: tuple[float, float, float], phi: float) -> tuple[float, float, float]:
+    """The sinusoid in the sampling oracle's psi' = psi - phi."""
+    m, p, q = mpq
+    c, s = math.cos(phi), math.sin(phi)
+    return m, p * c + q * s, q * c - p * s
+
+
+def write_reproducer(scenario: Scenario, verdict: Verdict, folder: str | Path) -> Path:
+    """Write the scenario of a disagreement as `<folder>/<name>.toml`, the verdict in its notes."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in scenario.name) or "case"
+    path = folder / f"{safe}.toml"
+    notes = "\n".join(x for x in (scenario.notes, f"verdict: {verdict}") if x)
+    dump(replace(scenario, notes=notes), path)
+    return path
