@@ -427,6 +427,28 @@ def solve_safely(name: str, scenarios: list[Any]) -> list[Any]:
     return solutions
 
 
+def _solve_indexed(task: tuple[str, int, tuple[Any, ...]]) -> list[Any]:
+    name, _, scenarios = task
+    return solve_safely(name, list(scenarios))
+
+
+def solve_parallel(
+    name: str,
+    scenarios: Sequence[Any],
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    chunk_size: int = 8,
+) -> list[Any]:
+    """Solutions of the named solver for every scenario, in order, solved chunk by chunk on
+    the local pool or a Dask cluster (see map_chunks)."""
+    tasks = [(name, i, tuple(scenarios[i : i + chunk_size]))
+             for i in range(0, len(scenarios), chunk_size)]
+    done = dict((t[1], sols) for t, sols in map_chunks(_solve_indexed, tasks, workers=workers,
+                                                         dask=dask))
+    return [s for i in sorted(done) for s in done[i]]
+
+
 def row_metrics(scenario: Any, candidate: Any, truth: Any) -> dict[str, float]:
     """The candidate's alignment error, incidence, keep margin, slew and array error (rad),
     and its incidence excess over the truth's."""

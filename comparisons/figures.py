@@ -166,3 +166,149 @@ def critical_K(A: float, B: float, C: float) -> dict[str, float]:
     if B * B - 4 * A * C >= 0:
         return {"K+": (root - (A + C)) / 2, "K-": (root + (A + C)) / 2}
     return {"K1-": ((A + C) - root) / 2, "K2-": ((A + C) + root) / 2}
+
+
+# --- data from the solvers --------------------------------------------------------------------
+
+
+def _angle(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Angle between unit vectors, rad, batched over the leading axis (atan2: accurate)."""
+    return np.arctan2(np.linalg.norm(np.cross(u, w), axis=-1), np.sum(u * w, axis=-1))
+
+
+def beta_delta(scenarios: Sequence) -> tuple[np.ndarray, np.ndarray]:
+    """Paper Eq. (22a-b) of align + power scenarios: beta = angle(a_B, h1_B), delta =
+    angle(s_N, hR1_N), rad."""
+    h1 = np.array([s.requirements[0].body_B for s in scenarios])
+    hR = np.array([s.requirements[0].inertial_N for s in scenarios])
+    a = np.array([s.power.body_B for s in scenarios])
+    sun = np.array([s.power.inertial_N for s in scenarios])
+    return _angle(a, h1), _angle(sun, hR)
+
+
+def incidence(scenarios: Sequence, solutions: Sequence) -> np.ndarray:
+    """Sun incidence on the array, rad (the complement of Eq. 22c's angle between a and s),
+    of each solved attitude; NaN where the solver gave no attitude."""
+    from comparisons import metrics
+
+    out = np.full(len(scenarios), np.nan)
+    for i, (s, sol) in enumerate(zip(scenarios, solutions, strict=True)):
+        if sol.status == "ok" and sol.RN is not None:
+            out[i] = metrics.evaluate(s, sol.RN)["incidence_rad"]
+    return out
+
+
+def _grid(scenarios: Sequence, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Put per-scenario values on the (beta, delta) grid the scenarios span."""
+    beta, delta = beta_delta(scenarios)
+    b_axis, b_idx = np.unique(np.round(beta, 9), return_inverse=True)
+    d_axis, d_idx = np.unique(np.round(delta, 9), return_inverse=True)
+    z = np.full((len(b_axis), len(d_axis)), np.nan)
+    z[b_idx, d_idx] = values
+    return b_axis, d_axis, z
+
+
+def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "oracle",
+                 workers: int | None = None) -> Figure2Data:
+    """Incidence maps of Figure 2: analytic on a grid x grid mesh of (beta, delta), Eq. (23)
+    there, and the oracle (and analytic again) on an oracle_grid x oracle_grid mesh."""
+    import analytic
+    from comparisons import campaign, generators
+
+    fine = generators.figure2_grid(grid, grid)
+    beta, delta, g_analytic = _grid(fine, incidence(fine, campaign.solve_safely("analytic",
+                                                                                   fine)))
+    B, D = np.meshgrid(beta, delta, indexing="ij")
+    g_eq23 = np.asarray(analytic.best_incidence(B, D), dtype=float)
+    coarse = generators.figure2_grid(oracle_grid, oracle_grid)
+    oracle_solutions = campaign.solve_parallel(oracle, coarse, workers=workers)
+    beta_o, delta_o, g_oracle = _grid(coarse, incidence(coarse, oracle_solutions))
+    _, _, g_analytic_o = _grid(coarse, incidence(coarse, campaign.solve_safely("analytic",
+                                                                                  coarse)))
+    return Figure2Data(beta, delta, g_analytic, g_eq23, beta_o, delta_o, g_oracle,
+                       g_analytic_o)
+
+
+@dataclass
+class PsiKData:
+    """Psi against K (Figures 4 and 5): analytic arcs per K, the oracle's arc boundaries."""
+
+    abc: tuple[float, float, float]
+    K: np.ndarray
+    arcs: list[Arcs]
+    K_oracle: np.ndarray
+    boundaries_oracle: list[list[float]]
+    hausdorff_rad: list[float]
+
+
+def psi_k_data(abc: tuple[float, float, float], n_analytic: int, n_oracle: int, *,
+               workers: int | None = None) -> PsiKData:
+    """analytic.power_space over K in [0, 1], and the sampling oracle's power-level arcs on
+    scenarios from generators.k_sweep (mapped onto the analytic psi, verdict.psi_offset)."""
+    import analytic
+    from comparisons import campaign, generators, metrics, verdict
+
+    A, B, C = abc
+    K = np.linspace(0.0, 1.0, n_analytic)
+    space = analytic.power_space(np.full_like(K, A), np.full_like(K, B), np.full_like(K, C), K)
+    arcs = [space.to_list(i) for i in range(len(K))]
+    K_o = np.linspace(0.0, 1.0, n_oracle)
+    scenarios = generators.k_sweep(A, B, C, list(K_o))
+    sampled = campaign.solve_parallel("sampling", scenarios, workers=workers)
+    analytic_solutions = campaign.solve_safely("analytic", scenarios)
+    boundaries, distances = [], []
+    for s, samp, ana in zip(scenarios, sampled, analytic_solutions, strict=True):
+        if samp.status != "ok" or ana.status != "ok":
+            boundaries.append([])
+            distances.append(math.nan)
+            continue
+        level = s.order.index("power") - 1
+        phi = verdict.psi_offset(s, verdict.circle_frame(s, ana), np.asarray(samp.extra["R0"]))
+        mapped = [(lo + phi, hi + phi) for lo, hi in samp.spaces[level]]
+        boundaries.append([x for lo, hi in mapped if hi - lo < 2 * math.pi for x in (lo, hi)])
+        distances.append(metrics.hausdorff_circle(ana.spaces[level], mapped))
+    return PsiKData(abc, K, arcs, K_o, boundaries, distances)
+
+
+def make_figures(
+    directory: Path,
+    which: Sequence[str] = ("2", "4", "5"),
+    *,
+    grid: int = 181,
+    oracle_grid: int = 13,
+    oracle_k: int = 21,
+    workers: int | None = None,
+) -> list[Path]:
+    """Draw the chosen figures into `directory` as PNG, with figures.json holding the
+    agreement numbers (max differences in rad, Hausdorff distances of the arcs in rad)."""
+    import json
+
+    directory.mkdir(parents=True, exist_ok=True)
+    paths, numbers = [], {}
+    if "2" in which:
+        d = figure2_data(grid, oracle_grid, workers=workers)
+        paths.append(plot_figure2(d, directory / "figure2.png"))
+        numbers["figure2"] = {
+            "max_abs_analytic_minus_eq23_rad": float(np.nanmax(np.abs(d.gamma_analytic
+                                                                       - d.gamma_eq23))),
+            "max_abs_analytic_minus_oracle_rad": float(np.nanmax(np.abs(d.gamma_analytic_o
+                                                                         - d.gamma_oracle))),
+            "max_gamma_rad": float(np.nanmax(d.gamma_analytic)),
+            "plateau_fraction": float(np.mean(d.gamma_analytic < 1e-9)),
+        }
+    for fig, abc in (("4", FIGURE4_ABC), ("5", FIGURE5_ABC)):
+        if fig not in which:
+            continue
+        d = psi_k_data(abc, 401, oracle_k, workers=workers)
+        crit = critical_K(*abc)
+        paths.append(plot_psi_against_K(d.K, d.arcs, d.K_oracle, d.boundaries_oracle, abc,
+                                        crit, f"Figure {fig}: solution space Psi",
+                                        directory / f"figure{fig}.png"))
+        numbers[f"figure{fig}"] = {
+            "critical_K": crit,
+            "max_hausdorff_rad": float(np.nanmax(d.hausdorff_rad)),
+            "K_oracle": d.K_oracle.tolist(),
+            "hausdorff_rad": d.hausdorff_rad,
+        }
+    (directory / "figures.json").write_text(json.dumps(numbers, indent=2) + "\n")
+    return paths
