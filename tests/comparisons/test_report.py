@@ -1,0 +1,107 @@
+"""Reports and figure helpers: Markdown tables, the worst-case scatter, Psi plotting pieces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from comparisons import figures, report
+from comparisons.campaign import CampaignSpec, Source, summarise
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def rows_with(outcomes: list[str]) -> list[dict]:
+    return [
+        {
+            "chunk": 0,
+            "scenario": f"{i:05d}-s{i}",
+            "solver": "analytic",
+            "verdict": {"outcome": o, "level_name": "1:power" if o == "worse" else "",
+                        "reason": "violation larger" if o == "worse" else ""},
+            "disagreement": o == "worse",
+            "severity": 10.0 ** -i if o == "worse" else 0.0,
+            "metrics": {"incidence_rad": 0.1 * i},
+            "seconds": 0.001,
+        }
+        for i, o in enumerate(outcomes)
+    ]
+
+
+SPEC = CampaignSpec("r", (Source("random", {"n": 4, "seed": 0}),), ("analytic",))
+
+
+def test_markdown_table_shape_and_escaping():
+    text = report.markdown_table(["a", "b"], [[1, "x|y"], [0.000123456, math.nan]])
+    lines = text.splitlines()
+    assert lines[0] == "| a | b |" and lines[1] == "|---|---|"
+    assert lines[2] == "| 1 | x\\|y |" and lines[3] == "| 0.000123 | - |"
+
+
+def test_report_tables_and_scatter(tmp_path):
+    rows = rows_with(["agree", "worse", "tie", "worse"])
+    summary = summarise(rows, SPEC, complete=True)
+    path = report.write_report(tmp_path, summary, rows, SPEC.to_dict(),
+                               {"00001-s1|analytic": "reproducers/analytic/00001-s1.toml"})
+    text = path.read_text()
+    assert "| analytic | 4 | 1 | 1 | 2 | 2 |" in text  # rows, agree, tie, worse, disagreements
+    worst = text.index("00001-s1")
+    assert worst < text.index("00003-s3")  # severity 1e-1 ranks before 1e-3
+    assert "reproducers/analytic/00001-s1.toml" in text
+    assert (tmp_path / report.SCATTER).read_bytes().startswith(PNG)
+
+
+def test_report_without_disagreements_draws_no_scatter(tmp_path):
+    rows = rows_with(["agree", "agree"])
+    report.write_report(tmp_path, summarise(rows, SPEC, True), rows, SPEC.to_dict())
+    assert "every verdict agrees" in (tmp_path / report.REPORT).read_text()
+    assert not (tmp_path / report.SCATTER).exists()
+
+
+def test_critical_K_matches_the_paper():
+    expected = {"K1-": 0.454, "K2-": 0.891}  # the paper's Section 4 text on Figure 5
+    got = figures.critical_K(*figures.FIGURE5_ABC)
+    assert got.keys() == expected.keys()
+    for k, v in expected.items():
+        assert got[k] == pytest.approx(v, abs=6e-4)
+
+
+def test_critical_K_are_where_the_power_parabola_touches_zero():
+    # Delta >= 0 (Figure 4): y-(t) = (A-K)t^2 + Bt + (C-K) has a double root at K = K- (Eq. 29)
+    A, B, C = figures.FIGURE4_ABC
+    crit = figures.critical_K(A, B, C)
+    K = crit["K-"]
+    assert B * B - 4 * (A - K) * (C - K) == pytest.approx(0.0, abs=1e-12)
+    K = crit["K+"]
+    assert B * B - 4 * (A + K) * (C + K) == pytest.approx(0.0, abs=1e-12)
+
+
+@given(
+    lo=st.floats(-math.pi, math.pi, exclude_max=True),
+    length=st.floats(0.0, 2 * math.pi),
+    x=st.floats(-math.pi, math.pi),
+)
+def test_arc_segments_cover_the_same_points(lo, length, x):
+    pieces = figures.arc_segments([(lo, lo + length)])
+    assert all(-math.pi - 1e-12 <= a <= b <= math.pi + 1e-12 for a, b in pieces)
+    assert sum(b - a for a, b in pieces) == pytest.approx(min(length, 2 * math.pi), abs=1e-9)
+    inside_arc = (x - lo) % (2 * math.pi) <= length
+    inside_pieces = any(a <= x <= b for a, b in pieces)
+    # on a boundary rounding may decide either way: skip points within 1e-9 of an end
+    near_end = min(abs(math.remainder(x - lo, 2 * math.pi)),
+                   abs(math.remainder(x - lo - length, 2 * math.pi))) < 1e-9
+    if not near_end:
+        assert inside_arc == inside_pieces
+
+
+def test_psi_plot_is_a_png(tmp_path):
+    K = np.linspace(0, 1, 5)
+    arcs = [[(-0.5, 0.5)], [(2.0, 4.0)], [], [(-math.pi, math.pi)], [(0.1, 0.1)]]
+    path = figures.plot_psi_against_K(K, arcs, K[:2], [[-0.5, 0.5], [2.0]],
+                                      figures.FIGURE4_ABC, {"K-": 0.3}, "test",
+                                      tmp_path / "psi.png")
+    assert path.read_bytes().startswith(PNG)
