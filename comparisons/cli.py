@@ -391,3 +391,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         sys.stderr.write(f"xcheck {args.command}: error: {exc}\n")
         return EXIT_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
