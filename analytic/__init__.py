@@ -1,1 +1,29 @@
-"""Closed-form attitude reference of the paper (Sections 2 to 5), vectorised over batches."""
+"""Closed-form attitude reference of the paper (Sections 2 to 5), vectorised over batches.
+
+Public API (docs/architecture.md): `reference`, the requirements `Align`, `Power`, `KeepIn`,
+`KeepOut`, `ArrayGeometry`, `Reference`, `ArcSet`, `optimal_pra`, `power_space`,
+`keepout_space`, `best_incidence`, `critical_k`, the `frames` conversions and `InputError`.
+"""
+
+from analytic import frames
+from analytic.arcs import ArcSet
+from analytic.errors import InputError
+from analytic.keep import keepout_space
+from analytic.power import best_incidence, critical_k, optimal_pra, power_space
+from analytic.reference import (
+    CASE_NAMES,
+    Align,
+    ArrayGeometry,
+    Case,
+    KeepIn,
+    KeepOut,
+    Power,
+    Reference,
+    reference,
+)
+
+__all__ = [
+    "CASE_NAMES", "Align", "ArcSet", "ArrayGeometry", "Case", "InputError", "KeepIn", "KeepOut",
+    "Power", "Reference", "best_incidence", "critical_k", "frames", "keepout_space",
+    "optimal_pra", "power_space", "reference",
+]

@@ -1,0 +1,64 @@
+"""Section 3, thruster alignment: the frame D of paper Eq. (7) and the circle RN(psi) of Eq. (6).
+
+`DN` is the smallest rotation of the current attitude `BN` that puts the body axis h1 on the
+inertial direction hR1. Eq. (7) computes its axis as a normalised cross product and its angle
+by arccos, which loses up to half the digits near parallel and anti-parallel; here the angle is
+atan2(|h1 x hR1|, h1 . hR1) and the axis is made exactly perpendicular to h1, so the rotated h1
+lands on hR1 to rounding at every angle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic.frames import prv_to_dcm
+
+
+def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.einsum("...i,...i->...", x, y)
+
+
+def safe_unit(v: np.ndarray, fallback: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """v / |v| without overflow or underflow, and a mask of zero vectors (replaced by fallback)."""
+    scale = np.max(np.abs(v), axis=-1, keepdims=True)
+    zero = scale[..., 0] == 0.0
+    w = v / np.where(scale == 0.0, 1.0, scale)
+    w = w / np.sqrt(np.maximum(_dot(w, w), 1e-300))[..., None]
+    return np.where(zero[..., None], fallback, w), zero
+
+
+def perpendicular(u: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit vector u (..., 3), continuous almost everywhere."""
+    k = np.argmin(np.abs(u), axis=-1)
+    axis = np.eye(3)[k]
+    w = np.cross(u, axis)
+    return w / np.linalg.norm(w, axis=-1, keepdims=True)
+
+
+def vector_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Angle (rad, [0, pi]) between unit vectors x and y, accurate at every angle."""
+    return np.arctan2(np.linalg.norm(np.cross(x, y), axis=-1), _dot(x, y))
+
+
+def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
+    """[DN] (..., 3, 3) of paper Eq. (7): BN rotated by the smallest angle so DN^T h1_B = hR1_N.
+
+    `h1_B` body unit vector, `hR1_N` inertial unit vector. When h1 and hR1 are exactly
+    anti-parallel the axis is any perpendicular (`perpendicular(h1_N)`).
+    """
+    h1_N = np.einsum("...ji,...j->...i", BN, h1_B)
+    cross = np.cross(h1_N, hR1_N)
+    phi = np.arctan2(np.linalg.norm(cross, axis=-1), _dot(h1_N, hR1_N))
+    e_N, _ = safe_unit(cross, perpendicular(h1_N))
+    e_N, _ = safe_unit(e_N - _dot(e_N, h1_N)[..., None] * h1_N, perpendicular(h1_N))
+    return BN @ prv_to_dcm(e_N, phi)
+
+
+def aligned_attitude(DN: np.ndarray, h1_B: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """[RN] = PRV(h1_B, psi) [DN] (paper Eqs. 6, 9, 10): the aligned attitude at angle psi (rad)."""
+    return prv_to_dcm(h1_B, psi) @ DN
+
+
+def alignment_error(RN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
+    """Angle (rad) between h1 carried to N by RN and hR1_N, by atan2 (accurate near 0 and pi)."""
+    return vector_angle(np.einsum("...ji,...j->...i", RN, h1_B), hR1_N)

@@ -1,0 +1,75 @@
+"""Priorities on the circle: the lexicographic refinement, paper Eq. (38), and the tie-break.
+
+Every requirement after the alignment is `c(psi) = m + r cos(psi - psi0)` with bounds
+`lo <= c <= hi`. Level by level, the feasible set becomes `S ∩ {lo <= c <= hi}` when that is
+non-empty, and otherwise the minimisers over S of the violation `max(0, lo - c, c - hi)`
+(attained at arc ends or at the interior extrema psi0, psi0 + pi). After the last level the
+reference is the point of S nearest the current attitude (largest trace(RN BN^T)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic.arcs import PI, ArcSet, band
+
+VIOLATION_TIE = 1e-14
+"""Violations (cosine) within this of the least one count as equally good minimisers."""
+
+
+def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """max(0, lo - c, c - hi): how far the cosine c lies outside [lo, hi]."""
+    return np.maximum(0.0, np.maximum(lo - c, c - hi))
+
+
+def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
+                    lo: np.ndarray, hi: np.ndarray) -> ArcSet:
+    """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad).
+
+    r = 0 (c constant over the circle) leaves S unchanged.
+    """
+    ext = np.stack([psi0, psi0 + PI], -1)
+    cand = np.concatenate([S.start, S.stop, ext], -1)
+    ok = np.concatenate([S.valid, S.valid, S.contains(ext)], -1)
+    v = violation(m[..., None] + r[..., None] * np.cos(cand - psi0[..., None]),
+                  lo[..., None], hi[..., None])
+    best = np.where(ok, v, np.inf).min(axis=-1, keepdims=True)
+    pts = ArcSet.points(cand, ok & (v <= best + VIOLATION_TIE))
+    return S.where(r == 0.0, pts)
+
+
+def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
+           hi: np.ndarray) -> tuple[ArcSet, np.ndarray]:
+    """One priority level: (new feasible set, conflict mask where S ∩ band was empty)."""
+    T = S.intersection(band(m, r, psi0, lo, hi))
+    conflict = T.is_empty()
+    if not conflict.any():
+        return T, conflict
+    return T.where(~conflict, least_violating(S, m, r, psi0, lo, hi)), conflict
+
+
+def closest_to(Psi: ArcSet, Theta: ArcSet) -> np.ndarray:
+    """Paper Eq. (38): the psi in Psi (rad) nearest (circular distance) to the set Theta.
+
+    Ties: the first candidate among Psi's interval ends, then points nearest Theta's ends.
+    """
+    ends = np.concatenate([Theta.start, Theta.stop], -1)
+    proj = np.stack([Psi.nearest(ends[..., j]) for j in range(ends.shape[-1])], -1)
+    cand = np.concatenate([Psi.start, Psi.stop, proj], -1)
+    ok = np.concatenate([Psi.valid, Psi.valid, np.concatenate([Theta.valid] * 2, -1)], -1)
+    d = np.where(ok, Theta.distance(cand), np.inf)
+    j = np.argmin(d, axis=-1)[..., None]
+    return np.take_along_axis(cand, j, -1)[..., 0]
+
+
+def nearest_psi(h1_B: np.ndarray, DN: np.ndarray, BN: np.ndarray) -> np.ndarray:
+    """psi (rad) maximising trace(PRV(h1_B, psi) DN BN^T): the aligned attitude nearest BN.
+
+    trace(PRV(h, psi) M) = h.Mh + (tr M - h.Mh) cos(psi) - w sin(psi), w = tr([h~] M).
+    """
+    M = DN @ np.swapaxes(BN, -1, -2)
+    hMh = np.einsum("...i,...ij,...j->...", h1_B, M, h1_B)
+    tr = np.trace(M, axis1=-2, axis2=-1)
+    w = (h1_B[..., 0] * (M[..., 1, 2] - M[..., 2, 1]) + h1_B[..., 1] * (M[..., 2, 0] - M[..., 0, 2])
+         + h1_B[..., 2] * (M[..., 0, 1] - M[..., 1, 0]))
+    return np.arctan2(-w, tr - hMh)

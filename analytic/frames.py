@@ -1,0 +1,124 @@
+"""Attitude parameterisations: DCM, scalar-first quaternion, MRP, principal rotation (PRV).
+
+Conventions (docs/architecture.md): `[XY]` maps Y components to X components (`v_B = BN v_N`);
+quaternions are scalar-first Euler parameters `q = (q0, q1, q2, q3)` with
+`BN = (q0^2 - |q|^2) I + 2 q q^T - 2 q0 [q~]`; MRPs are `sigma = q_vec / (1 + q0)` on the
+shadow set with |sigma| <= 1; the principal rotation by `phi` (rad) about unit `e` is the
+passive `PRV(e, phi) = cos(phi) I + (1 - cos(phi)) e e^T - sin(phi) [e~]`.
+All functions take leading batch axes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def tilde(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrix [v~] (..., 3, 3) with [v~] w = v x w."""
+    v = np.asarray(v, dtype=np.float64)
+    z = np.zeros(v.shape[:-1])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack(
+        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
+
+
+def quat_to_dcm(q: np.ndarray) -> np.ndarray:
+    """DCM (..., 3, 3) of the scalar-first quaternion q (..., 4); q need not be normalised."""
+    q = np.asarray(q, dtype=np.float64)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    q0, v = q[..., 0], q[..., 1:]
+    eye = np.broadcast_to(np.eye(3), (*q.shape[:-1], 3, 3))
+    return (
+        (q0**2 - np.einsum("...i,...i->...", v, v))[..., None, None] * eye
+        + 2.0 * v[..., :, None] * v[..., None, :]
+        - 2.0 * q0[..., None, None] * tilde(v)
+    )
+
+
+def dcm_to_quat(C: np.ndarray) -> np.ndarray:
+    """Scalar-first quaternion (..., 4) with q0 >= 0 of the DCM C (Shepperd's method)."""
+    C = np.asarray(C, dtype=np.float64)
+    tr = np.trace(C, axis1=-2, axis2=-1)
+    c = lambda i, j: C[..., i, j]  # noqa: E731
+    # P = 4 q q^T, each entry from the DCM; the column of the largest diagonal is well scaled.
+    P = np.stack(
+        [
+            np.stack([1 + tr, c(1, 2) - c(2, 1), c(2, 0) - c(0, 2), c(0, 1) - c(1, 0)], -1),
+            np.stack([c(1, 2) - c(2, 1), 1 + 2 * c(0, 0) - tr, c(0, 1) + c(1, 0),
+                      c(2, 0) + c(0, 2)], -1),
+            np.stack([c(2, 0) - c(0, 2), c(0, 1) + c(1, 0), 1 + 2 * c(1, 1) - tr,
+                      c(1, 2) + c(2, 1)], -1),
+            np.stack([c(0, 1) - c(1, 0), c(2, 0) + c(0, 2), c(1, 2) + c(2, 1),
+                      1 + 2 * c(2, 2) - tr], -1),
+        ],
+        -2,
+    )
+    i = np.argmax(np.diagonal(P, axis1=-2, axis2=-1), axis=-1)
+    col = np.take_along_axis(P, i[..., None, None], axis=-1)[..., 0]
+    pii = np.take_along_axis(col, i[..., None], axis=-1)
+    q = col / (2.0 * np.sqrt(pii))
+    q = np.where(q[..., :1] < 0, -q, q)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def quat_to_mrp(q: np.ndarray) -> np.ndarray:
+    """MRP (..., 3) on the shadow set |sigma| <= 1 of the scalar-first quaternion q."""
+    q = np.asarray(q, dtype=np.float64)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    q = np.where(q[..., :1] < 0, -q, q)
+    return q[..., 1:] / (1.0 + q[..., :1])
+
+
+def mrp_to_quat(sigma: np.ndarray) -> np.ndarray:
+    """Scalar-first quaternion (..., 4) of the MRP sigma (..., 3)."""
+    sigma = np.asarray(sigma, dtype=np.float64)
+    s2 = np.einsum("...i,...i->...", sigma, sigma)[..., None]
+    return np.concatenate([(1.0 - s2) / (1.0 + s2), 2.0 * sigma / (1.0 + s2)], axis=-1)
+
+
+def mrp_to_dcm(sigma: np.ndarray) -> np.ndarray:
+    """DCM (..., 3, 3) of the MRP sigma (..., 3)."""
+    return quat_to_dcm(mrp_to_quat(sigma))
+
+
+def dcm_to_mrp(C: np.ndarray) -> np.ndarray:
+    """MRP (..., 3) with |sigma| <= 1 of the DCM C (..., 3, 3)."""
+    return quat_to_mrp(dcm_to_quat(C))
+
+
+def prv_to_quat(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Scalar-first quaternion of the principal rotation by phi (rad) about unit e."""
+    half = 0.5 * np.asarray(phi, dtype=np.float64)[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * e], axis=-1)
+
+
+def prv_to_dcm(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """PRV(e, phi) (..., 3, 3): the passive rotation by phi (rad) about unit e (paper Eq. 10)."""
+    e = np.asarray(e, dtype=np.float64)
+    phi = np.asarray(phi, dtype=np.float64)[..., None, None]
+    eye = np.broadcast_to(np.eye(3), (*e.shape[:-1], 3, 3))
+    return (
+        np.cos(phi) * eye
+        + (1.0 - np.cos(phi)) * e[..., :, None] * e[..., None, :]
+        - np.sin(phi) * tilde(e)
+    )
+
+
+def crp_to_dcm(q: np.ndarray) -> np.ndarray:
+    """DCM (..., 3, 3) of the classical Rodrigues parameters q = tan(phi/2) e (paper Eq. 10)."""
+    q = np.asarray(q, dtype=np.float64)
+    qq = np.einsum("...i,...i->...", q, q)[..., None, None]
+    eye = np.broadcast_to(np.eye(3), (*q.shape[:-1], 3, 3))
+    return ((1.0 - qq) * eye + 2.0 * q[..., :, None] * q[..., None, :] - 2.0 * tilde(q)) / (
+        1.0 + qq
+    )
+
+
+def dcm_to_prv(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Principal axis e (..., 3) and angle phi in [0, pi] (rad) of C; e = x-axis when phi = 0."""
+    q = dcm_to_quat(C)
+    s = np.linalg.norm(q[..., 1:], axis=-1)
+    phi = 2.0 * np.arctan2(s, q[..., 0])
+    e = np.where(s[..., None] > 0, q[..., 1:] / np.where(s > 0, s, 1.0)[..., None], [1.0, 0, 0])
+    return e, phi

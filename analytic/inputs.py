@@ -1,0 +1,54 @@
+"""Validation and normalisation of inputs at the package boundary."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic.errors import InputError
+
+ORTHONORMAL_TOL = 1e-9
+"""Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
+
+
+def as_float(x: object, field: str) -> np.ndarray:
+    """`x` as a finite float64 array, or InputError naming `field`."""
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(field, f"expected numbers, got {x!r}") from exc
+    if not np.all(np.isfinite(a)):
+        raise InputError(field, "must be finite (found NaN or infinity)")
+    return a
+
+
+def unit_vectors(v: object, field: str) -> np.ndarray:
+    """Unit vectors (..., 3) from any finite non-zero vectors, overflow- and underflow-free."""
+    a = as_float(v, field)
+    if a.ndim == 0 or a.shape[-1] != 3:
+        raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
+    scale = np.max(np.abs(a), axis=-1, keepdims=True)
+    if np.any(scale == 0.0):
+        raise InputError(field, "zero vector has no direction")
+    a = a / scale
+    return a / np.sqrt(np.einsum("...i,...i->...", a, a))[..., None]
+
+
+def angles(x: object, field: str, low: float, high: float) -> np.ndarray:
+    """Finite values in [low, high], or InputError naming `field`."""
+    a = as_float(x, field)
+    if np.any((a < low) | (a > high)):
+        raise InputError(field, f"must lie in [{low:g}, {high:g}], got {a[(a < low) | (a > high)]}")
+    return a
+
+
+def dcm(BN: object, field: str = "BN") -> np.ndarray:
+    """A proper orthonormal DCM (..., 3, 3) within ORTHONORMAL_TOL, or InputError."""
+    a = as_float(BN, field)
+    if a.ndim < 2 or a.shape[-2:] != (3, 3):
+        raise InputError(field, f"expected matrices of shape (..., 3, 3), got shape {a.shape}")
+    err = np.abs(a @ np.swapaxes(a, -1, -2) - np.eye(3))
+    if np.any(err > ORTHONORMAL_TOL):
+        raise InputError(field, f"not orthonormal (|BN BN^T - I| up to {err.max():.3g})")
+    if np.any(np.linalg.det(a) < 0):
+        raise InputError(field, "not a rotation (determinant -1)")
+    return a

@@ -1,0 +1,31 @@
+"""Section 4, keep-in / keep-out: Algorithm 3 (space Theta) on the aligned circle.
+
+g(psi) = (D t^2 + E t + F)/(1 + t^2) = m + r cos(psi - psi0), and Theta = {g >= Q}
+(Eq. 37, Q = cos(theta)). A keep-out cone about a direction is the keep-in form about the
+opposite direction (paper Eq. 5 note), which is how Eq. (21) treats the Sun.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic.arcs import ArcSet, band
+from analytic.choice import least_violating
+from analytic.coefficients import sinusoid
+from analytic.inputs import angles, as_float
+
+
+def keepout_space(D: object, E: object, F: object, Q: object) -> ArcSet:
+    """Algorithm 3: Theta = {psi : g(psi) >= Q} (rad), Q = cos(theta) in [-1, 1].
+
+    When Theta is empty it is the maximiser [psi*, psi*] of g, the least-violating attitude
+    (corrected; the printed listing returns the minimiser of |g|, see docs/errata.md).
+    """
+    D, E, F, Q = np.broadcast_arrays(*(as_float(x, n) for x, n in ((D, "D"), (E, "E"),
+                                                                   (F, "F"))),
+                                     angles(Q, "Q", -1.0, 1.0))
+    m, r, psi0 = sinusoid(D, E, F)
+    S = ArcSet.circle(D.shape)
+    hi = np.full(D.shape, 2.0)
+    T = S.intersection(band(m, r, psi0, Q, hi))
+    return T.where(~T.is_empty(), least_violating(S, m, r, psi0, Q, hi))

@@ -1,0 +1,82 @@
+"""Sections 3, 4, power: Algorithm 1 (optimal PRA), Algorithm 2 (space Psi), Eqs. (22, 23, 31).
+
+f(psi) = a . RN(psi) s = m + r cos(psi - psi0) on the aligned circle (see coefficients), whose
+range is [cos(beta + delta), cos(beta - delta)]. Everything is computed on the sinusoid, which
+covers every branch of the published t = tan(psi/2) listings (A = 0, B = 0, Delta = 0, psi = pi).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analytic.arcs import PI, ArcSet, band, wrap
+from analytic.choice import least_violating
+from analytic.coefficients import sinusoid
+from analytic.inputs import angles, as_float
+
+
+def _abc(A: object, B: object, C: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return tuple(np.broadcast_arrays(*(as_float(x, n) for x, n in ((A, "A"), (B, "B"),
+                                                                   (C, "C")))))
+
+
+def optimal_pra(A: object, B: object, C: object) -> np.ndarray:
+    """Algorithm 1: the principal rotation angles psi (..., 2) (rad) that minimise |f|.
+
+    f = (A t^2 + B t + C)/(1 + t^2), t = tan(psi/2). When f has zeros (Delta = B^2 - 4AC >= 0)
+    these are the two roots of Eq. (17) (equal when Delta = 0, one of them pi when A = 0);
+    otherwise both entries are the minimiser of |f| of Eq. (19). f constant (A = C, B = 0): 0.
+    """
+    m, r, psi0 = sinusoid(*_abc(A, B, C))
+    rs = np.where(r > 0, r, 1.0)
+    roots = np.abs(m) <= r
+    half = np.arccos(np.clip(-m / rs, -1.0, 1.0))
+    far = np.where(m > 0, psi0 + PI, psi0)
+    p1 = np.where(roots, psi0 - half, far)
+    p2 = np.where(roots, psi0 + half, far)
+    const = r == 0
+    return wrap(np.stack([np.where(const, 0.0, p1), np.where(const, 0.0, p2)], -1))
+
+
+def critical_k(A: object, B: object, C: object) -> tuple[np.ndarray, ...]:
+    """Eq. (31) after Algorithm 2's sign normalisation A >= 0: (K1+, K2+, K1-, K2-), each pair
+    sorted ascending. K-: m -+ r, the extrema of f; K+: -m -+ r, those of -f (m, r as sinusoid).
+    """
+    A, B, C = _abc(A, B, C)
+    sign = np.where(A < 0, -1.0, 1.0)
+    m, r, _ = sinusoid(sign * A, sign * B, sign * C)
+    return -m - r, -m + r, m - r, m + r
+
+
+def power_space(A: object, B: object, C: object, K: object) -> ArcSet:
+    """Algorithm 2: Psi = {psi : -K <= f(psi) <= K} (rad), K = sin(gamma) in [0, 1].
+
+    When Psi is empty (K below min |f|) it is the minimiser [psi_min, psi_min] of |f|, as in the
+    paper.
+    """
+    A, B, C, K = np.broadcast_arrays(*_abc(A, B, C), angles(K, "K", 0.0, 1.0))
+    m, r, psi0 = sinusoid(A, B, C)
+    S = ArcSet.circle(A.shape)
+    T = S.intersection(band(m, r, psi0, -K, K))
+    return T.where(~T.is_empty(), least_violating(S, m, r, psi0, -K, K))
+
+
+def incidence(a: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Sun incidence gamma = arcsin|a . s| (rad) on an array with drive axis a (unit vectors)."""
+    return np.arctan2(np.abs(np.einsum("...i,...i->...", a, s)),
+                      np.linalg.norm(np.cross(a, s), axis=-1))
+
+
+def best_incidence(beta: object, delta: object) -> np.ndarray:
+    """Eq. (23): the least incidence gamma (rad) on the aligned circle, given beta and delta.
+
+    beta = angle(a, h1), delta = angle(s, hR1) (Eq. 22), both in [0, pi]; gamma is the distance
+    of the range [|beta - delta|, min(beta + delta, 2 pi - beta - delta)] of angle(a, s) from
+    pi/2, which is Eq. (23)'s four cases written as one maximum.
+    """
+    beta = angles(beta, "beta", 0.0, PI)
+    delta = angles(delta, "delta", 0.0, PI)
+    h = 0.5 * PI
+    return np.maximum.reduce([np.zeros(np.broadcast_shapes(beta.shape, delta.shape)),
+                              h - beta - delta, delta - beta - h, beta - delta - h,
+                              beta + delta - 3.0 * h])

@@ -1,0 +1,335 @@
+"""The whole problem: `reference(BN, requirements, array)` (paper Sections 3 to 5), batched.
+
+Supported priority orders (the order is shared by the batch; any other order raises
+InputError with field "requirements"):
+- the alignment first, then any sequence of power, keep-in and keep-out requirements (the
+  paper's order, alignment-keep-power, several cones): lexicographic on the aligned circle;
+- power first, then the alignment kept as close as possible, then the rest: if the power band
+  meets the aligned circle this is the alignment-first problem; otherwise the best attitude of
+  the circle is tilted by gamma_best - gamma_max about s x a, which holds power with the
+  least alignment error (Eq. 23 gap); the later requirements are then only evaluated.
+Ties after the last level: the point nearest the current attitude (largest trace(RN BN^T)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from analytic import frames
+from analytic.alignment import (
+    align_frame,
+    aligned_attitude,
+    alignment_error,
+    perpendicular,
+    safe_unit,
+)
+from analytic.arcs import TWO_PI, ArcSet, band, concatenate
+from analytic.array import array_reference
+from analytic.choice import nearest_psi, refine, violation
+from analytic.coefficients import circle_coefficients
+from analytic.errors import InputError
+from analytic.inputs import angles, as_float, dcm, unit_vectors
+from analytic.power import incidence
+
+HOLD_TOL = 1e-12
+"""A requirement holds when its violation (cosine) is at most this."""
+PERPENDICULAR_TOL = 1e-6
+"""Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
+CHUNK = 32768
+"""Scenarios solved per chunk (bounds memory, keeps the working set in cache)."""
+
+
+@dataclass(frozen=True)
+class Align:
+    """Alignment (Eq. 2): body u_B (h1) on inertial v_N (hR1)."""
+
+    u_B: object
+    v_N: object
+    kind = "align"
+
+
+@dataclass(frozen=True)
+class Power:
+    """Sun incidence (Eqs. 3, 24): |u_B . RN v_N| <= K, u_B the drive axis a, v_N the Sun s."""
+
+    u_B: object
+    v_N: object
+    K: object = 0.0
+    kind = "power"
+
+
+@dataclass(frozen=True)
+class KeepIn:
+    """Keep-in cone (Eq. 5): u_B . RN v_N >= cos(theta), theta in [0, pi] (rad)."""
+
+    u_B: object
+    v_N: object
+    theta: object
+    kind = "keep_in"
+
+
+@dataclass(frozen=True)
+class KeepOut:
+    """Keep-out cone: u_B . RN v_N <= cos(theta), theta in [0, pi] (rad)."""
+
+    u_B: object
+    v_N: object
+    theta: object
+    kind = "keep_out"
+
+
+@dataclass(frozen=True)
+class ArrayGeometry:
+    """Section 5 inputs: zero direction b_B (unit, perpendicular to the power requirement's
+    drive axis within PERPENDICULAR_TOL), current array angle (rad), optional desired Sun angle
+    sigma on the array in [0, pi/2] (rad, Eq. 42)."""
+
+    b_B: object
+    alpha_current: object = 0.0
+    sigma: object | None = None
+
+
+class Case(IntEnum):
+    """Which branch of the paper's algorithms a level falls into (on the circle, alone)."""
+
+    ALIGNED = 0
+    """Alignment exact (Eq. 7)."""
+    ALIGN_RELAXED = 1
+    """Power first and the band misses the aligned circle: the alignment is relaxed."""
+    EMPTY = 2
+    """Band empty: Alg. 1 Delta < 0 / Alg. 2 [psi_min, psi_min] (Eq. 19) / Alg. 3 empty Theta."""
+    ONE_POINT = 3
+    """Band is one point: tangency (Delta = 0 at K = 0, or K = K1-)."""
+    TWO_POINTS = 4
+    """Band is two points: K = 0 with Delta > 0, the two roots of Eq. (17)."""
+    ONE_ARC = 5
+    """One arc (Alg. 2 [psi1-, psi2-] or merged; Alg. 3 one arc)."""
+    TWO_ARCS = 6
+    """Two arcs (Alg. 2 Delta > 0 with K < K1+, Figures 3, 4)."""
+    CIRCLE = 7
+    """Whole circle (K >= max |f|; Alg. 3 Delta_KO < 0 with D > Q)."""
+    CONSTANT = 8
+    """The requirement does not depend on psi (A = C, B = 0)."""
+
+
+CASE_NAMES = {c.value: c.name.lower() for c in Case}
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Result of `reference` for a batch of shape (...); n requirements. Angles in rad.
+
+    RN, sigma_RN, q_RN (scalar first): reference attitude; DN: the Eq. (7) frame; psi: angle
+    on the circle RN = PRV(h1_B, psi) DN; spaces: one ArcSet per requirement after the
+    alignment, the feasible set after that level; cosine, violation, margin (min(c - lo,
+    hi - c), positive inside), holds, case (Case codes), conflict (the level's band missed the
+    set of the levels above, Eq. 38): (..., n). gamma: achieved incidence arcsin|a . s| of the
+    first power requirement (None without one); alignment_error: angle(h1, hR1); alpha,
+    b_R_B, epsilon, array_flag: Section 5 (None without `array`); supported: all True (an
+    unsupported order raises).
+    """
+
+    kinds: tuple[str, ...]
+    RN: np.ndarray
+    sigma_RN: np.ndarray
+    q_RN: np.ndarray
+    DN: np.ndarray
+    psi: np.ndarray
+    spaces: tuple[ArcSet, ...]
+    cosine: np.ndarray
+    violation: np.ndarray
+    margin: np.ndarray
+    holds: np.ndarray
+    case: np.ndarray
+    conflict: np.ndarray
+    alignment_error: np.ndarray
+    gamma: np.ndarray | None
+    alpha: np.ndarray | None
+    b_R_B: np.ndarray | None
+    epsilon: np.ndarray | None
+    array_flag: np.ndarray | None
+    supported: np.ndarray
+
+
+def _order(requirements: list) -> int:
+    """Index of the alignment, or InputError for an order without a closed form."""
+    kinds = [getattr(r, "kind", None) for r in requirements]
+    for i, k in enumerate(kinds):
+        if k not in ("align", "power", "keep_in", "keep_out"):
+            raise InputError(f"requirements[{i}]", f"not an analytic requirement: {k!r}")
+    if kinds[:1] == ["align"] and "align" not in kinds[1:]:
+        return 0
+    if kinds[:2] == ["power", "align"] and "align" not in kinds[2:]:
+        return 1
+    raise InputError("requirements", f"order {kinds} not supported analytically: supported are "
+                     "align first (then power/keep_in/keep_out in any order) and power, align, "
+                     "...; use the oracle")
+
+
+def _bounds(req: object, field: str) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(req, Align):
+        return np.array(1.0), np.array(1.0)
+    if isinstance(req, Power):
+        K = angles(req.K, f"{field}.K", 0.0, 1.0)
+        return -K, K
+    theta = angles(req.theta, f"{field}.theta", 0.0, np.pi)
+    if isinstance(req, KeepIn):
+        return np.cos(theta), np.full(theta.shape, 2.0)
+    return np.full(theta.shape, -2.0), np.cos(theta)
+
+
+def _shape_case(S: ArcSet, r: np.ndarray) -> np.ndarray:
+    _lo, length, valid = S.arcs()
+    n = valid.sum(-1)
+    points = (np.where(valid, length, 0.0) == 0).all(-1)
+    full = (np.where(valid, length, 0.0) >= TWO_PI).any(-1)
+    case = np.select(
+        [r == 0, n == 0, full, points & (n == 1), points & (n == 2), n == 1],
+        [Case.CONSTANT, Case.EMPTY, Case.CIRCLE, Case.ONE_POINT, Case.TWO_POINTS, Case.ONE_ARC],
+        Case.TWO_ARCS,
+    )
+    return case.astype(np.int8)
+
+
+def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """RN turned by gamma - arcsin(K) about sign(a.s) a x s: the least tilt that holds power."""
+    s_R = np.einsum("...ij,...j->...i", RN, s_N)
+    sa = np.einsum("...i,...i->...", a_B, s_R)
+    n, _ = safe_unit(np.where(sa[..., None] < 0, -1.0, 1.0) * np.cross(a_B, s_R),
+                     perpendicular(a_B))
+    phi = np.maximum(incidence(a_B, s_R) - np.arcsin(K), 0.0)
+    return frames.prv_to_dcm(n, -phi) @ RN
+
+
+def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> dict:
+    """Flat batch (N,): reqs = [(req, u_B, v_N, lo, hi)], ia = index of the alignment."""
+    h1_B, hR1_N = reqs[ia][1], reqs[ia][2]
+    DN = align_frame(BN, h1_B, hR1_N)
+    N = BN.shape[0]
+    S = ArcSet.circle((N,))
+    spaces, cases, conflicts = [], [], []
+    for i, (_req, u, v, lo, hi) in enumerate(reqs):
+        if i == ia:
+            continue
+        m, p, q = circle_coefficients(u, v, h1_B, DN)
+        r, psi0 = np.hypot(p, q), np.arctan2(q, p)
+        cases.append(_shape_case(band(m, r, psi0, lo, hi), r))
+        S, conflict = refine(S, m, r, psi0, lo, hi)
+        spaces.append(S)
+        conflicts.append(conflict)
+    psi = S.nearest(nearest_psi(h1_B, DN, BN))
+    RN = aligned_attitude(DN, h1_B, psi)
+    align_case = np.full(N, Case.ALIGNED, np.int8)
+    if ia == 1:
+        relaxed = conflicts[0]
+        K = reqs[0][4]
+        RN = np.where(relaxed[:, None, None], _tilt(RN, reqs[0][1], reqs[0][2], K), RN)
+        align_case = np.where(relaxed, Case.ALIGN_RELAXED, Case.ALIGNED).astype(np.int8)
+    cases.insert(ia, align_case)
+    conflicts.insert(ia, np.zeros(N, bool))
+    cos = np.stack([np.einsum("ni,nij,nj->n", u, RN, v) for _, u, v, _, _ in reqs], -1)
+    lo = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs], -1)
+    hi = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs], -1)
+    out = dict(RN=RN, DN=DN, psi=psi, spaces=spaces, cosine=cos,
+               violation=violation(cos, lo, hi), margin=np.minimum(cos - lo, hi - cos),
+               case=np.stack(cases, -1), conflict=np.stack(conflicts, -1),
+               alignment_error=alignment_error(RN, h1_B, hR1_N))
+    ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), None)
+    if ip is not None:
+        s_R = np.einsum("nij,nj->ni", RN, reqs[ip][2])
+        out["gamma"] = incidence(reqs[ip][1], s_R)
+        if array is not None:
+            b_B, alpha_current, sigma = array
+            alpha, b_R, eps, flag = array_reference(reqs[ip][1], b_B, s_R, alpha_current, sigma)
+            out.update(alpha=alpha, b_R_B=b_R, epsilon=eps, array_flag=flag)
+    return out
+
+
+def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
+    b = unit_vectors(array.b_B, "array.b_B")
+    a, b = np.broadcast_arrays(a_B, b)
+    ab = np.einsum("...i,...i->...", a, b)
+    if np.any(np.abs(ab) > PERPENDICULAR_TOL):
+        raise InputError("array.b_B", f"not perpendicular to the drive axis (|a . b| up to "
+                         f"{np.abs(ab).max():.3g} > {PERPENDICULAR_TOL:g})")
+    b = unit_vectors(b - ab[..., None] * a, "array.b_B")
+    alpha = as_float(array.alpha_current, "array.alpha_current")
+    sigma = None if array.sigma is None else angles(array.sigma, "array.sigma", 0.0, np.pi / 2)
+    return b, alpha, sigma
+
+
+def reference(BN: object, requirements: list, array: ArrayGeometry | None = None) -> Reference:
+    """The analytic reference for every scenario of a batch (paper Sections 3 to 5).
+
+    BN (..., 3, 3) current attitude [BN]; requirements: Align, Power, KeepIn, KeepOut in
+    priority order, fields broadcasting with BN's batch shape (vectors normalised on the way
+    in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis).
+    """
+    requirements = list(requirements)
+    if not requirements:
+        raise InputError("requirements", "empty: at least an alignment is needed")
+    ia = _order(requirements)
+    BN = dcm(BN, "BN")
+    parsed = []
+    for i, req in enumerate(requirements):
+        f = f"requirements[{i}]"
+        lo, hi = _bounds(req, f)
+        parsed.append((req, unit_vectors(req.u_B, f"{f}.u_B"), unit_vectors(req.v_N, f"{f}.v_N"),
+                       lo, hi))
+    arr = None
+    if array is not None:
+        ip = next((i for i, r in enumerate(requirements) if isinstance(r, Power)), None)
+        if ip is None:
+            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
+        arr = _array_inputs(array, parsed[ip][1])
+    shapes = [BN.shape[:-2]] + [x.shape[:-1] for p in parsed for x in p[1:3]]
+    shapes += [np.shape(x) for p in parsed for x in p[3:]]
+    if arr is not None:
+        shapes += [arr[0].shape[:-1], np.shape(arr[1])] + ([] if arr[2] is None
+                                                           else [np.shape(arr[2])])
+    try:
+        batch = np.broadcast_shapes(*shapes)
+    except ValueError as exc:
+        raise InputError("requirements", f"batch shapes do not broadcast: {shapes}") from exc
+    N = int(np.prod(batch))
+
+    def flat(x: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
+        return np.ascontiguousarray(np.broadcast_to(x, batch + tail).reshape((N, *tail)))
+
+    BNf = flat(BN, (3, 3))
+    reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
+    arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
+                                     None if arr[2] is None else flat(arr[2]))
+    parts = []
+    for s in range(0, max(N, 1), CHUNK):
+        sl = slice(s, min(s + CHUNK, N))
+        parts.append(_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl])
+                                      for r, u, v, lo, hi in reqs],
+                            ia, None if arrf is None else
+                            (arrf[0][sl], arrf[1][sl], None if arrf[2] is None else arrf[2][sl])))
+
+    def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
+        if key not in parts[0]:
+            return None
+        return np.concatenate([p[key] for p in parts]).reshape(batch + tail)
+
+    n = len(requirements)
+    RN = cat("RN", (3, 3))
+    q = frames.dcm_to_quat(RN)
+    spaces = tuple(concatenate([p["spaces"][j] for p in parts]).reshape(batch)
+                   for j in range(n - 1))
+    return Reference(
+        kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=frames.quat_to_mrp(q),
+        q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
+        violation=cat("violation", (n,)), margin=cat("margin", (n,)),
+        holds=cat("violation", (n,)) <= HOLD_TOL, case=cat("case", (n,)),
+        conflict=cat("conflict", (n,)), alignment_error=cat("alignment_error"),
+        gamma=cat("gamma"), alpha=cat("alpha"), b_R_B=cat("b_R_B", (3,)),
+        epsilon=cat("epsilon"), array_flag=cat("array_flag"),
+        supported=np.ones(batch, bool),
+    )
+
+
