@@ -1,1 +1,12 @@
-"""Numerical truth for prioritised pointing problems: IPOPT, a convex bound and sampling."""
+"""Numerical truth for prioritised pointing problems: IPOPT, a convex bound and sampling.
+
+Independent of `analytic/`: no closed forms of the paper, only the full attitude (a unit
+quaternion), the requirement cosines of Eq. (1) and generic solvers.
+"""
+
+from oracle.errors import InputError
+from oracle.problem import Problem, Requirement
+from oracle.results import Level, Solution
+from oracle.solve import solve
+
+__all__ = ["InputError", "Level", "Problem", "Requirement", "Solution", "solve"]

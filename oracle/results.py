@@ -1,0 +1,120 @@
+"""Result objects of the oracle: readable when printed, `to_dict()` JSON-serialisable."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _plain(x: object) -> object:
+    """numpy scalars and arrays to Python floats and lists, recursively."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    return x
+
+
+def _fmt(x: float | None) -> str:
+    return "-" if x is None else f"{x:.3e}"
+
+
+@dataclass
+class Level:
+    """One lexicographic level.
+
+    index: requirement index (None for the tie-break); kind: requirement kind or "tie_break";
+    value: the level's optimum, the requirement's violation at the level's best attitude
+    (tie-break: 1 - (q_RN . q_BN)^2 = sin^2(slew/2), slew the rotation angle from [BN]);
+    violation: the same quantity at the final attitude; status: IPOPT return status of the best
+    run, or "trivial" (a top alignment, always exactly achievable) or "pinned" (the attitude was
+    already unique, see `oracle.solve`); iterations: IPOPT iterations of the best run;
+    solves: IPOPT runs spent; residual: largest excess of the best attitude over the held rows
+    (cosine units); bound: the convex relaxation's lower bound on value (None if not computed);
+    gap: value - bound; certified: gap <= tolerance (or, for pinned levels, the certificate of
+    the level that pinned it); bound_status: conic solver status; rank: rank of the relaxed Z;
+    optima: distinct local optima found, [(value, q_RN), ...] best first.
+    """
+
+    index: int | None
+    kind: str
+    value: float
+    violation: float = float("nan")
+    status: str = ""
+    iterations: int = 0
+    solves: int = 0
+    residual: float = 0.0
+    bound: float | None = None
+    gap: float | None = None
+    certified: bool = False
+    bound_status: str = ""
+    rank: int = 0
+    optima: list[tuple[float, np.ndarray]] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable copy (quaternions as lists)."""
+        d = {k: getattr(self, k) for k in (
+            "index", "kind", "value", "violation", "status", "iterations", "solves", "residual",
+            "bound", "gap", "certified", "bound_status", "rank")}
+        d["optima"] = [{"value": v, "q_RN": q} for v, q in self.optima]
+        return _plain(d)
+
+    def __str__(self) -> str:
+        name = "tie-break" if self.index is None else f"{self.index}:{self.kind}"
+        return (f"{name:<12} value {_fmt(self.value)} bound {_fmt(self.bound)} gap "
+                f"{_fmt(self.gap)} {'certified' if self.certified else 'UNCERTIFIED'} "
+                f"[{self.status}, {self.iterations} it, {self.solves} solves, "
+                f"{len(self.optima)} optima]")
+
+
+@dataclass
+class Solution:
+    """The oracle's lexicographic optimum and its evidence.
+
+    levels: one Level per requirement, priority order; tie_break: the final level (None if off);
+    RN: reference DCM [RN]; sigma_RN: its MRP (|sigma| <= 1); q_RN: its scalar-first quaternion
+    (q0 >= 0); violations: each requirement's violation at RN; certified: every requirement level
+    certified; alignment_residual: largest angle (rad) between u_B and [RN] v_N over the held
+    alignments (None without one); local_optima: distinct optima of the last solved level.
+    """
+
+    levels: list[Level]
+    tie_break: Level | None
+    RN: np.ndarray
+    sigma_RN: np.ndarray
+    q_RN: np.ndarray
+    violations: np.ndarray
+    certified: bool
+    alignment_residual: float | None
+    local_optima: list[np.ndarray]
+
+    @property
+    def solves(self) -> int:
+        """IPOPT runs spent on the whole problem."""
+        return sum(lv.solves for lv in self.all_levels)
+
+    @property
+    def all_levels(self) -> list[Level]:
+        """The requirement levels followed by the tie-break, if any."""
+        return self.levels + ([self.tie_break] if self.tie_break is not None else [])
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable copy."""
+        return _plain({
+            "levels": [lv.to_dict() for lv in self.levels],
+            "tie_break": None if self.tie_break is None else self.tie_break.to_dict(),
+            "RN": self.RN, "sigma_RN": self.sigma_RN, "q_RN": self.q_RN,
+            "violations": self.violations, "certified": self.certified,
+            "alignment_residual": self.alignment_residual, "local_optima": self.local_optima,
+            "solves": self.solves})
+
+    def __str__(self) -> str:
+        head = (f"oracle solution ({'certified' if self.certified else 'UNCERTIFIED'}), "
+                f"q_RN = {np.array2string(self.q_RN, precision=9)}, "
+                f"alignment residual {_fmt(self.alignment_residual)} rad")
+        return "\n".join([head, *(f"  {lv}" for lv in self.all_levels)])

@@ -1,0 +1,272 @@
+"""The lexicographic solve: level by level, IPOPT for the optimum, the convex bound as evidence.
+
+Level k minimises the violation of requirement k over the attitudes that keep every earlier
+level at its optimum. Holding rules (why: exactness and IPOPT's constraint qualifications):
+
+- A level whose optimum is zero (up to ZERO_TOL) is held exactly, lo <= c <= hi, with bounds
+  that can never bind (lo <= -1, hi >= 1) dropped. A held alignment (c = 1, where the gradient
+  of c vanishes) is held in the regular form p1 . C v = 0, p2 . C v = 0, u . C v >= 0 with
+  (p1, p2) an orthonormal pair perpendicular to u_B, whose gradients are independent there.
+- A level with a positive optimum v (infeasible: the violation is minimised, not an error) is
+  held as lo - v - hold_tol <= c <= hi + v + hold_tol. Such a minimum is generically a single
+  attitude, and a tolerance band around a minimum is sqrt(hold_tol) wide, which later levels
+  would exploit. So when the level is certified and its relaxation has a rank-one optimum at
+  the NLP's attitude (an interior-point conic solver returns the relative interior of the
+  optimal face, so rank one means a unique minimiser), every later level is *pinned*: evaluated
+  at that attitude, which is then the exact lexicographic solution, and inherits its
+  certificate.
+- The relaxation holds the NLP's values (plus hold_tol), never its own optima: the NLP's values
+  are attained, hence no smaller than the true ones, so the relaxed set contains the true
+  lexicographic set and each bound stays a valid lower bound.
+
+A top-priority alignment is always exactly achievable; its level is "trivial" (the smallest
+rotation of [BN] that aligns, by quaternion composition) and the relaxation is restricted to
+its plane of quaternions. After the last requirement the tie-break level maximises
+trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
+
+Multistart: the warm starts (the previous level's optima, or q_BN) first; the deterministic
+super-Fibonacci set only when the bound does not certify them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from oracle.attitude import (
+    aligned_quaternion,
+    angle_between,
+    attitude_distance,
+    cosine_form,
+    dcm_from_quaternion,
+    mrp_from_quaternion,
+    quaternion_from_dcm,
+    super_fibonacci,
+)
+from oracle.bound import BoundResult, aligned_basis, relax_level
+from oracle.errors import InputError
+from oracle.nlp import NLPResult, Row, solve_level
+from oracle.problem import Problem, Requirement
+from oracle.results import Level, Solution
+
+DEFAULT_STARTS = 8
+ZERO_TOL = 1e-11
+"""A level optimum at most this (cosine units) is an exactly satisfied requirement."""
+FEAS_TOL = 1e-9
+"""Largest excess over the held rows for an IPOPT run to count."""
+DISTINCT_ANGLE = 1e-6
+"""Attitudes further apart than this (rad) are distinct local optima."""
+PIN_ANGLE = 1e-3
+"""Largest angle (rad) between the relaxed and the NLP attitude for a pin."""
+
+
+def perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal p1, p2 with p1 . u = p2 . u = 0 (u unit)."""
+    p1 = np.cross(u, np.eye(3)[int(np.argmin(np.abs(u)))])
+    p1 /= np.linalg.norm(p1)
+    return p1, np.cross(u, p1)
+
+
+def alignment_rows(u: np.ndarray, v: np.ndarray) -> list[Row]:
+    """Regular form of u . C v = 1: p1 . C v = 0, p2 . C v = 0, u . C v >= 0."""
+    p1, p2 = perpendicular_pair(u)
+    return [Row(cosine_form(np.outer(p1, v)), 0.0, 0.0),
+            Row(cosine_form(np.outer(p2, v)), 0.0, 0.0),
+            Row(cosine_form(np.outer(u, v)), 0.0, np.inf)]
+
+
+def effective_row(req: Requirement, slack: float = 0.0) -> Row:
+    """lo - slack <= c <= hi + slack with bounds that cannot bind (beyond +-1) made infinite."""
+    lo, hi = req.lo - slack, req.hi + slack
+    return Row(req.form(), lo if lo > -1.0 else -np.inf, hi if hi < 1.0 else np.inf)
+
+
+def exact_rows(req: Requirement) -> list[Row]:
+    """NLP rows holding req exactly (its optimum was zero)."""
+    if req.lo >= 1.0:
+        return alignment_rows(req.u_B, req.v_N)
+    if req.hi <= -1.0:
+        return alignment_rows(req.u_B, -req.v_N)
+    row = effective_row(req)
+    return [row] if np.isfinite(row.lb) or np.isfinite(row.ub) else []
+
+
+def row_excess(q: np.ndarray, rows: list[Row]) -> float:
+    """Largest violation of the held rows at unit quaternion q (cosine units)."""
+    excess = [max(r.lb - q @ r.M @ q, q @ r.M @ q - r.ub, 0.0) for r in rows]
+    return float(max(excess, default=0.0))
+
+
+@dataclass
+class _Run:
+    q: np.ndarray
+    value: float
+    residual: float
+    result: NLPResult
+
+    @property
+    def valid(self) -> bool:
+        return self.result.success and self.residual <= FEAS_TOL
+
+
+class _Lexicographic:
+    """State of one lexicographic solve (held rows, pins) and the level procedures."""
+
+    def __init__(self, problem: Problem, starts: int, hold_tol: float, cert_tol: float) -> None:
+        self.problem = problem
+        self.q_BN = quaternion_from_dcm(problem.BN)
+        self.multistart = super_fibonacci(starts) if starts else np.empty((0, 4))
+        self.hold_tol, self.cert_tol = hold_tol, cert_tol
+        reqs = problem.requirements
+        self.V = aligned_basis(reqs[0].form()) if problem.aligned_first else np.eye(4)
+        self.nlp_rows: list[Row] = []
+        self.sdp_rows: list[Row] = []
+        self.pin: tuple[np.ndarray, bool] | None = None
+
+    def runs(self, starts: list[np.ndarray], value, current: Row | None,
+             T: np.ndarray | None) -> list[_Run]:
+        out = []
+        for q0 in starts:
+            res = solve_level(q0, self.nlp_rows, current, T)
+            out.append(_Run(res.q, float(value(res.q)), row_excess(res.q, self.nlp_rows), res))
+        return out
+
+    def best(self, runs: list[_Run]) -> _Run:
+        valid = [r for r in runs if r.valid]
+        if not valid:
+            return min(runs, key=lambda r: (r.residual, r.value))
+        low = min(r.value for r in valid)
+        # Among equal optima prefer the one nearest [BN], the tie-break's choice.
+        return max((r for r in valid if r.value <= low + 1e-12),
+                   key=lambda r: abs(r.q @ self.q_BN))
+
+    def optimise(self, index: int | None, kind: str, warm: list[np.ndarray], value,
+                 current: Row | None, T: np.ndarray | None, offset: float) -> Level:
+        """A level: warm starts, bound, multistart if uncertified. Relaxed value + offset is
+        the bound in the level's units."""
+        runs = self.runs(warm, value, current, T)
+        relaxed = relax_level(self.V, self.sdp_rows, current, T)
+        bound = None if relaxed.value is None else max(0.0, relaxed.value + offset)
+
+        def certified(run: _Run) -> bool:
+            return run.valid and bound is not None and run.value - bound <= self.cert_tol
+
+        if not certified(self.best(runs)):
+            runs += self.runs([*self.multistart, self.q_BN], value, current, T)
+        top = self.best(runs)
+        level = Level(index, kind, top.value, status=top.result.status,
+                      iterations=top.result.iterations, solves=len(runs), residual=top.residual,
+                      bound=bound, gap=None if bound is None else top.value - bound,
+                      certified=certified(top), bound_status=relaxed.status, rank=relaxed.rank,
+                      optima=_distinct(runs))
+        self.relaxed, self.q = relaxed, top.q
+        return level
+
+    def pinned(self, index: int | None, kind: str, value) -> Level:
+        q, cert = self.pin
+        return Level(index, kind, float(value(q)), status="pinned", certified=cert,
+                     residual=row_excess(q, self.nlp_rows), optima=[(float(value(q)), q)])
+
+    def hold(self, req: Requirement, level: Level) -> None:
+        if level.value <= ZERO_TOL:
+            self.nlp_rows += exact_rows(req)
+            self.sdp_rows.append(effective_row(req))
+            return
+        slack = level.value + self.hold_tol
+        self.nlp_rows.append(effective_row(req, slack))
+        self.sdp_rows.append(effective_row(req, slack))
+        if self.pin is None and level.certified and _pins(self.relaxed, self.q):
+            self.pin = (self.q, True)
+
+
+def _pins(relaxed: BoundResult, q: np.ndarray) -> bool:
+    return relaxed.q is not None and attitude_distance(relaxed.q, q) <= PIN_ANGLE
+
+
+def _distinct(runs: list[_Run]) -> list[tuple[float, np.ndarray]]:
+    kept: list[tuple[float, np.ndarray]] = []
+    for r in sorted((r for r in runs if r.valid), key=lambda r: r.value):
+        if all(attitude_distance(r.q, q) > DISTINCT_ANGLE for _, q in kept):
+            kept.append((r.value, r.q if r.q[0] >= 0 else -r.q))
+    return kept
+
+
+def _check_options(starts: object, hold_tol: object, cert_tol: object) -> None:
+    if not isinstance(starts, int | np.integer) or isinstance(starts, bool) or starts < 0:
+        raise InputError("starts", f"must be a non-negative integer, got {starts!r}")
+    for name, x in (("hold_tol", hold_tol), ("cert_tol", cert_tol)):
+        if not isinstance(x, int | float) or not np.isfinite(x) or x < 0:
+            raise InputError(name, f"must be a finite non-negative number, got {x!r}")
+
+
+def solve(
+    problem: Problem,
+    *,
+    starts: int = DEFAULT_STARTS,
+    hold_tol: float = 1e-10,
+    cert_tol: float = 1e-8,
+    tie_break: bool = True,
+) -> Solution:
+    """Lexicographic optimum of `problem` over the full attitude, with its evidence.
+
+    starts: size of the super-Fibonacci multistart set (used only where the bound does not
+    certify the warm start); hold_tol: added to a held positive optimum (cosine units);
+    cert_tol: largest gap (cosine units) that certifies a level; tie_break: end with the
+    attitude nearest [BN]. A failed IPOPT or conic solve is a status in the result, never an
+    exception; bad input raises oracle.InputError.
+    """
+    if not isinstance(problem, Problem):
+        raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")
+    _check_options(starts, hold_tol, cert_tol)
+    lex = _Lexicographic(problem, int(starts), float(hold_tol), float(cert_tol))
+    reqs = problem.requirements
+    levels: list[Level] = []
+    warm = [lex.q_BN]
+    for k, req in enumerate(reqs):
+        def value(q: np.ndarray, req: Requirement = req) -> float:
+            return req.violation(dcm_from_quaternion(q))
+
+        if k == 0 and req.kind == "align":
+            q = aligned_quaternion(req.u_B, req.v_N, problem.BN)
+            v = value(q)
+            level = Level(0, "align", v, status="trivial", bound=0.0, gap=v,
+                          certified=v <= cert_tol, optima=[(v, q)])
+            lex.q = q
+            # The relaxation's subspace V already holds it exactly.
+            lex.nlp_rows += alignment_rows(req.u_B, req.v_N)
+            levels.append(level)
+            warm = [q]
+            continue
+        if lex.pin is not None:
+            level = lex.pinned(k, req.kind, value)
+        else:
+            level = lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0)
+        levels.append(level)
+        lex.hold(req, level)
+        warm = [q for v, q in level.optima if v <= level.value + cert_tol] or [lex.q]
+    q_final = levels[-1].optima[0][1] if levels[-1].optima else lex.q
+    tie = None
+    if tie_break:
+        def slew(q: np.ndarray) -> float:
+            return float(max(0.0, 1.0 - (q @ lex.q_BN) ** 2 / (q @ q)))
+
+        if lex.pin is not None:
+            tie = lex.pinned(None, "tie_break", slew)
+        else:
+            tie = lex.optimise(None, "tie_break", [*warm, lex.q_BN], slew, None,
+                               np.outer(lex.q_BN, lex.q_BN), 1.0)
+        q_final = tie.optima[0][1] if tie.optima else q_final
+    q_final = q_final / np.linalg.norm(q_final)
+    q_final = q_final if q_final[0] >= 0 else -q_final
+    RN = dcm_from_quaternion(q_final)
+    for lv in levels:
+        lv.violation = reqs[lv.index].violation(RN)
+    if tie is not None:
+        tie.violation = float(max(0.0, 1.0 - (q_final @ lex.q_BN) ** 2))
+    held = [angle_between(r.u_B, RN @ r.v_N) for r, lv in zip(reqs, levels, strict=True)
+            if r.kind == "align" and lv.value <= ZERO_TOL]
+    last = tie if tie is not None else levels[-1]
+    return Solution(levels, tie, RN, mrp_from_quaternion(q_final), q_final,
+                    problem.violations(RN), all(lv.certified for lv in levels),
+                    max(held) if held else None, [q for _, q in last.optima])
