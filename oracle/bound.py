@@ -120,7 +120,9 @@ def relax_level(
     return BoundResult(float(prob.value), status, solver, rank, q)
 
 
-def aligned_basis(M_align: np.ndarray) -> np.ndarray:
-    """4x2 orthonormal basis of the unit quaternions that satisfy an alignment (eigenvalue 1)."""
-    lam, vec = np.linalg.eigh(M_align)
-    return vec[:, lam > 0.0]
+def restrict(V: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of the quaternions in span(V) on which the cosine form M equals 1
+    (the plane of an alignment); V unchanged if there are none."""
+    lam, vec = np.linalg.eigh(V.T @ M @ V)
+    keep = lam > 1.0 - 1e-9
+    return V @ vec[:, keep] if np.any(keep) else V

@@ -7,16 +7,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def _plain(x: object) -> object:
+def plain(x: object) -> object:
     """numpy scalars and arrays to Python floats and lists, recursively."""
     if isinstance(x, np.ndarray):
         return x.tolist()
     if isinstance(x, np.generic):
         return x.item()
     if isinstance(x, dict):
-        return {k: _plain(v) for k, v in x.items()}
+        return {k: plain(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [_plain(v) for v in x]
+        return [plain(v) for v in x]
     return x
 
 
@@ -62,7 +62,7 @@ class Level:
             "index", "kind", "value", "violation", "status", "iterations", "solves", "residual",
             "bound", "gap", "certified", "bound_status", "rank")}
         d["optima"] = [{"value": v, "q_RN": q} for v, q in self.optima]
-        return _plain(d)
+        return plain(d)
 
     def __str__(self) -> str:
         name = "tie-break" if self.index is None else f"{self.index}:{self.kind}"
@@ -105,7 +105,7 @@ class Solution:
 
     def to_dict(self) -> dict:
         """JSON-serialisable copy."""
-        return _plain({
+        return plain({
             "levels": [lv.to_dict() for lv in self.levels],
             "tie_break": None if self.tie_break is None else self.tie_break.to_dict(),
             "RN": self.RN, "sigma_RN": self.sigma_RN, "q_RN": self.q_RN,

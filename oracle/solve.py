@@ -44,7 +44,7 @@ from oracle.attitude import (
     quaternion_from_dcm,
     super_fibonacci,
 )
-from oracle.bound import BoundResult, aligned_basis, relax_level
+from oracle.bound import BoundResult, relax_level, restrict
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
 from oracle.problem import Problem, Requirement
@@ -119,7 +119,7 @@ class _Lexicographic:
         self.multistart = super_fibonacci(starts) if starts else np.empty((0, 4))
         self.hold_tol, self.cert_tol = hold_tol, cert_tol
         reqs = problem.requirements
-        self.V = aligned_basis(reqs[0].form()) if problem.aligned_first else np.eye(4)
+        self.V = restrict(np.eye(4), reqs[0].form()) if problem.aligned_first else np.eye(4)
         self.nlp_rows: list[Row] = []
         self.sdp_rows: list[Row] = []
         self.pin: tuple[np.ndarray, bool] | None = None
@@ -171,7 +171,13 @@ class _Lexicographic:
     def hold(self, req: Requirement, level: Level) -> None:
         if level.value <= ZERO_TOL:
             self.nlp_rows += exact_rows(req)
-            self.sdp_rows.append(effective_row(req))
+            if req.lo >= 1.0 or req.hi <= -1.0:
+                # An exact alignment (or anti-alignment) restricts Z to a plane of quaternions,
+                # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
+                sign = 1.0 if req.lo >= 1.0 else -1.0
+                self.V = restrict(self.V, sign * req.form())
+            else:
+                self.sdp_rows.append(effective_row(req))
             return
         slack = level.value + self.hold_tol
         self.nlp_rows.append(effective_row(req, slack))
