@@ -171,21 +171,6 @@ def critical_K(A: float, B: float, C: float) -> dict[str, float]:
 # --- data from the solvers --------------------------------------------------------------------
 
 
-def _angle(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Angle between unit vectors, rad, batched over the leading axis (atan2: accurate)."""
-    return np.arctan2(np.linalg.norm(np.cross(u, w), axis=-1), np.sum(u * w, axis=-1))
-
-
-def beta_delta(scenarios: Sequence) -> tuple[np.ndarray, np.ndarray]:
-    """Paper Eq. (22a-b) of align + power scenarios: beta = angle(a_B, h1_B), delta =
-    angle(s_N, hR1_N), rad."""
-    h1 = np.array([s.requirements[0].body_B for s in scenarios])
-    hR = np.array([s.requirements[0].inertial_N for s in scenarios])
-    a = np.array([s.power.body_B for s in scenarios])
-    sun = np.array([s.power.inertial_N for s in scenarios])
-    return _angle(a, h1), _angle(sun, hR)
-
-
 def incidence(scenarios: Sequence, solutions: Sequence) -> np.ndarray:
     """Sun incidence on the array, rad (the complement of Eq. 22c's angle between a and s),
     of each solved attitude; NaN where the solver gave no attitude."""
@@ -198,14 +183,25 @@ def incidence(scenarios: Sequence, solutions: Sequence) -> np.ndarray:
     return out
 
 
-def _grid(scenarios: Sequence, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Put per-scenario values on the (beta, delta) grid the scenarios span."""
-    beta, delta = beta_delta(scenarios)
-    b_axis, b_idx = np.unique(np.round(beta, 9), return_inverse=True)
-    d_axis, d_idx = np.unique(np.round(delta, 9), return_inverse=True)
-    z = np.full((len(b_axis), len(d_axis)), np.nan)
-    z[b_idx, d_idx] = values
-    return b_axis, d_axis, z
+def analytic_incidence(scenarios: Sequence) -> np.ndarray:
+    """Incidence (rad) of analytic.reference on align + power scenarios, in one batch:
+    gamma = atan2(|a . w|, |a x w|) with w = RN s (Eq. 22c measured from the array normal)."""
+    import analytic
+
+    def stack(get):
+        return np.array([get(s) for s in scenarios], dtype=float)
+
+    a = stack(lambda s: s.power.body_B)
+    sun = stack(lambda s: s.power.inertial_N)
+    ref = analytic.reference(
+        stack(lambda s: s.BN),
+        [analytic.Align(stack(lambda s: s.requirements[0].body_B),
+                        stack(lambda s: s.requirements[0].inertial_N)),
+         analytic.Power(a, sun, stack(lambda s: s.power.K))],
+    )
+    w = np.einsum("nij,nj->ni", np.asarray(ref.RN), sun)
+    gamma = np.arctan2(np.abs(np.sum(a * w, axis=-1)), np.linalg.norm(np.cross(a, w), axis=-1))
+    return np.where(np.asarray(ref.supported), gamma, np.nan)
 
 
 def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "oracle",
@@ -215,16 +211,16 @@ def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "oracle",
     import analytic
     from comparisons import campaign, generators
 
-    fine = generators.figure2_grid(grid, grid)
-    beta, delta, g_analytic = _grid(fine, incidence(fine, campaign.solve_safely("analytic",
-                                                                                   fine)))
+    beta, delta = generators.figure2_angles(grid, grid)
+    g_analytic = analytic_incidence(generators.figure2_grid(grid, grid)).reshape(grid, grid)
     B, D = np.meshgrid(beta, delta, indexing="ij")
     g_eq23 = np.asarray(analytic.best_incidence(B, D), dtype=float)
+    beta_o, delta_o = generators.figure2_angles(oracle_grid, oracle_grid)
     coarse = generators.figure2_grid(oracle_grid, oracle_grid)
-    oracle_solutions = campaign.solve_parallel(oracle, coarse, workers=workers)
-    beta_o, delta_o, g_oracle = _grid(coarse, incidence(coarse, oracle_solutions))
-    _, _, g_analytic_o = _grid(coarse, incidence(coarse, campaign.solve_safely("analytic",
-                                                                                  coarse)))
+    solutions = campaign.solve_parallel(oracle, coarse, workers=workers)
+    shape = (oracle_grid, oracle_grid)
+    g_oracle = incidence(coarse, solutions).reshape(shape)
+    g_analytic_o = analytic_incidence(coarse).reshape(shape)
     return Figure2Data(beta, delta, g_analytic, g_eq23, beta_o, delta_o, g_oracle,
                        g_analytic_o)
 
