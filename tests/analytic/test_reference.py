@@ -1,0 +1,196 @@
+"""analytic.reference: lexicographic optimality against dense sampling of the aligned circle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import prv_scipy, random_dcms, random_units
+
+import analytic as an
+from analytic.alignment import vector_angle
+
+GRID = np.linspace(-np.pi, np.pi, 40000, endpoint=False)
+NOT_WORSE, BETTER = 1e-12, 1e-6
+
+
+def _scenarios(rng, n, kinds):
+    BN = random_dcms(rng, n)
+    reqs = []
+    for kind in kinds:
+        u, v = random_units(rng, n), random_units(rng, n)
+        if kind == "align":
+            reqs.append(an.Align(u, v))
+        elif kind == "power":
+            K = np.where(rng.random(n) < 0.4, 0.0, rng.uniform(0, 0.6, n))
+            reqs.append(an.Power(u, v, K))
+        elif kind == "keep_in":
+            reqs.append(an.KeepIn(u, v, rng.uniform(0.1, 2.0, n)))
+        else:
+            reqs.append(an.KeepOut(u, v, rng.uniform(0.3, 2.5, n)))
+    return BN, reqs
+
+
+def _sampled_violations(ref, reqs, k):
+    """Violation vectors (M, n) on the dense circle through ref.DN, built with scipy."""
+    h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
+    RN = prv_scipy(np.broadcast_to(h1, GRID.shape + (3,)), GRID) @ ref.DN[k]
+    out = []
+    for req in reqs:
+        u = np.asarray(req.u_B)[k] / np.linalg.norm(np.asarray(req.u_B)[k])
+        v = np.asarray(req.v_N)[k] / np.linalg.norm(np.asarray(req.v_N)[k])
+        c = np.einsum("i,mij,j->m", u, RN, v)
+        if req.kind == "align":
+            out.append(np.maximum(0, 1 - c))
+        elif req.kind == "power":
+            out.append(np.maximum(0, np.abs(c) - np.asarray(req.K)[k]))
+        elif req.kind == "keep_in":
+            out.append(np.maximum(0, np.cos(np.asarray(req.theta)[k]) - c))
+        else:
+            out.append(np.maximum(0, c - np.cos(np.asarray(req.theta)[k])))
+    return np.stack(out, -1)
+
+
+def _beaten(v_ref, samples):
+    """Mask of samples lexicographically better than v_ref (not worse, then clearly better)."""
+    beaten = np.zeros(len(samples), bool)
+    still = np.ones(len(samples), bool)
+    for lvl in range(samples.shape[1]):
+        beaten |= still & (samples[:, lvl] < v_ref[lvl] - BETTER)
+        still &= samples[:, lvl] <= v_ref[lvl] + NOT_WORSE
+    return beaten
+
+
+@pytest.mark.parametrize("kinds", [("align", "power", "keep_out"), ("align", "keep_out", "power"),
+                                   ("align", "power", "keep_in", "keep_out"),
+                                   ("align", "keep_in", "keep_out", "keep_out")])
+def test_no_sample_of_the_circle_beats_the_reference(rng, kinds):
+    n = 150
+    BN, reqs = _scenarios(rng, n, kinds)
+    ref = an.reference(BN, reqs)
+    assert np.all(ref.alignment_error <= 1e-12)
+    for k in range(n):
+        samples = _sampled_violations(ref, reqs, k)
+        assert not _beaten(ref.violation[k], samples).any(), (kinds, k, ref.violation[k])
+        # the reported violations are those of the attitude returned
+        RN = prv_scipy(np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k]),
+                       ref.psi[k]) @ ref.DN[k]
+        np.testing.assert_allclose(RN, ref.RN[k], atol=1e-13)
+
+
+def test_spaces_are_nested_and_hold_where_no_conflict(rng):
+    BN, reqs = _scenarios(rng, 400, ("align", "power", "keep_out", "keep_in"))
+    ref = an.reference(BN, reqs)
+    for j in range(1, len(ref.spaces)):
+        outer, inner = ref.spaces[j - 1], ref.spaces[j]
+        ends = np.concatenate([inner.start, inner.stop], -1)
+        ok = np.concatenate([inner.valid, inner.valid], -1)
+        assert np.all(outer.contains(ends)[ok])
+    clean = ~ref.conflict.any(-1)
+    assert np.all(ref.holds[clean])
+    assert np.all(ref.spaces[-1].contains(ref.psi[:, None])[:, 0])
+
+
+def test_paper_choice_between_the_two_solutions_agrees(rng):
+    """Section 3: K = 0 with Delta > 0 gives two solutions; the paper keeps the one that
+    satisfies the keep-out requirement, else the one with the larger g."""
+    n = 400
+    BN, reqs = _scenarios(rng, n, ("align", "power", "keep_out"))
+    reqs[1] = an.Power(reqs[1].u_B, reqs[1].v_N, 0.0)
+    ref = an.reference(BN, reqs)
+    two = ref.case[:, 1] == an.Case.TWO_POINTS
+    assert two.sum() > 100
+    checked = 0
+    for k in np.flatnonzero(two):
+        pts = [lo for lo, _ in ref.spaces[0].to_list(k)]
+        h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
+        u = np.asarray(reqs[2].u_B)[k] / np.linalg.norm(np.asarray(reqs[2].u_B)[k])
+        v = np.asarray(reqs[2].v_N)[k] / np.linalg.norm(np.asarray(reqs[2].v_N)[k])
+        g = [-u @ prv_scipy(h1, p) @ ref.DN[k] @ v for p in pts]  # cone axis -s, as Eq. (20)
+        Q = -np.cos(np.asarray(reqs[2].theta)[k])
+        ok = [gi >= Q - 1e-12 for gi in g]
+        if all(ok):  # both satisfy: the documented rule is the one nearest the attitude
+            continue
+        choice = pts[ok.index(True)] if any(ok) else pts[int(np.argmax(g))]
+        assert abs(np.angle(np.exp(1j * (choice - ref.psi[k])))) < 1e-9
+        checked += 1
+    assert checked > 50
+
+
+def test_tie_break_is_the_nearest_feasible_attitude(rng):
+    n = 200
+    BN, reqs = _scenarios(rng, n, ("align", "keep_in"))
+    reqs[1] = an.KeepIn(reqs[1].u_B, reqs[1].v_N, np.full(n, 1.2))
+    ref = an.reference(BN, reqs)
+    for k in range(n):
+        h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
+        RN = prv_scipy(np.broadcast_to(h1, GRID.shape + (3,)), GRID) @ ref.DN[k]
+        samples = _sampled_violations(ref, reqs, k)
+        feas = samples[:, 1] <= ref.violation[k, 1] + 1e-12
+        tr = np.einsum("mij,ij->m", RN, BN[k])
+        assert np.trace(ref.RN[k] @ BN[k].T) >= tr[feas].max(initial=-np.inf) - 1e-9
+
+
+def test_whole_circle_feasible_returns_the_current_attitude_when_aligned(rng):
+    BN = random_dcms(rng, 20)
+    h1_B = random_units(rng, 20)
+    hR1_N = np.einsum("nji,nj->ni", BN, h1_B)
+    ref = an.reference(BN, [an.Align(h1_B, hR1_N), an.KeepIn(h1_B, hR1_N, 0.5)])
+    np.testing.assert_allclose(ref.RN, BN, atol=1e-14)
+    np.testing.assert_allclose(ref.sigma_RN, an.frames.dcm_to_mrp(BN), atol=1e-13)
+
+
+def test_power_first_relaxes_the_alignment_by_the_eq23_gap(rng):
+    n = 300
+    BN, reqs = _scenarios(rng, n, ("power", "align", "keep_out"))
+    K = rng.uniform(0, 0.3, n)
+    reqs[0] = an.Power(reqs[0].u_B, reqs[0].v_N, K)
+    ref = an.reference(BN, reqs)
+    a = np.asarray(reqs[0].u_B) / np.linalg.norm(reqs[0].u_B, axis=1, keepdims=True)
+    s = np.asarray(reqs[0].v_N) / np.linalg.norm(reqs[0].v_N, axis=1, keepdims=True)
+    h1 = np.asarray(reqs[1].u_B) / np.linalg.norm(reqs[1].u_B, axis=1, keepdims=True)
+    hR1 = np.asarray(reqs[1].v_N) / np.linalg.norm(reqs[1].v_N, axis=1, keepdims=True)
+    gap = np.maximum(an.best_incidence(vector_angle(a, h1), vector_angle(s, hR1))
+                     - np.arcsin(K), 0.0)
+    assert np.all(ref.violation[:, 0] <= 1e-12)  # power holds
+    np.testing.assert_allclose(ref.alignment_error, gap, atol=1e-9)
+    relaxed = ref.case[:, 1] == an.Case.ALIGN_RELAXED
+    assert relaxed.sum() > 20 and np.all(gap[~relaxed] <= 1e-12)
+    # no random attitude that holds power aligns better (sampled lower-bound check)
+    for k in np.flatnonzero(relaxed)[:20]:
+        R = random_dcms(rng, 200000)
+        ok = np.abs(np.einsum("i,mij,j->m", a[k], R, s[k])) <= K[k]
+        err = vector_angle(np.einsum("mji,j->mi", R[ok], h1[k]), hR1[k])
+        assert err.min() >= gap[k] - 1e-9
+
+
+def test_power_first_equals_alignment_first_when_achievable(rng):
+    n = 200
+    BN, reqs = _scenarios(rng, n, ("power", "align", "keep_out"))
+    reqs[0] = an.Power(reqs[0].u_B, reqs[0].v_N, np.full(n, 0.9))
+    first = an.reference(BN, reqs)
+    second = an.reference(BN, [reqs[1], reqs[0], reqs[2]])
+    same = first.case[:, 1] == an.Case.ALIGNED
+    assert same.sum() > 150
+    np.testing.assert_allclose(first.RN[same], second.RN[same], atol=1e-13)
+
+
+def test_batch_shapes_broadcast(rng):
+    BN = random_dcms(rng, 6).reshape(2, 3, 3, 3)
+    ref = an.reference(BN, [an.Align([0, 0, 1], [1, 0, 0]),
+                            an.Power([0, 1, 0], [0.6, 0.8, 0], np.zeros((2, 1)))])
+    assert ref.RN.shape == (2, 3, 3, 3) and ref.violation.shape == (2, 3, 2)
+    assert ref.spaces[0].shape == (2, 3) and ref.supported.all()
+    single = an.reference(np.eye(3), [an.Align([0, 0, 1], [1, 0, 0])])
+    assert single.RN.shape == (3, 3) and single.spaces == ()
+
+
+def test_unsupported_orders_raise():
+    with pytest.raises(an.InputError) as e:
+        an.reference(np.eye(3), [an.Power([0, 1, 0], [1, 0, 0]), an.KeepOut([1, 0, 0],
+                                                                             [1, 0, 0], 0.5)])
+    assert e.value.field == "requirements"
+    with pytest.raises(an.InputError):
+        an.reference(np.eye(3), [an.KeepOut([1, 0, 0], [1, 0, 0], 0.5),
+                                 an.Align([0, 0, 1], [1, 0, 0])])
+    with pytest.raises(an.InputError):
+        an.reference(np.eye(3), [an.Align([0, 0, 1], [1, 0, 0]), an.Align([0, 1, 0], [1, 0, 0])])
