@@ -194,7 +194,9 @@ def sinusoid(u_B: np.ndarray, w_D: np.ndarray, e_B: np.ndarray) -> tuple[float, 
 
 
 def circle_frame(scenario: Scenario, candidate: Solution) -> np.ndarray:
-    """The candidate's D frame (DN) from its own output: RN = PRV(h1, psi) DN."""
+    """The candidate's D frame: `extra["DN"]` if given, else from RN = PRV(h1, psi) DN."""
+    if "DN" in candidate.extra:
+        return np.asarray(candidate.extra["DN"], dtype=float)
     if candidate.RN is None or candidate.psi is None:
         raise InputError("candidate", "needs RN and psi to define its circle")
     h1 = np.asarray(scenario.requirements[0].body_B)
@@ -207,9 +209,13 @@ def psi_offset(scenario: Scenario, DN: np.ndarray, R0: np.ndarray) -> float:
     return frames.angle_about(np.asarray(R0) @ DN.T, h1)
 
 
-def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs) -> float:
+def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs,
+               inherited: metrics.Arcs) -> float:
+    """Least |dc/dpsi| over the arc ends that are this level's own (not the level above's)."""
     _, p, q = mpq
-    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi]
+    above = [x for arc in inherited for x in arc]
+    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi
+            and all(abs(math.remainder(x - y, 2 * math.pi)) > 1e-9 for y in above)]
     return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in ends), default=math.inf)
 
 
@@ -244,12 +250,19 @@ def judge_spaces(
     h1 = np.asarray(scenario.requirements[0].body_B)
     levels: list[dict[str, Any]] = []
     worst: tuple[float, int, str] | None = None
-    for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=False)):
+    if len(candidate.spaces) != len(sampled.spaces):
+        return Verdict("solver_error", name, f"{len(candidate.spaces)} levels of arcs, the "
+                       f"sampling oracle has {len(sampled.spaces)}")
+    above_c: metrics.Arcs = []
+    above_s: metrics.Arcs = []
+    for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=True)):
         i = k + 1
         r = scenario.requirements[i]
         mapped = [(lo + phi, hi + phi) for lo, hi in arcs_s]
         mpq = sinusoid(np.asarray(r.body_B), DN @ np.asarray(r.inertial_N), h1)
-        slope = min(_slope_min(mpq, arcs_c), _slope_min(_shift(mpq, phi), arcs_s))
+        slope = min(_slope_min(mpq, arcs_c, above_c),
+                    _slope_min(_shift(mpq, phi), arcs_s, above_s))
+        above_c, above_s = arcs_c, arcs_s
         d: dict[str, Any] = {
             "level": i,
             "hausdorff_rad": metrics.hausdorff_circle(arcs_c, mapped),

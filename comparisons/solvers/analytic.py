@@ -3,7 +3,10 @@
 Scenarios are grouped by priority order and array inputs (with or without an array, with or
 without a desired Sun angle sigma), stacked into arrays, and each group goes to
 `analytic.reference` in one vectorised call. Scenarios the closed forms do not cover come back
-`unsupported` (analytic's `supported` mask). If a batch raises analytic's InputError, its
+`unsupported` (orders other than align-first or power-align-first, and analytic's
+`supported` mask). `spaces` holds one arc list per requirement other than the alignment
+(analytic's psi); `extra` has the branch names per requirement (`case`), the Eq. 7 frame `DN`
+and the Eq. 38 `conflict` flags. If a batch raises analytic's InputError, its
 scenarios are retried one by one so that one bad case fails alone, with the error converted
 to the harness's form in the message.
 """
@@ -56,17 +59,10 @@ def _array(batch: list[Scenario]) -> Any:
     return analytic.ArrayGeometry(b, angle, sigma)
 
 
-def _case_name(ref: Any, i: int) -> str | None:
-    names = getattr(ref, "case_names", None)
-    case = getattr(ref, "case", None)
-    if case is None:
-        return None
-    code = int(np.asarray(case).reshape(-1)[i]) if np.ndim(case) else int(case)
-    if isinstance(names, dict):
-        return str(names.get(code, code))
-    if isinstance(names, list | tuple) and 0 <= code < len(names):
-        return str(names[code])
-    return str(code)
+def _case_names(ref: Any, i: int) -> list[str]:
+    """Per requirement, the name of the branch it fell into (analytic.CASE_NAMES)."""
+    codes = np.asarray(ref.case).reshape(-1, len(ref.kinds))[i]
+    return [analytic.CASE_NAMES.get(int(c), str(int(c))) for c in codes]
 
 
 def _item(x: Any, i: int) -> Any:
@@ -75,22 +71,22 @@ def _item(x: Any, i: int) -> Any:
 
 
 def _solution(ref: Any, i: int, seconds: float) -> Solution:
-    supported = bool(_item(getattr(ref, "supported", True), i))
-    case = _case_name(ref, i)
-    if not supported:
-        return Solution("unsupported", message=f"analytic does not cover this case ({case})",
-                        seconds=seconds, extra={"case": case})
-    spaces = [arcset.to_list(i) for arcset in getattr(ref, "spaces", [])]
-    alpha = getattr(ref, "alpha", None)
-    extra: dict[str, Any] = {"case": case}
-    if getattr(ref, "gamma", None) is not None:
+    if not bool(_item(ref.supported, i)):
+        return Solution("unsupported", message="analytic does not cover this case",
+                        seconds=seconds)
+    extra: dict[str, Any] = {
+        "case": _case_names(ref, i),
+        "DN": np.asarray(_item(ref.DN, i)).tolist(),
+        "conflict": np.asarray(_item(ref.conflict, i)).tolist(),
+    }
+    if ref.gamma is not None:
         extra["gamma"] = float(_item(ref.gamma, i))
     return Solution(
         "ok",
         RN=np.asarray(_item(ref.RN, i), dtype=float),
-        alpha=None if alpha is None else float(_item(alpha, i)),
-        psi=None if getattr(ref, "psi", None) is None else float(_item(ref.psi, i)),
-        spaces=[[(float(lo), float(hi)) for lo, hi in arcs] for arcs in spaces],
+        alpha=None if ref.alpha is None else float(_item(ref.alpha, i)),
+        psi=float(_item(ref.psi, i)),
+        spaces=[arcset.to_list(i) for arcset in ref.spaces],
         seconds=seconds,
         extra=extra,
     )
@@ -106,8 +102,10 @@ class AnalyticSolver:
     name = "analytic"
 
     def supports(self, scenario: Scenario) -> bool:
-        """The closed forms start from the alignment (Sections 3 to 5)."""
-        return scenario.order[:1] == ("align",)
+        """One alignment, first or right after a first power requirement (analytic.reference)."""
+        order = scenario.order
+        return order.count("align") == 1 and (order[0] == "align" or order[:2] == ("power",
+                                                                                  "align"))
 
     def _solve_group(self, batch: list[Scenario]) -> list[Solution]:
         start = time.perf_counter()
@@ -135,7 +133,7 @@ class AnalyticSolver:
             if self.supports(s):
                 groups[_group_key(s)].append(i)
             else:
-                out[i] = Solution("unsupported", message="analytic needs the alignment first")
+                out[i] = Solution("unsupported", message=f"no closed form for the order {s.order}")
         for idx in groups.values():
             batch = [scenarios[i] for i in idx]
             try:

@@ -48,7 +48,7 @@ def evidence(result: Any) -> dict[str, Any]:
         data = {k: getattr(result, k) for k in result.__dataclass_fields__}
     else:
         data = {}
-    return {k: v for k, v in data.items() if k not in ("RN", "BN", "sigma", "q")}
+    return {k: v for k, v in data.items() if k != "RN"}
 
 
 def _failed(err: Exception, start: float) -> Solution:

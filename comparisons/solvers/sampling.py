@@ -1,10 +1,12 @@
 """The sampling oracle (oracle.sample) as a Solver: feasible arcs per level on its own circle.
 
 `oracle.sample` builds the circle `RN(psi') = PRV(h1_B, psi') R0` from an aligned attitude R0
-of its choice; the Solution keeps its arcs in psi' (`spaces`), `R0` and the sampling
-resolution in `extra` (comparisons.verdict.judge_spaces maps them onto the analytic psi). With
-`extrema=True` it also asks `oracle.extrema` for the min and max cosine of every requirement
-after the alignment, in `extra["extrema"]` (None for the alignment itself).
+of its choice; the Solution keeps its arcs in psi' (`spaces`, one list per requirement after
+the alignment, as the analytic solver's), its tie-break attitude and psi', and `R0` (and a
+sampling resolution, if the oracle reports one) in `extra`; comparisons.verdict.judge_spaces
+maps them onto the analytic psi. With `extrema=True` it also asks `oracle.extrema` for the
+min and max cosine of every requirement after the alignment, in `extra["extrema"]` (None
+for the alignment itself).
 """
 
 from __future__ import annotations
@@ -66,15 +68,15 @@ class SamplingSolver:
                     None if i == 0 else _extremum_pair(oracle.extrema(problem, i))
                     for i in range(len(scenario.requirements))
                 ]
-            RN = getattr(result, "RN", None)
-            psi = getattr(result, "psi", None)
-            spaces = [_arcs(level) for level in result.arcs]
+            RN = np.asarray(result.RN, dtype=float)
+            psi = result.psi(RN)
+            spaces = [_arcs(level) for level in result.arcs[1:]]
         except Exception as err:  # the truth failing is recorded, not raised
             return _failed(err, start)
         return Solution(
             "ok",
-            RN=None if RN is None else np.asarray(RN, dtype=float),
-            psi=None if psi is None else float(psi),
+            RN=RN,
+            psi=psi,
             spaces=spaces,
             certified=True,
             seconds=time.perf_counter() - start,
