@@ -108,7 +108,7 @@ def _level_name(scenario: Scenario, level: int) -> str:
     if level >= len(scenario.requirements):
         return "array"
     r = scenario.requirements[level]
-    return f"{level}:{r.name or r.kind}"
+    return f"{level}:{r.kind}" + (f" {r.name}" if r.name else "")
 
 
 def _comparable(scenario: Scenario, m: dict[str, Any]) -> tuple[list[float], list[float]]:
@@ -227,7 +227,9 @@ def judge_spaces(
 ) -> Verdict:
     """Judge the candidate's arcs per level against the sampling oracle's.
 
-    Needs the alignment first. The sampling arcs (its own psi', with `extra["R0"]`) are
+    Needs the alignment first. Both circles must hold the alignment (the sampling oracle's
+    R0 within `alignment_rad`, else truth_uncertified; the candidate's DN, else worse at
+    level 0). The sampling arcs (its own psi', with `extra["R0"]`) are
     mapped onto the candidate's psi. A level whose boundaries are near tangency (|dc/dpsi| <
     `tangency`) is judged by the extrema of its cosine instead (`extrema[i]` = (min, max)
     from `oracle.extrema` for requirement i), and the verdict says so. Extrema given for a
@@ -244,7 +246,15 @@ def judge_spaces(
     if sampled.status != "ok" or sampled.spaces is None or "R0" not in sampled.extra:
         return Verdict("truth_uncertified", name, sampled.message or "sampling failed")
     DN = circle_frame(scenario, candidate)
-    phi = psi_offset(scenario, DN, np.asarray(sampled.extra["R0"]))
+    R0 = np.asarray(sampled.extra["R0"], dtype=float)
+    top = scenario.requirements[0]
+    for label, frame in (("the sampling oracle's R0", R0), ("the candidate's DN", DN)):
+        miss = frames.vector_angle(np.asarray(top.body_B), frame @ np.asarray(top.inertial_N))
+        if miss > tol.alignment_rad:
+            outcome = "truth_uncertified" if frame is R0 else "worse"
+            return Verdict(outcome, name, f"{label} misses the alignment by {miss:.3g} rad",
+                           0, _level_name(scenario, 0), miss)
+    phi = psi_offset(scenario, DN, R0)
     resolution = float(sampled.extra.get("resolution_rad", 0.0))
     space_tol = tol.psi_rad + resolution
     h1 = np.asarray(scenario.requirements[0].body_B)
@@ -289,8 +299,8 @@ def judge_spaces(
         if bad and (worst is None or amount > worst[0]):
             worst = (amount, i, what)
     details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels}
-    notes = [f"level {d['level']} judged by the extrema (near tangency)" for d in levels
-             if d["ill_conditioned"]]
+    notes = [f"level {d['level']} judged by the extrema (boundary near tangency or minimiser)"
+             for d in levels if d["ill_conditioned"]]
     if worst is not None:
         amount, i, what = worst
         why = f"{what} differ from the sampling oracle's"
