@@ -73,8 +73,9 @@ def plot_figure2(data: Figure2Data, path: Path) -> Path:
          "analytic - oracle"),
     )
     for ax, xs, ys, z, title in diffs:
-        lim = max(float(np.degrees(np.nanmax(np.abs(z)))), 1e-9)
-        _image(ax, xs, ys, z, f"{title} (max |.| {lim:.2g} deg)", cmap="RdBu_r", vmin=-lim,
+        worst = float(np.degrees(np.nanmax(np.abs(z))))
+        lim = max(worst, 1e-9)
+        _image(ax, xs, ys, z, f"{title} (max |.| {worst:.2g} deg)", cmap="RdBu_r", vmin=-lim,
                vmax=lim)
     ax = axes[1, 2]
     mid = len(data.delta) // 2
@@ -122,8 +123,10 @@ def plot_psi_against_K(
     path: Path,
 ) -> Path:
     """Draw Psi(K): analytic arcs as vertical bars, oracle arc ends as points, critical K."""
+    from matplotlib.patches import Patch
+
     fig, ax = plt.subplots(figsize=(8, 5.5))
-    width = 0.9 * (K[1] - K[0]) if len(K) > 1 else 0.01
+    width = 1.05 * (K[1] - K[0]) if len(K) > 1 else 0.01
     for k, arc_list in zip(K, arcs, strict=True):
         for lo, hi in arc_segments(arc_list):
             if hi - lo < 1e-3:
@@ -134,19 +137,20 @@ def plot_psi_against_K(
     xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
     ys = [math.remainder(p, 2 * math.pi) for b in boundaries_oracle for p in b]
     ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)")
-    for name, value in critical.items():
+    for j, (name, value) in enumerate(critical.items()):
         if 0.0 <= value <= 1.0:
             ax.axvline(value, color="tab:red", ls="--", lw=1)
-            ax.text(value, math.pi * 1.02, f"{name} = {value:.3f}", color="tab:red",
-                    ha="center", fontsize=8)
-    ax.bar([], [], color="tab:green", alpha=0.5, label="analytic Psi (power_space)")
+            ax.text(value, math.pi * (1.03 + 0.07 * j), f"{name} = {value:.3f}",
+                    color="tab:red", ha="right", fontsize=8)
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Patch(color="tab:green", alpha=0.5, label="analytic Psi (power_space)"))
     ax.set_xlim(-0.02, 1.02)
-    ax.set_ylim(-math.pi * 1.05, math.pi * 1.1)
+    ax.set_ylim(-math.pi * 1.05, math.pi * 1.2)
     ax.set_xlabel("K = sin(gamma_max)")
     ax.set_ylabel("psi (rad)")
     A, B, C = abc
     ax.set_title(f"{title}: A = {A}, B = {B}, C = {C}", fontsize=10)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(handles=handles, loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -304,7 +308,7 @@ def make_figures(
             "critical_K": crit,
             "max_hausdorff_rad": float(np.nanmax(d.hausdorff_rad)),
             "K_oracle": d.K_oracle.tolist(),
-            "hausdorff_rad": d.hausdorff_rad,
+            "hausdorff_rad": [None if math.isnan(h) else h for h in d.hausdorff_rad],
         }
     (directory / "figures.json").write_text(json.dumps(numbers, indent=2) + "\n")
     return paths
