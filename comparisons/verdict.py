@@ -232,8 +232,9 @@ def judge_spaces(
     level 0). The sampling arcs (its own psi', with `extra["R0"]`) are
     mapped onto the candidate's psi. A level whose boundaries are near tangency (|dc/dpsi| <
     `tangency`) is judged by the extrema of its cosine instead (`extrema[i]` = (min, max)
-    from `oracle.extrema` for requirement i), and the verdict says so. Extrema given for a
-    well-conditioned level are checked too.
+    from `oracle.extrema` for requirement i), and the verdict says so; without extrema such
+    a level is judged by its arcs with the tolerance widened by 2 sqrt(2 violation / r), r
+    the amplitude of its cosine. Extrema given for a well-conditioned level are checked too.
     """
     name = scenario.name
     tol = scenario.tolerances
@@ -288,19 +289,22 @@ def judge_spaces(
                 abs(a - b) for a, b in zip(d["extrema_candidate"], extrema[i], strict=True)
             )
         levels.append(d)
-        if d["ill_conditioned"]:
+        if d["ill_conditioned"] and "extremum_error" in d:
             d["judged_by"] = "extrema"
-            bad = d.get("extremum_error", 0.0) > tol.extremum
-            amount, what = d.get("extremum_error", 0.0), "extrema"
+            bad = d["extremum_error"] > tol.extremum
+            amount, what = d["extremum_error"], "extrema"
         else:
-            d["judged_by"] = "arcs"
-            bad = d["hausdorff_rad"] > space_tol or d.get("extremum_error", 0.0) > tol.extremum
+            # near tangency a cosine error e moves a boundary by up to sqrt(2 e / amplitude)
+            loose = 2.0 * math.sqrt(2.0 * tol.violation / max(amplitude, 1e-300))
+            d["judged_by"] = "arcs (loose, near tangency)" if d["ill_conditioned"] else "arcs"
+            limit = space_tol + (loose if d["ill_conditioned"] else 0.0)
+            bad = d["hausdorff_rad"] > limit or d.get("extremum_error", 0.0) > tol.extremum
             amount, what = d["hausdorff_rad"], "arcs"
         if bad and (worst is None or amount > worst[0]):
             worst = (amount, i, what)
     details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels}
-    notes = [f"level {d['level']} judged by the extrema (boundary near tangency or minimiser)"
-             for d in levels if d["ill_conditioned"]]
+    notes = [f"level {d['level']} judged by the {d['judged_by']} (boundary near tangency or "
+             "minimiser)" for d in levels if d["ill_conditioned"]]
     if worst is not None:
         amount, i, what = worst
         why = f"{what} differ from the sampling oracle's"

@@ -1,0 +1,212 @@
+"""Verdicts on hand-built solutions whose relation to the truth is known by construction."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from comparisons import frames, generators, scenario, verdict
+from comparisons.scenario import ArrayGeometry, Scenario
+from comparisons.solvers import Solution
+
+H1 = np.array(generators.H1_B)
+
+
+def circle(s: Scenario):
+    DN = generators.smallest_rotation_DN(s.BN, generators.H1_B, generators.HR1_N)
+    return DN, (lambda psi: frames.prv(H1, psi) @ DN)
+
+
+def power_cosine(s: Scenario, RN: np.ndarray) -> float:
+    r = s.requirements[1]
+    return float(np.asarray(r.body_B) @ RN @ np.asarray(r.inertial_N))
+
+
+# Delta > 0, K = 0: f = m + p cos + q sin has two roots psi0 +- acos(-m / r)
+M, P, Q = 0.1, -0.5, 0.3
+R, PSI0 = math.hypot(P, Q), math.atan2(Q, P)
+ROOTS = (PSI0 - math.acos(-M / R), PSI0 + math.acos(-M / R))
+S = generators.coefficients_scenario("two-roots", M - P, 2 * Q, M + P, 0.0)
+DN, RN_OF = circle(S)
+
+
+def ok(RN, **kw) -> Solution:
+    return Solution("ok", RN=RN, **kw)
+
+
+def test_same_attitude_agrees() -> None:
+    RN = RN_OF(ROOTS[0])
+    assert abs(power_cosine(S, RN)) < 1e-14  # the construction really is a root
+    v = verdict.judge(S, ok(RN), ok(RN.copy(), certified=True))
+    assert v.outcome == "agree" and v.level is None
+
+
+def test_other_root_is_a_tie() -> None:
+    v = verdict.judge(S, ok(RN_OF(ROOTS[1])), ok(RN_OF(ROOTS[0]), certified=True))
+    assert v.outcome == "tie"
+    gap = ROOTS[1] - ROOTS[0]
+    assert v.details["distance_rad"] == pytest.approx(min(gap, 2 * math.pi - gap), abs=1e-9)
+
+
+def test_off_root_is_worse_at_the_power_level_by_the_cosine() -> None:
+    psi = ROOTS[0] + 1e-3
+    expected = abs(M + P * math.cos(psi) + Q * math.sin(psi))
+    v = verdict.judge(S, ok(RN_OF(psi)), ok(RN_OF(ROOTS[0]), certified=True))
+    assert v.outcome == "worse" and v.level == 1
+    assert v.amount == pytest.approx(expected, rel=1e-9)
+    assert v.level_name == "1:power array"
+
+
+def test_misalignment_is_worse_at_level_zero_in_radians() -> None:
+    tilt = frames.prv(np.array([1.0, 0.0, 0.0]), 1e-5)
+    v = verdict.judge(S, ok(tilt @ RN_OF(ROOTS[0])), ok(RN_OF(ROOTS[0]), certified=True))
+    assert v.outcome == "worse" and v.level == 0
+    assert v.amount == pytest.approx(1e-5, rel=1e-6)
+
+
+def test_candidate_better_than_truth_means_the_truth_failed() -> None:
+    v = verdict.judge(S, ok(RN_OF(ROOTS[0])), ok(RN_OF(ROOTS[0] + 0.01), certified=True))
+    assert v.outcome == "truth_uncertified" and v.level == 1 and v.amount < 0
+
+
+def test_uncertified_failed_unsupported_and_garbage() -> None:
+    RN = RN_OF(ROOTS[0])
+    assert verdict.judge(S, ok(RN), ok(RN, certified=False)).outcome == "truth_uncertified"
+    assert verdict.judge(S, ok(RN), Solution("failed", message="x")).outcome == \
+        "truth_uncertified"
+    assert verdict.judge(S, Solution("failed", message="boom"), ok(RN, certified=True)).outcome \
+        == "solver_error"
+    assert verdict.judge(S, Solution("unsupported"), ok(RN, certified=True)).outcome == \
+        "unsupported"
+    assert verdict.judge(S, ok(np.ones((3, 3))), ok(RN, certified=True)).outcome == \
+        "solver_error"
+    assert verdict.judge(S, ok(np.full((3, 3), np.nan)), ok(RN, certified=True)).outcome == \
+        "solver_error"
+
+
+def test_tolerance_comes_from_the_scenario() -> None:
+    psi = ROOTS[0] + 1e-3
+    loose = Scenario(S.name, S.sigma_BN, S.requirements,
+                     tolerances=scenario.Tolerances(violation=1e-2, attitude_rad=1e-2))
+    assert verdict.judge(loose, ok(RN_OF(psi)), ok(RN_OF(ROOTS[0]), certified=True)).outcome \
+        == "agree"
+
+
+def test_array_angle_off_target_is_worse_at_the_array_level() -> None:
+    a = np.asarray(S.requirements[1].body_B)
+    b = np.cross(a, [1.0, 0.0, 0.0])
+    b /= np.linalg.norm(b)
+    s = Scenario(S.name, S.sigma_BN, S.requirements, array=ArrayGeometry(tuple(b)))
+    RN = RN_OF(ROOTS[0])
+    s_R = RN @ np.asarray(S.requirements[1].inertial_N)
+    # the Sun is perpendicular to a at a root: the best array angle points b at s_R
+    alpha = math.atan2(np.cross(a, b) @ s_R, b @ s_R)
+    truth = ok(RN, certified=True)
+    assert verdict.judge(s, ok(RN, alpha=alpha), truth).outcome == "agree"
+    v = verdict.judge(s, ok(RN, alpha=alpha + 1e-3), truth)
+    assert v.outcome == "worse" and v.level_name == "array"
+    assert v.amount == pytest.approx(1e-3, rel=1e-6)
+
+
+def test_verdict_serialises_and_prints_one_line() -> None:
+    psi = ROOTS[0] + 1e-3
+    v = verdict.judge(S, ok(RN_OF(psi)), ok(RN_OF(ROOTS[0]), certified=True))
+    text = json.dumps(v.to_dict())
+    assert json.loads(text)["outcome"] == "worse"
+    line = str(v)
+    assert "\n" not in line and "worse" in line and S.name in line
+    assert set(verdict.OUTCOMES) >= {"agree", "worse", "tie", "truth_uncertified",
+                                     "solver_error", "unsupported"}
+
+
+def test_reproducer_reads_back_to_the_scenario(tmp_path) -> None:
+    v = verdict.judge(S, ok(RN_OF(ROOTS[0] + 1e-3)), ok(RN_OF(ROOTS[0]), certified=True))
+    path = verdict.write_reproducer(S, v, tmp_path / "repro")
+    back = scenario.load(path)
+    assert back.requirements == S.requirements and back.sigma_BN == S.sigma_BN
+    assert "worse" in back.notes
+
+
+# ------------------------------------------------------------------------ spaces
+
+
+def spaces_solutions(arcs, phi: float, shift: float = 0.0, psi: float = 0.0):
+    """A candidate on the D circle and a sampling answer on R0 = PRV(h1, phi) DN."""
+    R0 = frames.prv(H1, phi) @ DN
+    cand = Solution("ok", RN=RN_OF(psi), psi=psi, spaces=[arcs])
+    sampled = Solution("ok", RN=R0, spaces=[[(lo - phi + shift, hi - phi + shift)
+                                             for lo, hi in arcs]],
+                       extra={"R0": R0.tolist()})
+    return cand, sampled
+
+
+def band_arcs(K: float):
+    """Exact arcs of |f| <= K for the two-root geometry (K below both critical values)."""
+    lo1, hi1 = sorted(PSI0 - math.acos((s - M) / R) for s in (K, -K))
+    lo2, hi2 = sorted(PSI0 + math.acos((s - M) / R) for s in (K, -K))
+    return [(lo1, hi1), (lo2, hi2)]
+
+
+def test_spaces_agree_after_the_offset_and_find_it() -> None:
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome == "agree", v
+    assert v.details["psi_offset_rad"] == pytest.approx(0.7, abs=1e-12)
+    assert v.details["levels"][0]["judged_by"] == "arcs"
+
+
+def test_shifted_spaces_are_worse_by_the_shift() -> None:
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=-2.0, shift=1e-4)
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome == "worse" and v.level == 1
+    assert v.amount == pytest.approx(1e-4, rel=1e-6)
+
+
+def test_tangent_level_is_judged_by_the_extrema() -> None:
+    # K just below max|f| = r - m: f < -K only on a tiny arc around psi0 + pi, whose ends have
+    # |df/dpsi| ~ 1e-4 (ill-conditioned); the sampling answer that misses the gap still agrees
+    K = (R - M) - 1e-8
+    s = generators.coefficients_scenario("tangent", M - P, 2 * Q, M + P, K)
+    c1, c2 = math.acos((K - M) / R), math.acos((-K - M) / R)
+    exact = [(PSI0 + c1, PSI0 + c2), (PSI0 + 2 * math.pi - c2, PSI0 + 2 * math.pi - c1)]
+    exact = [(lo - 2 * math.pi, hi - 2 * math.pi) if lo >= math.pi else (lo, hi)
+             for lo, hi in exact]
+    merged = [(PSI0 + c1, PSI0 + 2 * math.pi - c1)]
+    cand, sampled = spaces_solutions(exact, phi=0.3)
+    sampled.spaces = spaces_solutions(merged, phi=0.3)[1].spaces
+    truth = [None, (M - R, M + R)]
+    v = verdict.judge_spaces(s, cand, sampled, truth)
+    assert v.outcome == "agree" and "extrema" in v.reason
+    level = v.details["levels"][0]
+    assert level["judged_by"] == "extrema" and level["hausdorff_rad"] > 1e-4
+    v = verdict.judge_spaces(s, cand, sampled, [None, (M - R - 1e-4, M + R)])
+    assert v.outcome == "worse" and v.amount == pytest.approx(1e-4, rel=1e-6)
+    # without the extrema: the arcs, within 2 sqrt(2 * 1e-8 / r) = 3.7e-4 rad near tangency
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome == "agree" and "loose" in v.reason
+    far = spaces_solutions([(lo + 1e-3, hi + 1e-3) for lo, hi in exact], phi=0.3)[1]
+    assert verdict.judge_spaces(s, cand, far).outcome == "worse"
+
+
+def test_misaligned_sampling_circle_is_not_trusted() -> None:
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
+    tilt = frames.prv(np.array([1.0, 0.0, 0.0]), 1e-6)
+    sampled.extra["R0"] = (tilt @ np.asarray(sampled.extra["R0"])).tolist()
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    assert verdict.judge_spaces(s, cand, sampled).outcome == "truth_uncertified"
+
+
+def test_spaces_need_alignment_first_and_both_answers() -> None:
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
+    swapped = Scenario("p", s.sigma_BN, s.requirements[::-1])
+    assert verdict.judge_spaces(swapped, cand, sampled).outcome == "unsupported"
+    assert verdict.judge_spaces(s, Solution("failed"), sampled).outcome == "solver_error"
+    assert verdict.judge_spaces(s, cand, Solution("failed")).outcome == "truth_uncertified"
+    cand.spaces = cand.spaces * 2
+    assert verdict.judge_spaces(s, cand, sampled).outcome == "solver_error"
