@@ -27,7 +27,7 @@ def prv_scipy(e: np.ndarray, psi: np.ndarray) -> np.ndarray:
 
 def circle_cosines(u_B, v_N, h1_B, DN, psi):
     """u_B . PRV(h1_B, psi) DN v_N on a grid psi (M,) for one scenario, by scipy."""
-    RN = prv_scipy(np.broadcast_to(h1_B, psi.shape + (3,)), psi) @ DN
+    RN = prv_scipy(np.broadcast_to(h1_B, (*psi.shape, 3)), psi) @ DN
     return np.einsum("i,mij,j->m", u_B, RN, v_N)
 
 

@@ -72,6 +72,6 @@ def test_nearest_psi_maximises_the_trace_by_sampling(rng):
     best = nearest_psi(h1_B, DN, BN)
     grid = np.linspace(-np.pi, np.pi, 20001)
     for k in range(20):
-        RN = prv_scipy(np.broadcast_to(h1_B[k], grid.shape + (3,)), grid) @ DN[k]
+        RN = prv_scipy(np.broadcast_to(h1_B[k], (*grid.shape, 3)), grid) @ DN[k]
         tr = np.einsum("mij,ij->m", RN, BN[k])
         assert abs(np.angle(np.exp(1j * (grid[np.argmax(tr)] - best[k])))) < 1e-3

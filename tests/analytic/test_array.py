@@ -8,8 +8,8 @@ from conftest import random_dcms, random_units, unit
 
 import analytic as an
 from analytic.alignment import perpendicular
-from analytic.array import ArrayFlag
 from analytic.arcs import wrap
+from analytic.array import ArrayFlag
 
 ALPHAS = np.linspace(-np.pi, np.pi, 200000, endpoint=False)
 

@@ -23,7 +23,7 @@ def _geometry(rng, n):
 
 
 def test_general_form_equals_direct_cosines_on_the_circle(rng):
-    BN, h1, hR1, u, v, DN = _geometry(rng, 30)
+    _BN, h1, _hR1, u, v, DN = _geometry(rng, 30)
     m, p, q = circle_coefficients(u, v, h1, DN)
     psi = np.linspace(-np.pi, np.pi, 361)
     for k in range(30):
@@ -37,7 +37,7 @@ def test_general_form_equals_direct_cosines_on_the_circle(rng):
 
 
 def test_eq13_and_eq21_are_the_general_form(rng):
-    BN, h1, hR1, a, s_N, DN = _geometry(rng, 200)
+    _BN, h1, _hR1, a, s_N, DN = _geometry(rng, 200)
     s_D = np.einsum("nij,nj->ni", DN, s_N)
     A, B, C = power_coefficients(a, s_D, h1)
     np.testing.assert_allclose(np.stack([A, B, C]),
@@ -51,7 +51,7 @@ def test_eq13_and_eq21_are_the_general_form(rng):
 
 
 def test_bounds_of_eqs_14_to_16_on_random_geometry(rng):
-    BN, h1, hR1, a, s, DN = _geometry(rng, 20000)
+    _BN, h1, _hR1, a, s, DN = _geometry(rng, 20000)
     A, B, C = quadratic_form(*circle_coefficients(a, s, h1, DN))
     tol = 1e-12
     assert np.all(np.abs(C) <= 1 + tol)
@@ -61,7 +61,7 @@ def test_bounds_of_eqs_14_to_16_on_random_geometry(rng):
 
 
 def test_sinusoid_is_the_range_of_beta_and_delta(rng):
-    BN, h1, hR1, a, s, DN = _geometry(rng, 2000)
+    _BN, h1, hR1, a, s, DN = _geometry(rng, 2000)
     m, p, q = circle_coefficients(a, s, h1, DN)
     mm, r, psi0 = sinusoid(*quadratic_form(m, p, q))
     beta, delta = vector_angle(a, h1), vector_angle(s, hR1)

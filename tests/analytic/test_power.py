@@ -1,4 +1,4 @@
-"""Algorithms 1 and 2, Eqs. (17), (19), (23), (31): against the published statements and sampling."""
+"""Algorithms 1, 2 and Eqs. (17), (19), (23), (31): the published statements and sampling."""
 
 from __future__ import annotations
 

@@ -33,7 +33,7 @@ def _scenarios(rng, n, kinds):
 def _sampled_violations(ref, reqs, k):
     """Violation vectors (M, n) on the dense circle through ref.DN, built with scipy."""
     h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
-    RN = prv_scipy(np.broadcast_to(h1, GRID.shape + (3,)), GRID) @ ref.DN[k]
+    RN = prv_scipy(np.broadcast_to(h1, (*GRID.shape, 3)), GRID) @ ref.DN[k]
     out = []
     for req in reqs:
         u = np.asarray(req.u_B)[k] / np.linalg.norm(np.asarray(req.u_B)[k])
@@ -123,7 +123,7 @@ def test_tie_break_is_the_nearest_feasible_attitude(rng):
     ref = an.reference(BN, reqs)
     for k in range(n):
         h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
-        RN = prv_scipy(np.broadcast_to(h1, GRID.shape + (3,)), GRID) @ ref.DN[k]
+        RN = prv_scipy(np.broadcast_to(h1, (*GRID.shape, 3)), GRID) @ ref.DN[k]
         samples = _sampled_violations(ref, reqs, k)
         feas = samples[:, 1] <= ref.violation[k, 1] + 1e-12
         tr = np.einsum("mij,ij->m", RN, BN[k])

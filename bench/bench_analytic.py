@@ -1,0 +1,77 @@
+"""Benchmark of analytic.reference on random scenarios: scenarios per second and peak memory.
+
+Run: .venv/bin/python bench/bench_analytic.py [N]   (default N = 1,000,000)
+Prints rates, ratios to the targets (reference 5e6/s, spaces 2e6/s) and to a baseline measured
+in the same run (numpy's batched 3x3 matmul over N, a floor for any per-scenario work), and the
+peak traced memory. Nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tracemalloc
+
+import numpy as np
+
+import analytic as an
+from analytic.alignment import perpendicular
+from analytic.choice import closest_to
+
+TARGET_REFERENCE = 5e6
+TARGET_SPACES = 2e6
+
+
+def _units(rng: np.random.Generator, n: int) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def scenarios(n: int, seed: int = 1) -> tuple:
+    rng = np.random.default_rng(seed)
+    BN = an.frames.quat_to_dcm(rng.normal(size=(n, 4)))
+    a = _units(rng, n)
+    reqs = [an.Align(_units(rng, n), _units(rng, n)),
+            an.Power(a, _units(rng, n), rng.uniform(0, 0.5, n)),
+            an.KeepOut(_units(rng, n), _units(rng, n), rng.uniform(0.2, 2.0, n))]
+    return BN, reqs, an.ArrayGeometry(perpendicular(a), rng.uniform(-3, 3, n),
+                                      rng.uniform(0.5, 1.5, n))
+
+
+def timed(fn, *args) -> tuple[float, float]:
+    """(seconds, peak traced MB) of one call."""
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    fn(*args)
+    dt = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
+    return dt, peak
+
+
+def main(n: int) -> None:
+    BN, reqs, array = scenarios(n)
+    t_base, _ = timed(lambda: BN @ BN)
+    t_ref, peak = timed(an.reference, BN, reqs, array)
+    rng = np.random.default_rng(2)
+    A, B, C, D, E, F = rng.uniform(-1, 1, (6, n))
+    K, Q = rng.uniform(0, 0.5, n), rng.uniform(-1, 1, n)
+
+    def spaces() -> None:
+        Psi = an.power_space(A, B, C, K)
+        Theta = an.keepout_space(D, E, F, Q)
+        Psi.intersection(Theta)
+        closest_to(Psi, Theta)
+
+    t_sp, peak_sp = timed(spaces)
+    print(f"N = {n:,} scenarios (align, power, keep-out, array)")
+    print(f"baseline batched 3x3 matmul : {n / t_base:14,.0f} /s")
+    print(f"analytic.reference          : {n / t_ref:14,.0f} /s  "
+          f"= {n / t_ref / TARGET_REFERENCE:.3f} x target 5e6/s, "
+          f"{t_ref / t_base:.0f} x baseline time; peak {peak:,.0f} MB (target < 2000)")
+    print(f"spaces + intersection + Eq38: {n / t_sp:14,.0f} /s  "
+          f"= {n / t_sp / TARGET_SPACES:.3f} x target 2e6/s; peak {peak_sp:,.0f} MB")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000)

@@ -1,0 +1,182 @@
+"""Each erratum of docs/errata.md on its scenario file: printed form vs corrected vs sampling."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import prv_scipy
+
+import analytic as an
+from analytic import published
+from analytic.array import ArrayFlag
+from analytic.coefficients import circle_coefficients, quadratic_form
+
+DIR = Path(__file__).resolve().parents[2] / "scenarios" / "errata"
+GRID = np.linspace(-np.pi, np.pi, 360000, endpoint=False)
+KINDS = {"align": an.Align, "power": an.Power, "keep_in": an.KeepIn, "keep_out": an.KeepOut}
+
+
+def _angle(d: dict, key: str, default: float | None = None) -> float | None:
+    if f"{key}_deg" in d:
+        return math.radians(d[f"{key}_deg"])
+    return d.get(key, default)
+
+
+def load(name: str):
+    d = tomllib.loads((DIR / f"{name}.toml").read_text())
+    BN = an.frames.mrp_to_dcm(np.array(d["attitude"]["sigma_BN"], float))
+    reqs = []
+    for r in d["requirements"]:
+        args = [np.array(r["body_B"], float), np.array(r["inertial_N"], float)]
+        if r["kind"] == "power":
+            args.append(r["K"] if "K" in r else math.sin(_angle(r, "gamma")))
+        elif r["kind"] != "align":
+            args.append(_angle(r, "theta"))
+        reqs.append(KINDS[r["kind"]](*args))
+    array = None
+    if "array" in d:
+        a = d["array"]
+        array = an.ArrayGeometry(np.array(a["zero_B"], float), _angle(a, "angle", 0.0),
+                                 _angle(a, "sigma"))
+    return BN, reqs, array
+
+
+def unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def coefficients(BN, reqs, j):
+    """(A, B, C) of requirement j on the circle of reqs[0] (general Eq. 1 form)."""
+    ref = an.reference(BN, reqs[:1])
+    return quadratic_form(*circle_coefficients(unit(reqs[j].u_B), unit(reqs[j].v_N),
+                                               unit(reqs[0].u_B), ref.DN))
+
+
+def sampled_cosine(BN, reqs, j):
+    DN = an.reference(BN, reqs[:1]).DN
+    h1 = unit(reqs[0].u_B)
+    RN = prv_scipy(np.broadcast_to(h1, (*GRID.shape, 3)), GRID) @ DN
+    return np.einsum("i,mij,j->m", unit(reqs[j].u_B), RN, unit(reqs[j].v_N))
+
+
+def test_eq22c_gamma_is_the_complement():
+    BN, reqs, _ = load("eq22c-incidence-definition")
+    ref = an.reference(BN, reqs)
+    s_R = ref.RN @ unit(reqs[1].v_N)
+    assert ref.holds.all()
+    assert published.gamma_eq22c(unit(reqs[1].u_B), s_R) == pytest.approx(np.pi / 2)
+    assert ref.gamma == pytest.approx(0.0, abs=1e-15)
+    assert np.arcsin(np.abs(sampled_cosine(BN, reqs, 1)).min()) == pytest.approx(0.0, abs=1e-5)
+
+
+def test_alg1_a_zero_loses_the_root_at_pi():
+    BN, reqs, _ = load("alg1-a-zero-lost-root")
+    A, B, C = coefficients(BN, reqs, 1)
+    assert (A, B, C) == (0.0, 2.0, 0.0)
+    (psi_printed,) = published.optimal_pra(A, B, C)
+    h1 = unit(reqs[0].u_B)
+    c_keep = unit(reqs[2].u_B) @ prv_scipy(h1, psi_printed) @ unit(reqs[2].v_N)
+    assert c_keep == pytest.approx(1.0)  # printed: panel faces the Sun, keep-out violated
+    ref = an.reference(BN, reqs)
+    assert ref.holds.all() and abs(ref.psi) == pytest.approx(np.pi)
+    assert sorted(np.abs(an.optimal_pra(A, B, C))) == pytest.approx([0.0, np.pi])
+
+
+def test_eq17_loses_digits_near_a_zero():
+    BN, reqs, _ = load("eq17-near-a-zero-precision")
+    A, B, C = coefficients(BN, reqs, 1)
+    f = lambda p: (A * np.tan(p / 2) ** 2 + B * np.tan(p / 2) + C) / (1 + np.tan(p / 2) ** 2)  # noqa: E731
+    near0 = min(published.eq17_roots(A, B, C), key=abs)
+    assert abs(f(near0)) > 1e-10
+    ref = an.reference(BN, reqs)
+    assert ref.violation[1] <= 1e-15
+
+
+def test_alg3_printed_discriminant_declares_a_nonempty_space_empty():
+    BN, reqs, _ = load("alg3-discriminant")
+    D, E, F = coefficients(BN, [reqs[0], an.KeepIn(reqs[1].u_B, -unit(reqs[1].v_N), 0.0)], 1)
+    Q = -math.cos(reqs[1].theta)
+    printed = published.keepout_space(D, E, F, Q)
+    assert len(printed) == 1 and printed[0][0] == printed[0][1]
+    truth = sampled_cosine(BN, reqs, 1) <= math.cos(reqs[1].theta)
+    assert truth.mean() * 360 == pytest.approx(120, abs=0.01)
+    Theta = an.keepout_space(D, E, F, Q)
+    assert np.degrees(Theta.measure()) == pytest.approx(120, abs=1e-9)
+    ref = an.reference(BN, reqs)
+    assert ref.holds.all()
+    # with the E^2 discriminant the printed branches give the right arc
+    s = math.sqrt(E * E - 4 * (D - Q) * (F - Q))
+    th1, th2 = (2 * math.atan((-E + k * s) / (2 * (D - Q))) for k in (-1, 1))
+    assert np.ravel(Theta.to_list()) == pytest.approx([th2, th1])
+
+
+def test_alg3_empty_theta_returns_argmin_abs_g_not_argmax_g():
+    BN, reqs, _ = load("alg3-empty-theta-choice")
+    D, E, F = coefficients(BN, [reqs[0], an.KeepIn(reqs[1].u_B, -unit(reqs[1].v_N), 0.0)], 1)
+    Q = -math.cos(reqs[1].theta)
+    ((p, _),) = published.keepout_space(D, E, F, Q)
+    c = sampled_cosine(BN, reqs, 1)
+    bound = math.cos(reqs[1].theta)
+    h1 = unit(reqs[0].u_B)
+    c_printed = unit(reqs[1].u_B) @ prv_scipy(h1, p) @ unit(reqs[1].v_N)
+    assert c_printed - bound == pytest.approx(0.8)
+    ref = an.reference(BN, reqs)
+    assert ref.violation[1] == pytest.approx(0.3, abs=1e-12)
+    assert ref.violation[1] <= (c - bound).min() + 1e-12
+    assert np.degrees(ref.psi) == pytest.approx(-90)
+
+
+def test_eq40_is_only_the_magnitude():
+    BN, reqs, array = load("eq40-signed-array-angle")
+    ref = an.reference(BN, reqs, array)
+    b = unit(array.b_B)
+    printed = published.alpha_eq40(b, ref.b_R_B)
+    assert np.degrees(printed) == pytest.approx(60)
+    assert np.degrees(ref.alpha) == pytest.approx(-60)
+    a, s_R = unit(reqs[1].u_B), ref.RN @ unit(reqs[1].v_N)
+    n = lambda al: np.cos(al) * b + np.sin(al) * np.cross(a, b)  # noqa: E731
+    assert np.degrees(np.arccos(n(printed) @ s_R)) == pytest.approx(120)
+    alphas = np.linspace(-np.pi, np.pi, 36000, endpoint=False)
+    best = alphas[np.argmax([n(x) @ s_R for x in alphas])]
+    assert np.degrees(best) == pytest.approx(-60, abs=0.01)
+
+
+def test_eq39_is_singular_with_the_sun_on_the_axis():
+    BN, reqs, array = load("eq39-sun-along-drive-axis")
+    ref = an.reference(BN, reqs, array)
+    s_R = ref.RN @ unit(reqs[1].v_N)
+    assert np.isnan(published.b_R_eq39(unit(reqs[1].u_B), s_R)).all()
+    assert ref.array_flag == ArrayFlag.SUN_ALONG_AXIS
+    assert np.degrees(ref.alpha) == pytest.approx(40)
+
+
+def test_eq43_is_undefined_below_gamma():
+    BN, reqs, array = load("eq43-sigma-below-gamma")
+    ref = an.reference(BN, reqs, array)
+    assert np.degrees(ref.gamma) == pytest.approx(30)
+    assert np.isnan(published.epsilon_eq43(array.sigma, float(ref.gamma)))
+    assert ref.epsilon == 0.0 and np.isfinite(ref.alpha)
+    assert ref.array_flag == ArrayFlag.SIGMA_BELOW_GAMMA
+
+
+@pytest.mark.parametrize("name,expect", [("alg2-empty-branch", "empty"),
+                                         ("alg2-whole-circle-branch", "undefined")])
+def test_alg2_extracted_branches(name, expect):
+    BN, reqs, _ = load(name)
+    A, B, C = coefficients(BN, reqs, 1)
+    K = float(reqs[1].K)
+    printed = published.power_space(A, B, C, K)
+    truth = np.abs(sampled_cosine(BN, reqs, 1)) <= K
+    Psi = an.power_space(A, B, C, K)
+    assert np.degrees(Psi.measure()) == pytest.approx(truth.mean() * 360, abs=0.01)
+    if expect == "empty":
+        assert printed == [] and truth.any()
+        assert B * B - 4 * A * C > 0
+    else:
+        assert printed is None and truth.all()
+        assert Psi.measure() == pytest.approx(2 * np.pi)
