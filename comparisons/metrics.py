@@ -60,7 +60,7 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
     first power requirement), `slew_rad` (attitude distance from the current BN) and, when
     alpha (rad) is given with an array, `array_sun_angle_rad` (angle between the array
     normal and the Sun in the reference frame) and `array_error_rad` (its excess over the
-    target: gamma for maximum power, the scenario's sigma otherwise, Eq. 42).
+    target: gamma for maximum power, else max(sigma, gamma) since Eq. 42 gives sigma >= gamma).
     """
     R = _rotation(RN)
     per: list[dict[str, Any]] = []
@@ -95,9 +95,10 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
     if alpha is not None and scenario.array is not None:
         s_R = R @ np.asarray(scenario.power.inertial_N)  # type: ignore[union-attr]
         sun_angle = frames.vector_angle(array_normal_B(scenario, alpha), s_R)
-        target = scenario.array.sigma
-        if target is None:
-            target = out["incidence_rad"]
+        # Eq. 42: cos(sigma) = cos(gamma) cos(epsilon), so no array angle gets below gamma
+        gamma = out["incidence_rad"]
+        sigma = scenario.array.sigma
+        target = gamma if sigma is None else max(sigma, gamma)
         out["array_sun_angle_rad"] = sun_angle
         out["array_error_rad"] = sun_angle - target
     return out

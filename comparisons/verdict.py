@@ -9,7 +9,9 @@ Outcomes (`OUTCOMES`):
   requirement that decides (index into the scenario's requirements, or `len(requirements)`
   for the array angle) and `amount` how much worse there (cosine units; radians for the
   alignment and the array).
-- `tie`: equal violations, different attitudes (the slews to both are in `details`).
+- `tie`: equal violations, different attitudes, and the shared tie-break (least slew from
+  the current attitude) cannot separate them; else the farther one loses at level
+  `tie-break` (see `_tie_break`). The slews are in `details`.
 - `truth_uncertified`: the oracle failed, is not certified, or the candidate beats it (a
   candidate better than the truth means the truth failed).
 - `solver_error`: the candidate failed or returned something that is not an attitude.
@@ -52,6 +54,10 @@ OUTCOMES: tuple[str, ...] = (
     "solver_error",
     "unsupported",
 )
+
+
+ROUNDING = 1e-14
+"""Violations closer than this are equal to rounding (cosines of unit vectors, ~64 eps)."""
 
 
 @dataclass
@@ -175,6 +181,35 @@ def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
                            abs(err), details)
     if details["distance_rad"] <= scenario.tolerances.attitude_rad:
         return Verdict("agree", name, details=details)
+    return _tie_break(scenario, candidate, m_c, m_t, details)
+
+
+def _tie_break(scenario: Scenario, candidate: Solution, m_c: dict[str, Any],
+               m_t: dict[str, Any], details: dict[str, Any]) -> Verdict:
+    """Equal violations, different attitudes: the shared tie-break (least slew) decides.
+
+    One side loses only if the other is nearer the current attitude by more than
+    `attitude_rad` while at least as good at every level to rounding (ROUNDING: a truth
+    that is nearer only by spending part of the tolerance proves nothing, since near a
+    degenerate level the optimal set is ill-conditioned). A candidate with
+    `extra["honours_tie_break"] = False` (it declares another rule) gets a plain tie.
+    """
+    tol = scenario.tolerances
+    name = scenario.name
+    level = len(scenario.requirements) + (1 if scenario.array is not None else 0)
+    excess = m_c["slew_rad"] - m_t["slew_rad"]
+    details["slew_excess_rad"] = excess
+    def no_worse(a: dict[str, Any], b: dict[str, Any]) -> bool:
+        return all(x <= y + ROUNDING for x, y in zip(a["violations"], b["violations"], strict=True))
+
+    if candidate.extra.get("honours_tie_break", True):
+        if excess > tol.attitude_rad and no_worse(m_t, m_c):
+            return Verdict("worse", name, "equal violations, but the truth is nearer the "
+                           "current attitude", level, "tie-break", excess, details)
+        if -excess > tol.attitude_rad and no_worse(m_c, m_t):
+            return Verdict("truth_uncertified", name, "candidate nearer the current attitude "
+                           "than the truth: the truth's tie-break failed", level, "tie-break",
+                           excess, details)
     return Verdict("tie", name, "different attitude, equal violations", details=details)
 
 

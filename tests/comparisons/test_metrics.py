@@ -195,3 +195,12 @@ def test_hausdorff_against_brute_force(a1, a2) -> None:
     h = metrics.hausdorff_circle(a1, a2)
     truth = brute_hausdorff(a1, a2)
     assert h == pytest.approx(truth, abs=1.01 * (COARSE[1] - COARSE[0]))
+
+
+def test_desired_sun_angle_below_gamma_targets_gamma() -> None:
+    a, b = (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)
+    g = 0.3
+    s = (math.cos(g), math.sin(g), 0.0)
+    sc = scenario([Requirement("power", a, s, K=0.5)], ArrayGeometry(b, sigma=0.1))
+    m = metrics.evaluate(sc, np.eye(3), alpha=0.0)
+    assert m["array_error_rad"] == pytest.approx(0.0, abs=1e-15)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from comparisons import frames, generators, scenario, verdict
 from comparisons.scenario import ArrayGeometry, Scenario
@@ -44,8 +45,27 @@ def test_same_attitude_agrees() -> None:
     assert v.outcome == "agree" and v.level is None
 
 
-def test_other_root_is_a_tie() -> None:
-    v = verdict.judge(S, ok(RN_OF(ROOTS[1])), ok(RN_OF(ROOTS[0]), certified=True))
+def slew(RN: np.ndarray, s: Scenario = S) -> float:
+    return float(Rotation.from_matrix(RN.T @ s.BN).magnitude())
+
+
+def test_other_root_loses_the_tie_break_by_its_extra_slew() -> None:
+    near, far = sorted((RN_OF(x) for x in ROOTS), key=slew)
+    v = verdict.judge(S, ok(far), ok(near, certified=True))
+    assert v.outcome == "worse" and v.level_name == "tie-break"
+    assert v.amount == pytest.approx(slew(far) - slew(near), abs=1e-12)
+    v = verdict.judge(S, ok(near), ok(far, certified=True))
+    assert v.outcome == "truth_uncertified" and v.level_name == "tie-break"
+    v = verdict.judge(S, ok(far, extra={"honours_tie_break": False}), ok(near, certified=True))
+    assert v.outcome == "tie"
+
+
+def test_equidistant_roots_are_a_tie() -> None:
+    mid = 0.5 * (ROOTS[0] + ROOTS[1])
+    s = Scenario("mid", tuple(frames.dcm_to_mrp(RN_OF(mid))), S.requirements)
+    a, b = RN_OF(ROOTS[0]), RN_OF(ROOTS[1])
+    assert slew(a, s) == pytest.approx(slew(b, s), abs=1e-12)
+    v = verdict.judge(s, ok(a), ok(b, certified=True))
     assert v.outcome == "tie"
     gap = ROOTS[1] - ROOTS[0]
     assert v.details["distance_rad"] == pytest.approx(min(gap, 2 * math.pi - gap), abs=1e-9)
