@@ -8,6 +8,8 @@ from conftest import prv_scipy, random_dcms, random_units
 
 import analytic as an
 from analytic.alignment import vector_angle
+from analytic.choice import closest_to
+from analytic.coefficients import sinusoid
 
 GRID = np.linspace(-np.pi, np.pi, 40000, endpoint=False)
 NOT_WORSE, BETTER = 1e-12, 1e-6
@@ -194,3 +196,47 @@ def test_unsupported_orders_raise():
                                  an.Align([0, 0, 1], [1, 0, 0])])
     with pytest.raises(an.InputError):
         an.reference(np.eye(3), [an.Align([0, 0, 1], [1, 0, 0]), an.Align([0, 1, 0], [1, 0, 0])])
+
+
+def test_eq38_closest_point_is_the_lexicographic_choice(rng):
+    """Psi (power) and Theta (keep-out) disjoint: Eq. (38) picks the largest g over Psi."""
+    A, B, C, D, E, F = rng.uniform(-1, 1, (6, 3000))
+    K, Q = rng.uniform(0, 0.3, 3000), rng.uniform(0.2, 1.0, 3000)
+    Psi, Theta = an.power_space(A, B, C, K), an.keepout_space(D, E, F, Q)
+    disjoint = Psi.intersection(Theta).is_empty() & ~Theta.is_empty()
+    assert disjoint.sum() > 200
+    psi = closest_to(Psi, Theta)
+    m, r, psi0 = sinusoid(D, E, F)
+    g = m + r * np.cos(psi - psi0)
+    for k in np.flatnonzero(disjoint)[:300]:
+        best = -np.inf
+        for lo, hi in Psi.to_list(k):  # sample Psi densely
+            x = np.linspace(lo, hi, 2001)
+            best = max(best, (m[k] + r[k] * np.cos(x - psi0[k])).max())
+        assert g[k] >= best - 1e-9
+
+
+def test_case_codes_match_sampling(rng):
+    n = 600
+    BN, reqs = _scenarios(rng, n, ("align", "power"))
+    reqs[1] = an.Power(reqs[1].u_B, reqs[1].v_N, rng.choice([0.0, 0.2, 0.6, 0.95], n))
+    ref = an.reference(BN, reqs)
+    seen = set()
+    for k in range(n):
+        f = _sampled_violations(ref, reqs, k)[:, 1]
+        case = an.Case(ref.case[k, 1])
+        seen.add(case)
+        inside = f == 0
+        runs = np.count_nonzero(inside != np.roll(inside, 1)) // 2
+        if case == an.Case.CIRCLE:
+            assert inside.all()
+        elif case == an.Case.EMPTY:
+            assert not inside.any() and ref.conflict[k, 1]
+        elif case == an.Case.ONE_ARC:
+            assert runs == 1 and not inside.all()
+        elif case == an.Case.TWO_ARCS:
+            assert runs == 2
+        elif case == an.Case.TWO_POINTS:
+            assert float(reqs[1].K[k]) == 0.0
+    assert {an.Case.CIRCLE, an.Case.EMPTY, an.Case.ONE_ARC, an.Case.TWO_ARCS,
+            an.Case.TWO_POINTS} <= seen
