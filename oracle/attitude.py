@@ -81,11 +81,15 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def attitude_distance(q1: np.ndarray, q2: np.ndarray) -> float:
-    """Principal angle (rad) of the rotation between the attitudes of two quaternions."""
+    """Principal angle (rad) of the rotation between the attitudes of two quaternions.
+
+    From the chord: |q1 - q2| = 2 sin(angle / 4) on the same hemisphere, exact near zero.
+    """
     q1 = q1 / np.linalg.norm(q1)
     q2 = q2 / np.linalg.norm(q2)
-    d = abs(q1 @ q2)
-    return float(2.0 * np.arctan2(np.sqrt(max(0.0, 1.0 - d * d)), d))
+    if q1 @ q2 < 0:
+        q2 = -q2
+    return float(4.0 * np.arcsin(min(1.0, 0.5 * np.linalg.norm(q1 - q2))))
 
 
 def cosine_form(W: np.ndarray) -> np.ndarray:

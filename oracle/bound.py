@@ -31,6 +31,8 @@ BOUND_CLIP = 2.0
 RANK_TOL = 1e-6
 """Relative eigenvalue below which Z counts as rank one."""
 CLARABEL = {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "max_iter": 200}
+MOMENT_DEGREE = 3
+"""Highest trigonometric moment in the plane relaxation."""
 SCS = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 20000}
 
 _PROBLEMS: dict[tuple[int, int], tuple[cp.Problem, dict]] = {}
@@ -73,32 +75,61 @@ def _clip(x: float) -> float:
     return float(np.clip(x, -BOUND_CLIP, BOUND_CLIP))
 
 
-def relax_level(
-    V: np.ndarray,
-    rows: list[Row],
-    current: Row | None = None,
-    T: np.ndarray | None = None,
-) -> BoundResult:
-    """Solve the relaxation of one level on the subspace spanned by the columns of V (4 x r).
+def _plane_coefficients(P: np.ndarray) -> tuple[float, float, float]:
+    """(a0, a1, a2) with x^T P x = a0 + a1 cos(theta) + a2 sin(theta), x = (cos, sin)(theta/2)."""
+    return 0.5 * (P[0, 0] + P[1, 1]), 0.5 * (P[0, 0] - P[1, 1]), 0.5 * (P[0, 1] + P[1, 0])
 
-    Same meaning of current, T and rows as `oracle.nlp.solve_level`. Never raises for a failed
-    conic solve: value None and the status say so.
-    """
-    r = V.shape[1]
-    prob, par = _problem(r, len(rows))
 
-    def proj(M: np.ndarray) -> np.ndarray:
-        P = V.T @ M @ V
-        return 0.5 * (P + P.T)
+def _moment_problem(n_rows: int) -> tuple[cp.Problem, dict]:
+    key = (-MOMENT_DEGREE, n_rows)
+    if key in _PROBLEMS:
+        return _PROBLEMS[key]
+    d = MOMENT_DEGREE
+    re, im = cp.Variable(d), cp.Variable(d)
 
-    zero = np.zeros((4, 4))
-    par["T"].value = proj(T if T is not None else zero)
-    par["Mc"].value = proj(current.M if current is not None else zero)
-    par["lo"].value = _clip(current.lb) if current is not None else -BOUND_CLIP
-    par["hi"].value = _clip(current.ub) if current is not None else BOUND_CLIP
-    par["s_max"].value = BOUND_CLIP if current is not None else 0.0
-    for row, M, lb, ub in zip(rows, par["M"], par["lb"], par["ub"], strict=True):
-        M.value, lb.value, ub.value = proj(row.M), _clip(row.lb), _clip(row.ub)
+    def y(m: int) -> tuple[cp.Expression | float, cp.Expression | float]:
+        if m == 0:
+            return 1.0, 0.0
+        return (re[m - 1], im[m - 1]) if m > 0 else (re[-m - 1], -im[-m - 1])
+
+    def moment(b: tuple, m: int) -> tuple:
+        """E[f z^m] for f = b0 + b1 cos(theta) + b2 sin(theta), z = exp(i theta)."""
+        (r0, i0), (rm, imm), (rp, ip) = y(m), y(m - 1), y(m + 1)
+        b0, b1, b2 = b
+        return (b0 * r0 + 0.5 * (b1 * rm - b2 * imm + b1 * rp + b2 * ip),
+                b0 * i0 + 0.5 * (b1 * imm + b2 * rm + b1 * ip - b2 * rp))
+
+    def hermitian_psd(entry, n: int) -> cp.Constraint:
+        A = [[entry(j - k)[0] for k in range(n)] for j in range(n)]
+        B = [[entry(j - k)[1] for k in range(n)] for j in range(n)]
+        negB = [[-b for b in row] for row in B]
+        H = cp.bmat([[cp.bmat(A), cp.bmat(negB)], [cp.bmat(B), cp.bmat(A)]])
+        return 0.5 * (H + H.T) >> 0
+
+    def coeffs() -> tuple:
+        return cp.Parameter(), cp.Parameter(), cp.Parameter()
+
+    par = {"T": coeffs(), "Mc": coeffs(), "lo": cp.Parameter(), "hi": cp.Parameter(),
+           "s_max": cp.Parameter(nonneg=True), "M": [coeffs() for _ in range(n_rows)],
+           "lb": [cp.Parameter() for _ in range(n_rows)],
+           "ub": [cp.Parameter() for _ in range(n_rows)], "y1": (re, im)}
+    s = cp.Variable(nonneg=True)
+
+    def mean(b: tuple) -> cp.Expression:
+        return b[0] + b[1] * re[0] + b[2] * im[0]
+
+    cur = mean(par["Mc"])
+    cons = [hermitian_psd(lambda m: (y(m)[0], y(m)[1]), d + 1), s <= par["s_max"],
+            cur + s >= par["lo"], cur - s <= par["hi"]]
+    for (a0, a1, a2), lb, ub in zip(par["M"], par["lb"], par["ub"], strict=True):
+        for b in ((a0 - lb, a1, a2), (ub - a0, -a1, -a2)):
+            cons.append(hermitian_psd(lambda m, b=b: moment(b, m), d))
+    prob = cp.Problem(cp.Minimize(s - mean(par["T"])), cons)
+    _PROBLEMS[key] = (prob, par)
+    return prob, par
+
+
+def _solve(prob: cp.Problem) -> tuple[str, str]:
     status, solver = "not solved", "none"
     for solver, opts in (("CLARABEL", CLARABEL), ("SCS", SCS)):
         try:
@@ -111,6 +142,37 @@ def relax_level(
             continue
         if status == cp.OPTIMAL:
             break
+    return status, solver
+
+
+def relax_level(
+    V: np.ndarray,
+    rows: list[Row],
+    current: Row | None = None,
+    T: np.ndarray | None = None,
+) -> BoundResult:
+    """Solve the relaxation of one level on the subspace spanned by the columns of V (4 x r).
+
+    Same meaning of current, T and rows as `oracle.nlp.solve_level`. On a plane (r = 2) the
+    relaxation is the tighter trigonometric moment relaxation (see `relax_plane`). Never raises
+    for a failed conic solve: value None and the status say so.
+    """
+    r = V.shape[1]
+    if r == 2:
+        return relax_plane(V, rows, current, T)
+    prob, par = _problem(r, len(rows))
+
+    def proj(M: np.ndarray) -> np.ndarray:
+        P = V.T @ M @ V
+        return 0.5 * (P + P.T)
+
+    zero = np.zeros((4, 4))
+    par["T"].value = proj(T if T is not None else zero)
+    par["Mc"].value = proj(current.M if current is not None else zero)
+    _set_bounds(par, rows, current)
+    for row, M in zip(rows, par["M"], strict=True):
+        M.value = proj(row.M)
+    status, solver = _solve(prob)
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or prob.value is None:
         return BoundResult(None, status, solver, 0, None)
     Z = V @ par["W"].value @ V.T
@@ -118,6 +180,50 @@ def relax_level(
     rank = int(np.sum(lam > RANK_TOL * max(lam[-1], 1e-300)))
     q = vec[:, -1] / np.linalg.norm(vec[:, -1]) if rank == 1 else None
     return BoundResult(float(prob.value), status, solver, rank, q)
+
+
+def _set_bounds(par: dict, rows: list[Row], current: Row | None) -> None:
+    par["lo"].value = _clip(current.lb) if current is not None else -BOUND_CLIP
+    par["hi"].value = _clip(current.ub) if current is not None else BOUND_CLIP
+    par["s_max"].value = BOUND_CLIP if current is not None else 0.0
+    for row, lb, ub in zip(rows, par["lb"], par["ub"], strict=True):
+        lb.value, ub.value = _clip(row.lb), _clip(row.ub)
+
+
+def relax_plane(
+    V: np.ndarray,
+    rows: list[Row],
+    current: Row | None = None,
+    T: np.ndarray | None = None,
+) -> BoundResult:
+    """The relaxation on a plane of quaternions q = V (cos(theta/2), sin(theta/2)).
+
+    There every form is a0 + a1 cos(theta) + a2 sin(theta), so a level is a problem over
+    probability measures on the circle, relaxed to their trigonometric moments y_m = E[z^m]
+    (z = exp(i theta), m <= MOMENT_DEGREE): the Toeplitz matrix of the moments is PSD, and so
+    is the localising matrix E[f u u^H] (u = (1, z, ..)) of every held row f >= 0. Degree 1
+    alone is the PSD-W relaxation (a disk); the localising matrices cut off the disk's points
+    that mix separate arcs, so the bound stays tight when the held set is not connected.
+    """
+    prob, par = _moment_problem(len(rows))
+    zero = np.zeros((4, 4))
+    for name, M in (("T", T), ("Mc", None if current is None else current.M)):
+        for p, a in zip(par[name], _plane_coefficients(V.T @ (M if M is not None else zero) @ V),
+                        strict=True):
+            p.value = a
+    for row, coeff in zip(rows, par["M"], strict=True):
+        for p, a in zip(coeff, _plane_coefficients(V.T @ row.M @ V), strict=True):
+            p.value = a
+    _set_bounds(par, rows, current)
+    status, solver = _solve(prob)
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or prob.value is None:
+        return BoundResult(None, status, solver, 0, None)
+    c1, s1 = (float(v.value[0]) for v in par["y1"])
+    if np.hypot(c1, s1) < 1.0 - RANK_TOL:
+        return BoundResult(float(prob.value), status, solver, 2, None)
+    half = 0.5 * np.arctan2(s1, c1)
+    return BoundResult(float(prob.value), status, solver, 1,
+                       V @ np.array([np.cos(half), np.sin(half)]))
 
 
 def restrict(V: np.ndarray, M: np.ndarray) -> np.ndarray:
