@@ -1,0 +1,149 @@
+"""Generators: reproducibility, distributions, and geometry that produces what it promises."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+import analytic
+from analytic.coefficients import power_coefficients
+from comparisons import frames, generators, metrics, scenario
+from comparisons.errors import InputError
+from comparisons.solvers.analytic import AnalyticSolver
+
+
+def cosine_on_circle(s: scenario.Scenario, index: int, psi):
+    """u . PRV(h1, psi) DN v from full DCMs (scipy), DN the smallest rotation aligning h1."""
+    h1 = np.asarray(s.requirements[0].body_B)
+    DN = generators.smallest_rotation_DN(s.BN, h1, s.requirements[0].inertial_N)
+    r = s.requirements[index]
+    psi = np.atleast_1d(psi)
+    # PRV(e, psi) is passive: the transpose of scipy's active rotation by psi about e
+    RD = np.swapaxes(Rotation.from_rotvec(psi[:, None] * h1).as_matrix(), 1, 2)
+    c = np.einsum("i,nij,j->n", np.asarray(r.body_B), RD, DN @ np.asarray(r.inertial_N))
+    return c if c.size > 1 else float(c[0])
+
+
+def test_random_scenarios_are_reproducible_and_extend() -> None:
+    a = generators.random_scenarios(20, seed=7)
+    assert a == generators.random_scenarios(20, seed=7)
+    assert a[:5] == generators.random_scenarios(5, seed=7)
+    assert a != generators.random_scenarios(20, seed=8)
+    assert len({s.name for s in a}) == 20
+
+
+def test_random_scenarios_follow_the_order_and_ranges() -> None:
+    order = ("power", "align", "keep_in", "keep_out")
+    out = generators.random_scenarios(200, seed=1, order=order)
+    for s in out:
+        assert s.order == order
+        assert 0.0 <= s.requirements[0].K <= 1.0
+        assert 0.0 <= s.requirements[2].theta <= math.pi
+        assert s.array is not None
+        assert abs(np.dot(s.array.zero_B, s.requirements[0].body_B)) < 1e-12
+    # directions uniform on the sphere: mean near 0, each coordinate's variance 1/3
+    v = np.array([s.requirements[1].inertial_N for s in out])
+    assert np.all(np.abs(v.mean(axis=0)) < 4 / math.sqrt(3 * 200))
+    assert np.all(np.abs(v.var(axis=0) - 1 / 3) < 0.1)
+    assert generators.random_scenarios(3, 1, order=("align",), array=True)[0].array is None
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"n": -1, "seed": 0}, "n"), ({"n": 2, "seed": -3}, "seed"), ({"n": 2.5, "seed": 0}, "n"),
+    ({"n": 2, "seed": 0, "order": ("align", "spin")}, "order"),
+    ({"n": 2, "seed": 0, "order": ()}, "order"),
+])
+def test_random_scenarios_bad_arguments(kwargs, field) -> None:
+    with pytest.raises(InputError) as info:
+        generators.random_scenarios(**kwargs)
+    assert info.value.field == field
+
+
+def test_smallest_rotation_aligns_and_is_smallest() -> None:
+    for s in generators.random_scenarios(30, seed=3, order=("align",)):
+        h1, hR1 = np.asarray(s.requirements[0].body_B), np.asarray(s.requirements[0].inertial_N)
+        DN = generators.smallest_rotation_DN(s.BN, h1, hR1)
+        assert frames.vector_angle(DN @ hR1, h1) < 1e-14
+        # the slew equals the angle the alignment must close, the least possible
+        assert metrics.attitude_distance(DN, s.BN) == pytest.approx(
+            frames.vector_angle(s.BN.T @ h1, hR1), abs=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-1, 1), st.floats(-2, 2), st.floats(-1, 1))
+def test_coefficients_scenario_produces_eq13(A: float, B: float, C: float) -> None:
+    m, r = 0.5 * (A + C), 0.5 * math.hypot(A - C, B)
+    if abs(m) + r > 1.0:
+        with pytest.raises(InputError):
+            generators.coefficients_scenario("x", A, B, C, 0.0)
+        return
+    s = generators.coefficients_scenario("x", A, B, C, 0.0)
+    for psi in (-2.5, -0.7, 0.0, 0.4, 1.9, 3.0):
+        t = math.tan(psi / 2)
+        assert cosine_on_circle(s, 1, psi) == pytest.approx(
+            (A * t * t + B * t + C) / (1 + t * t), abs=1e-12)
+
+
+@pytest.mark.parametrize("ABC", [(0.777, -1.112, -0.826), (-0.863, -0.216, -0.483)])
+def test_k_sweep_matches_analytic_coefficients(ABC) -> None:
+    Ks = np.linspace(0.0, 1.0, 5)
+    sweep = generators.k_sweep(*ABC, Ks)
+    assert [s.requirements[1].K for s in sweep] == list(Ks)
+    sols = AnalyticSolver().solve(sweep)
+    for s, sol in zip(sweep, sols, strict=True):
+        DN = np.asarray(sol.extra["DN"])
+        r = s.requirements[1]
+        coeffs = power_coefficients(np.asarray(r.body_B), DN @ np.asarray(r.inertial_N),
+                                    np.asarray(s.requirements[0].body_B))
+        np.testing.assert_allclose(coeffs, ABC, atol=1e-12)
+
+
+def test_figure2_grid_has_the_grid_angles() -> None:
+    betas, deltas = generators.figure2_angles(7, 5)
+    grid = generators.figure2_grid(7, 5)
+    assert len(grid) == 35
+    for k, s in enumerate(grid):
+        i, j = divmod(k, 5)
+        h1, hR1 = s.requirements[0].body_B, s.requirements[0].inertial_N
+        a, sun = s.requirements[1].body_B, s.requirements[1].inertial_N
+        assert frames.vector_angle(a, h1) == pytest.approx(betas[i], abs=1e-12)
+        assert frames.vector_angle(sun, hR1) == pytest.approx(deltas[j], abs=1e-12)
+    with pytest.raises(InputError):
+        generators.figure2_angles(1, 5)
+
+
+def eq23(beta: float, delta: float) -> float:
+    """The paper's Eq. (23), as printed."""
+    h = math.pi / 2
+    if beta <= h:
+        if delta < h - beta:
+            return h - beta - delta
+        if delta > beta + h:
+            return -h - beta + delta
+        return 0.0
+    if delta < beta - h:
+        return -h + beta - delta
+    if delta > 3 * h - beta:
+        return beta + delta - 3 * h
+    return 0.0
+
+
+def test_figure2_incidence_follows_eq23_and_dense_sampling() -> None:
+    betas, deltas = generators.figure2_angles(9, 9)
+    grid = generators.figure2_grid(9, 9)
+    sols = AnalyticSolver().solve(grid)
+    psi = np.linspace(-math.pi, math.pi, 2001)
+    for k, (s, sol) in enumerate(zip(grid, sols, strict=True)):
+        i, j = divmod(k, 9)
+        gamma = metrics.evaluate(s, sol.RN)["incidence_rad"]
+        best = np.abs(cosine_on_circle(s, 1, psi)).min()
+        assert math.sin(gamma) <= best + 1e-12  # no sample beats the answer
+        assert gamma == pytest.approx(math.asin(min(best, 1.0)), abs=4e-3)
+        assert gamma == pytest.approx(eq23(betas[i], deltas[j]), abs=1e-9)
+    assert float(analytic.best_incidence(betas[2], deltas[1])) == pytest.approx(
+        eq23(betas[2], deltas[1]), abs=1e-12)
