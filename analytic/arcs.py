@@ -20,8 +20,9 @@ PSI_TOL = 1e-12
 
 def wrap(psi: np.ndarray) -> np.ndarray:
     """Angle(s) wrapped to [-pi, pi) (rad)."""
-    w = np.mod(np.asarray(psi, dtype=np.float64) + PI, TWO_PI) - PI
-    return np.where(w >= PI, -PI, w)
+    psi = np.asarray(psi, dtype=np.float64)
+    w = psi - TWO_PI * np.floor((psi + PI) * (1.0 / TWO_PI))
+    return np.where(w >= PI, w - TWO_PI, np.where(w < -PI, w + TWO_PI, w))
 
 
 def _normalise(start: np.ndarray, stop: np.ndarray, valid: np.ndarray) -> ArcSet:
@@ -43,6 +44,20 @@ def _normalise(start: np.ndarray, stop: np.ndarray, valid: np.ndarray) -> ArcSet
     k = max(1, int(ok.sum(axis=-1).max(initial=0)))
     lo, hi, ok = lo[..., :k], hi[..., :k], ok[..., :k]
     return ArcSet(np.where(ok, lo, 0.0), np.where(ok, hi, 0.0), ok)
+
+
+def _cut(lo: np.ndarray, length: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Arcs (..., j) as intervals (..., 2j) of [-pi, pi], unsorted: (start, stop, valid)."""
+    lo, length, valid = np.broadcast_arrays(lo, length, np.asarray(valid, bool))
+    length = np.clip(length, 0.0, TWO_PI)
+    full = length >= TWO_PI
+    lo = wrap(lo)
+    end = lo + length
+    over = valid & ~full & (end > PI)
+    return (np.concatenate([np.where(full, -PI, lo), np.full(lo.shape, -PI)], -1),
+            np.concatenate([np.where(full, PI, np.minimum(end, PI)),
+                            np.where(over, end - TWO_PI, -PI)], -1),
+            np.concatenate([valid, over], -1))
 
 
 @dataclass(frozen=True)
@@ -67,19 +82,7 @@ class ArcSet:
     @classmethod
     def from_arcs(cls, lo: np.ndarray, length: np.ndarray, valid: np.ndarray) -> ArcSet:
         """From arcs [lo, lo + length] (..., j), any lo (rad), length clipped to [0, 2 pi]."""
-        lo, length, valid = np.broadcast_arrays(lo, length, np.asarray(valid, bool))
-        length = np.clip(length, 0.0, TWO_PI)
-        full = length >= TWO_PI
-        lo = wrap(lo)
-        end = lo + length
-        s1 = np.where(full, -PI, lo)
-        e1 = np.where(full, PI, np.minimum(end, PI))
-        over = valid & ~full & (end > PI)
-        return _normalise(
-            np.concatenate([s1, np.full_like(s1, -PI)], -1),
-            np.concatenate([e1, np.where(over, end - TWO_PI, -PI)], -1),
-            np.concatenate([valid, over], -1),
-        )
+        return _normalise(*_cut(lo, length, valid))
 
     @classmethod
     def points(cls, psi: np.ndarray, valid: np.ndarray | None = None) -> ArcSet:
@@ -188,6 +191,18 @@ class ArcSet:
         return ArcSet(np.where(m, x.start, y.start), np.where(m, x.stop, y.stop),
                       np.where(m, x.valid, y.valid))
 
+    def take(self, i: np.ndarray) -> ArcSet:
+        """Scenarios i (indices into a flat batch)."""
+        return ArcSet(self.start[i], self.stop[i], self.valid[i])
+
+    def put(self, i: np.ndarray, other: ArcSet) -> ArcSet:
+        """A copy with scenarios i (flat batch) replaced by `other`."""
+        k = max(self.start.shape[-1], other.start.shape[-1])
+        x, y = self.padded(k), other.padded(k)
+        start, stop, valid = x.start.copy(), x.stop.copy(), x.valid.copy()
+        start[i], stop[i], valid[i] = y.start, y.stop, y.valid
+        return ArcSet(start, stop, valid)
+
     def padded(self, k: int) -> ArcSet:
         """The same set with capacity k (>= the current one)."""
         extra = k - self.start.shape[-1]
@@ -211,24 +226,32 @@ def concatenate(sets: list[ArcSet]) -> ArcSet:
                                                                           "valid")))
 
 
-def band(m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
-         hi: np.ndarray) -> ArcSet:
-    """{psi : lo <= m + r cos(psi - psi0) <= hi}: at most two arcs symmetric about psi0 (rad).
-
-    r >= 0; r = 0 is the constant case (the whole circle or nothing).
-    """
-    m, r, psi0, lo, hi = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64)
-                                               for x in (m, r, psi0, lo, hi)))
+def band_half_widths(m: np.ndarray, r: np.ndarray, lo: np.ndarray,
+                     hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(a1, a2, ok): lo <= m + r cos(x) <= hi  <=>  ok and a2 <= |x| <= a1 (rad)."""
     pos = r > 0
     rs = np.where(pos, r, 1.0)
     x_lo = np.where(pos, (lo - m) / rs, np.where(lo <= m, -2.0, 2.0))
     x_hi = np.where(pos, (hi - m) / rs, np.where(m <= hi, 2.0, -2.0))
     a1 = np.arccos(np.clip(x_lo, -1.0, 1.0))  # cos(x) >= x_lo  <=>  |x| <= a1
     a2 = np.arccos(np.clip(x_hi, -1.0, 1.0))  # cos(x) <= x_hi  <=>  |x| >= a2
-    ok = (x_lo <= 1.0) & (x_hi >= -1.0) & (a2 <= a1)
+    return a1, a2, (x_lo <= 1.0) & (x_hi >= -1.0) & (a2 <= a1)
+
+
+def band(m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+         raw: bool = False) -> ArcSet:
+    """{psi : lo <= m + r cos(psi - psi0) <= hi}: at most two arcs symmetric about psi0 (rad).
+
+    r >= 0; r = 0 is the constant case (the whole circle or nothing). raw: skip sorting and
+    merging (the intervals are still disjoint), for use as an operand of `intersection`.
+    """
+    m, r, psi0, lo, hi = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64)
+                                               for x in (m, r, psi0, lo, hi)))
+    a1, a2, ok = band_half_widths(m, r, lo, hi)
     width = a1 - a2
     one = a2 == 0.0  # the two arcs join at psi0
     lo_arcs = np.stack([np.where(one, psi0 - a1, psi0 + a2), psi0 - a1], -1)
     len_arcs = np.stack([np.where(one, 2.0 * a1, width), width], -1)
     valid = np.stack([ok, ok & ~one], -1)
-    return ArcSet.from_arcs(lo_arcs, len_arcs, valid)
+    cut = _cut(lo_arcs, len_arcs, valid)
+    return ArcSet(*cut) if raw else _normalise(*cut)

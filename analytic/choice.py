@@ -40,12 +40,17 @@ def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
 
 def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
            hi: np.ndarray) -> tuple[ArcSet, np.ndarray]:
-    """One priority level: (new feasible set, conflict mask where S ∩ band was empty)."""
-    T = S.intersection(band(m, r, psi0, lo, hi))
+    """One priority level: (new feasible set, conflict mask where S ∩ band was empty).
+
+    Flat batches (N,) only (the conflicting scenarios are solved as a subset).
+    """
+    T = S.intersection(band(m, r, psi0, lo, hi, raw=True))
     conflict = T.is_empty()
-    if not conflict.any():
+    i = np.flatnonzero(conflict)
+    if i.size == 0:
         return T, conflict
-    return T.where(~conflict, least_violating(S, m, r, psi0, lo, hi)), conflict
+    P = least_violating(S.take(i), m[i], r[i], psi0[i], lo[i], hi[i])
+    return T.put(i, P), conflict
 
 
 def closest_to(Psi: ArcSet, Theta: ArcSet) -> np.ndarray:

@@ -26,7 +26,7 @@ from analytic.alignment import (
     perpendicular,
     safe_unit,
 )
-from analytic.arcs import TWO_PI, ArcSet, band, concatenate
+from analytic.arcs import PI, ArcSet, band_half_widths, concatenate
 from analytic.array import array_reference
 from analytic.choice import nearest_psi, refine, violation
 from analytic.coefficients import circle_coefficients
@@ -181,13 +181,12 @@ def _bounds(req: object, field: str) -> tuple[np.ndarray, np.ndarray]:
     return np.full(theta.shape, -2.0), np.cos(theta)
 
 
-def _shape_case(S: ArcSet, r: np.ndarray) -> np.ndarray:
-    _lo, length, valid = S.arcs()
-    n = valid.sum(-1)
-    points = (np.where(valid, length, 0.0) == 0).all(-1)
-    full = (np.where(valid, length, 0.0) >= TWO_PI).any(-1)
+def _shape_case(m: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Case of the band {lo <= m + r cos(x) <= hi} alone, from its half-widths a2 <= |x| <= a1."""
+    a1, a2, ok = band_half_widths(m, r, lo, hi)
+    whole, joined = (a2 == 0) & (a1 == PI), (a2 == 0) | (a1 == PI)
     case = np.select(
-        [r == 0, n == 0, full, points & (n == 1), points & (n == 2), n == 1],
+        [r == 0, ~ok, whole, (a1 == a2) & joined, a1 == a2, joined],
         [Case.CONSTANT, Case.EMPTY, Case.CIRCLE, Case.ONE_POINT, Case.TWO_POINTS, Case.ONE_ARC],
         Case.TWO_ARCS,
     )
@@ -216,7 +215,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
             continue
         m, p, q = circle_coefficients(u, v, h1_B, DN)
         r, psi0 = np.hypot(p, q), np.arctan2(q, p)
-        cases.append(_shape_case(band(m, r, psi0, lo, hi), r))
+        cases.append(_shape_case(m, r, lo, hi))
         S, conflict = refine(S, m, r, psi0, lo, hi)
         spaces.append(S)
         conflicts.append(conflict)
