@@ -214,10 +214,13 @@ def _order_cases() -> list[Scenario]:
     power = requirement_on_circle("power", -0.05, -0.35, 0.3, K=0.1, name="array")
     cone = requirement_on_circle("keep_out", 0.2, 0.3, 0.1, theta=1.0, name="cone")
     align = Requirement("align", H1_B, HR1_N, name="h1")
+    unreachable = requirement_on_circle("power", 0.55, -0.05, 0.1, K=0.1, name="array")
     return [
         Scenario(name, SIGMA_BN, reqs, notes=notes)
         for name, reqs, notes in [
             ("order-power-first", (power, align, cone), "power before the alignment"),
+            ("order-power-first-relaxed", (unreachable, align, cone),
+             "power before the alignment, no aligned attitude holds power: alignment relaxed"),
             ("order-keep-first", (cone, align, power), "keep-out before everything"),
             ("order-align-only", (align,), "the alignment alone: the nearest aligned attitude"),
             ("order-align-keep", (align, cone), "alignment then keep-out, no power"),
