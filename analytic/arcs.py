@@ -60,9 +60,26 @@ def _cut(lo: np.ndarray, length: np.ndarray, valid: np.ndarray) -> tuple[np.ndar
             np.concatenate([valid, over], -1))
 
 
+def _compact(start: np.ndarray, stop: np.ndarray, valid: np.ndarray) -> ArcSet:
+    """Drop invalid intervals (no sorting, no merging) and trim the capacity to what is used."""
+    shape, j = valid.shape[:-1], valid.shape[-1]
+    v = valid.reshape(-1, j)
+    k = max(1, int(v.sum(axis=-1).max(initial=0)))
+    rows, cols = np.nonzero(v)
+    pos = (np.cumsum(v, axis=-1) - 1)[rows, cols]
+    out = [np.zeros((v.shape[0], k)), np.zeros((v.shape[0], k)), np.zeros((v.shape[0], k), bool)]
+    out[0][rows, pos] = start.reshape(-1, j)[rows, cols]
+    out[1][rows, pos] = stop.reshape(-1, j)[rows, cols]
+    out[2][rows, pos] = True
+    return ArcSet(*(x.reshape((*shape, k)) for x in out))
+
+
 @dataclass(frozen=True)
 class ArcSet:
-    """Batched union of closed arcs of psi (rad): intervals (..., k) of [-pi, pi]."""
+    """Batched union of closed arcs of psi (rad): disjoint intervals (..., k) of [-pi, pi].
+
+    Valid intervals come first; their order is unspecified (`arcs` and `to_list` sort).
+    """
 
     start: np.ndarray
     stop: np.ndarray
@@ -98,7 +115,8 @@ class ArcSet:
                       np.ones((*shape, 1), bool))
 
     def arcs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(lo, length, valid) (..., k): arcs with lo in [-pi, pi), the one through pi joined."""
+        """(lo, length, valid) (..., k): sorted arcs, lo in [-pi, pi), the one through pi joined."""
+        self = _normalise(self.start, self.stop, self.valid)
         n = self.valid.sum(axis=-1)
         idx_last = np.maximum(n - 1, 0)[..., None]
         last_stop = np.take_along_axis(self.stop, idx_last, -1)[..., 0]
@@ -170,7 +188,7 @@ class ArcSet:
         e = np.minimum(self.stop[..., :, None], other.stop[..., None, :])
         v = self.valid[..., :, None] & other.valid[..., None, :] & (s <= e + PSI_TOL)
         shape = (*s.shape[:-2], -1)
-        return _normalise(s.reshape(shape), np.maximum(e, s).reshape(shape), v.reshape(shape))
+        return _compact(s.reshape(shape), np.maximum(e, s).reshape(shape), v.reshape(shape))
 
     def union(self, other: ArcSet) -> ArcSet:
         """Set union, scenario by scenario."""
