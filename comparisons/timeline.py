@@ -398,6 +398,8 @@ def psyche_spiral(n: int = 121, days: float = 60.0, *, base: Scenario | None = N
 
 def gimbal_sweep(n: int = 201, seconds: float = 200.0, *, delta: float = math.radians(20.0),
                  sweep: float = math.radians(40.0), K: float = 0.0,
+                 radiator_B: tuple[float, float, float] | None = None,
+                 radiator_theta: float = math.radians(150.0),
                  slew_threshold: float = SLEW_THRESHOLD) -> Timeline:
     """A gimbal sweep across the beta = pi/2 line of the paper's Figure 2 (t in s).
 
@@ -406,16 +408,20 @@ def gimbal_sweep(n: int = 201, seconds: float = 200.0, *, delta: float = math.ra
     request hR1_N = z_N is fixed, the Sun at angle delta from it, s_N = (sin delta cos 30 deg,
     sin delta sin 30 deg, cos delta). Eq. (23): two max-power solutions exactly while
     |beta - pi/2| <= delta (with sweep > delta: a split, then a merge). Base attitude identity,
-    array zero direction z_B. Requirements (align, power K).
+    array zero direction z_B. Requirements (align, power K), and with `radiator_B` a third:
+    that body axis kept out of a cone of half-angle radiator_theta (rad) about the Sun.
     """
     if not 0.0 <= delta <= math.pi:
         raise InputError("delta", f"must be in [0, pi] rad, got {delta!r}")
     phi = math.radians(30.0)
     s0 = (math.sin(delta) * math.cos(phi), math.sin(delta) * math.sin(phi), math.cos(delta))
-    base = Scenario("gimbal-sweep", (0.0, 0.0, 0.0), (
-        Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), name="thrust"),
-        Requirement("power", (0.0, 1.0, 0.0), s0, K=K, name="arrays"),
-    ), ArrayGeometry((0.0, 0.0, 1.0), 0.0))
+    reqs = [Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), name="thrust"),
+            Requirement("power", (0.0, 1.0, 0.0), s0, K=K, name="arrays")]
+    if radiator_B is not None:
+        reqs.append(Requirement("keep_out", tuple(radiator_B), s0, theta=radiator_theta,
+                                name="radiator"))
+    base = Scenario("gimbal-sweep", (0.0, 0.0, 0.0), tuple(reqs),
+                    ArrayGeometry((0.0, 0.0, 1.0), 0.0))
     gimbal = Gimbal((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
 
     def vectors(t: Any) -> tuple[Any, Any, Any]:
@@ -576,6 +582,8 @@ def _scenario_from_dict(data: dict[str, Any]) -> Scenario:
 
 
 def _generated(tl: dict[str, Any], data: dict[str, Any], threshold: float) -> Timeline:
+    """A generator's timeline: [timeline.parameters] are its keyword arguments (`*_deg` keys
+    in degrees); psyche_spiral takes the file's scenario keys, if any, as its base."""
     name = tl["generator"]
     if name not in GENERATORS:
         raise InputError("timeline.generator", f"unknown generator {name!r}; have "
@@ -583,12 +591,16 @@ def _generated(tl: dict[str, Any], data: dict[str, Any], threshold: float) -> Ti
     params = tl.get("parameters", {})
     if not isinstance(params, dict):
         raise InputError("timeline.parameters", "expected a table")
-    params = {k: math.radians(v) if k.endswith("_deg") else v for k, v in params.items()}
-    params = {k.removesuffix("_deg"): v for k, v in params.items()}
-    if data and name == "psyche_spiral":
+    for k, v in params.items():
+        if k.endswith("_deg") and (isinstance(v, bool) or not isinstance(v, int | float)):
+            raise InputError(f"timeline.parameters.{k}", f"expected a number, got {v!r}")
+    params = {k.removesuffix("_deg"): math.radians(v) if k.endswith("_deg") else v
+              for k, v in params.items()}
+    scenario_keys = sorted(set(data) - {"name", "notes"})
+    if scenario_keys and name == "psyche_spiral":
         params["base"] = _scenario_from_dict(data)
-    elif data:
-        raise InputError("timeline.generator", f"{name} builds its own scenario; remove the "
+    elif scenario_keys:
+        raise InputError(scenario_keys[0], f"{name} builds its own scenario; remove the "
                          "scenario keys")
     try:
         return GENERATORS[name](slew_threshold=threshold, **params)
@@ -790,7 +802,7 @@ def _choose(tl: Timeline, ref1: Any, H: Headings, BN0: np.ndarray
                                 "reference; the first in psi order is kept"))
         psi[k] = p
         RN[k] = analytic.frames.prv_to_dcm(H.h1_B[k], p) @ ref1.DN[k]
-        for level, comps in enumerate(spaces[:-1], start=1):
+        for level, comps in enumerate(spaces[:-1] if k else [], start=1):
             if len(comps) < 2:
                 continue
             cont, _, dc = _nearest(x, comps)
@@ -1034,8 +1046,9 @@ def _prev_alpha(ref: TimelineReference, k: int) -> float | None:
     return float(ref.timeline.base.array.angle if k == 0 else ref.alpha[k - 1])
 
 
-def _analytic_solution(ref: TimelineReference, k: int) -> Solution:
-    return Solution("ok", RN=ref.RN[k], psi=float(ref.psi[k]),
+def _analytic_solution(ref: TimelineReference, k: int, certified: bool | None = None
+                       ) -> Solution:
+    return Solution("ok", RN=ref.RN[k], psi=float(ref.psi[k]), certified=certified,
                     alpha=None if ref.alpha is None else float(ref.alpha[k]))
 
 
@@ -1075,7 +1088,8 @@ def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
     """Drive Basilisk's oneAxisSolarArrayPoint through the timeline with real times
     (UpdateState(t_ns), one Reset at the start, so its rates are finite differences across
     calls): at step k its attitude input is RN[k-1] and the Sun RN[k-1] s_N(t_k). Each step is
-    judged against the analytic reference by comparisons.verdict (tie = equal violations)."""
+    judged against the analytic reference taken as the truth (the oracle checks that one) by
+    comparisons.verdict (tie = equal violations, different attitude)."""
     from comparisons.solvers.basilisk import module_inputs, unsupported_reason
     from comparisons.verdict import judge
 
@@ -1115,7 +1129,7 @@ def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
         out = mod.attRefOutMsg.read()
         sigma[k], omega[k], domega[k] = out.sigma_RN, out.omega_RN_N, out.domega_RN_N
         RN = frames.mrp_to_dcm(sigma[k])
-        v = judge(scn, Solution("ok", RN=RN), _analytic_solution(ref, k))
+        v = judge(scn, Solution("ok", RN=RN), _analytic_solution(ref, k, certified=True))
         checks.append(StepCheck(k, float(tl.t[k]), v.outcome,
                                 metrics.attitude_distance(RN, ref.RN[k]), v.reason,
                                 omega_error=float(np.linalg.norm(omega[k] - ref.omega_RN_N[k]))
