@@ -9,6 +9,10 @@ Every constructor validates: bad input raises `comparisons.errors.InputError` wh
 names the input (`requirements[1].K`, `attitude.BN`, ...). Files are read with `load` (TOML
 or JSON by suffix) and written in canonical form (radians, sigma_BN) with `dump`; a canonical
 file reads back to an identical Scenario.
+
+File keys beyond docs/architecture.md: a power requirement without K, gamma or gamma_deg
+has K = 0 (maximum power, Section 3); a requirement may carry a `name`; the attitude's MRP
+is replaced by its shadow set when |sigma| > 1; files are limited to MAX_FILE_BYTES.
 """
 
 from __future__ import annotations
