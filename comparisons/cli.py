@@ -144,6 +144,10 @@ def build_parser() -> Parser:
                       help="oracle grid points per axis of Figure 2 (13)")
     figs.add_argument("--oracle-k", type=positive_int, default=21,
                       help="oracle K values in Figures 4 and 5 (21)")
+    figs.add_argument("--truth", default="sampling", choices=("sampling", "oracle"),
+                      help="oracle of Figure 2: the sampling check (default) or IPOPT")
+    figs.add_argument("--workers", type=count, default=None,
+                      help="local worker processes for the oracle (0: in this process)")
 
     exp = sub.add_parser(
         "experiment", help="the same scenarios under several priority orders",
@@ -334,7 +338,8 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
     directory = args.out if args.out is not None else RUNS / "figures"
     for path in figures.make_figures(directory, args.which, grid=args.grid,
-                                     oracle_grid=args.oracle_grid, oracle_k=args.oracle_k):
+                                     oracle_grid=args.oracle_grid, oracle_k=args.oracle_k,
+                                     truth=args.truth, workers=args.workers):
         print(path)
     return EXIT_OK
 

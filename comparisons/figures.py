@@ -42,6 +42,7 @@ class Figure2Data:
     delta_o: np.ndarray
     gamma_oracle: np.ndarray
     gamma_analytic_o: np.ndarray
+    oracle: str = "sampling"
 
 
 def _image(ax, x, y, z, title, cmap="viridis", vmin=None, vmax=None):
@@ -64,7 +65,8 @@ def plot_figure2(data: Figure2Data, path: Path) -> Path:
            "gamma: analytic reference (Alg. 1)", vmin=0, vmax=top)
     _image(axes[0, 1], data.beta, data.delta, data.gamma_eq23, "gamma: Eq. (23)", vmin=0,
            vmax=top)
-    _image(axes[0, 2], data.beta_o, data.delta_o, data.gamma_oracle, "gamma: oracle",
+    _image(axes[0, 2], data.beta_o, data.delta_o, data.gamma_oracle,
+           f"gamma: oracle ({data.oracle})",
            vmin=0, vmax=top)
     diffs = (
         (axes[1, 0], data.beta, data.delta, data.gamma_analytic - data.gamma_eq23,
@@ -208,7 +210,7 @@ def analytic_incidence(scenarios: Sequence) -> np.ndarray:
     return np.where(np.asarray(ref.supported), gamma, np.nan)
 
 
-def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "oracle",
+def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "sampling",
                  workers: int | None = None) -> Figure2Data:
     """Incidence maps of Figure 2: analytic on a grid x grid mesh of (beta, delta), Eq. (23)
     there, and the oracle (and analytic again) on an oracle_grid x oracle_grid mesh."""
@@ -226,7 +228,7 @@ def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "oracle",
     g_oracle = incidence(coarse, solutions).reshape(shape)
     g_analytic_o = analytic_incidence(coarse).reshape(shape)
     return Figure2Data(beta, delta, g_analytic, g_eq23, beta_o, delta_o, g_oracle,
-                       g_analytic_o)
+                       g_analytic_o, oracle)
 
 
 @dataclass
@@ -277,16 +279,21 @@ def make_figures(
     grid: int = 181,
     oracle_grid: int = 13,
     oracle_k: int = 21,
+    truth: str = "sampling",
     workers: int | None = None,
 ) -> list[Path]:
     """Draw the chosen figures into `directory` as PNG, with figures.json holding the
-    agreement numbers (max differences in rad, Hausdorff distances of the arcs in rad)."""
+    agreement numbers (max differences in rad, Hausdorff distances of the arcs in rad).
+
+    truth: the oracle of Figure 2, `sampling` (oracle.sample) or `oracle` (IPOPT); Figures 4
+    and 5 always overlay the sampling oracle's arcs.
+    """
     import json
 
     directory.mkdir(parents=True, exist_ok=True)
     paths, numbers = [], {}
     if "2" in which:
-        d = figure2_data(grid, oracle_grid, workers=workers)
+        d = figure2_data(grid, oracle_grid, oracle=truth, workers=workers)
         paths.append(plot_figure2(d, directory / "figure2.png"))
         numbers["figure2"] = {
             "max_abs_analytic_minus_eq23_rad": float(np.nanmax(np.abs(d.gamma_analytic

@@ -3,23 +3,26 @@ figures, experiments, regression, exit codes 0/1/2."""
 
 from __future__ import annotations
 
+import csv
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from comparisons import cli, frames, scenario
+from comparisons import cli, frames, scenario, verdict
+from comparisons.solvers import Solution, registry
 
 ROOT = Path(__file__).resolve().parents[2]
 XCHECK = [sys.executable, "-m", "comparisons.cli"]
 COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress")
 
 
-def xcheck(*argv: str, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([*XCHECK, *argv], capture_output=True, text=True, cwd=cwd or ROOT,
+def xcheck(*argv: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([*XCHECK, *argv], capture_output=True, text=True, cwd=ROOT,
                           timeout=timeout)
 
 
@@ -68,3 +71,191 @@ def test_solve_of_a_missing_or_broken_file_exits_2(tmp_path):
         assert done.returncode == 2, done.stderr
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1 and "Traceback" not in done.stderr
+
+
+# --- solve ------------------------------------------------------------------------------------
+
+
+def check_reference(data: dict, sc: scenario.Scenario) -> None:
+    """The printed reference is one attitude three ways, and its cosines are the scenario's."""
+    RN = np.array(data["RN"])
+    assert np.allclose(RN @ RN.T, np.eye(3), atol=1e-12) and np.linalg.det(RN) > 0
+    assert np.allclose(frames.mrp_to_dcm(np.array(data["sigma_RN"])), RN, atol=1e-12)
+    assert np.allclose(frames.quat_to_dcm(np.array(data["q_RN"])), RN, atol=1e-12)
+    assert data["order"] == list(sc.order)
+    for req, printed in zip(sc.requirements, data["requirements"], strict=True):
+        c = np.array(req.body_B) @ RN @ np.array(req.inertial_N)
+        assert printed["kind"] == req.kind
+        assert printed["cosine"] == pytest.approx(c, abs=1e-12)
+        lo, hi = req.bounds
+        assert printed["holds"] == (max(0.0, lo - c, c - hi) <= sc.tolerances.violation)
+    assert data["requirements"][0]["cosine"] == pytest.approx(1.0, abs=1e-12)  # aligned
+
+
+def test_solve_default_scenario_as_json_and_text():
+    done = xcheck("solve", "--json")
+    assert done.returncode == 0, done.stderr
+    check_reference(json.loads(done.stdout), scenario.default_scenario())
+    text = xcheck("solve")
+    assert text.returncode == 0
+    assert "psyche-cruise" in text.stdout and "sigma_RN" in text.stdout
+    assert "(scalar first)" in text.stdout
+
+
+def test_solve_a_scenario_file(tmp_path):
+    sc = scenario.builtin("earth-antenna")
+    path = tmp_path / "antenna.json"
+    path.write_text(scenario.dumps_json(sc))
+    done = xcheck("solve", str(path), "--json")
+    assert done.returncode == 0, done.stderr
+    check_reference(json.loads(done.stdout), sc)
+
+
+# --- campaigns ----------------------------------------------------------------------------------
+
+# the sampling oracle is the truth of the runner's tests: they are about the runner, and fast
+SMALL = ["campaign", "--name", "small", "--random", "8", "--seed", "5", "--solver", "analytic",
+         "--truth", "sampling", "--chunk-size", "2", "--quiet"]
+TIMING = ("seconds", "truth_seconds")
+
+
+def rows_of(directory: Path) -> list[dict]:
+    """The results file's rows without their timings, in campaign order."""
+    rows = [json.loads(line) for line in (directory / "results.jsonl").read_text().splitlines()]
+    keys = [(r["scenario"], r["solver"]) for r in rows]
+    assert len(keys) == len(set(keys)), "duplicate rows"
+    rows = [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+    return sorted(rows, key=lambda r: (r["chunk"], r["scenario"], r["solver"]))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> tuple[int, Path]:
+    """The small campaign, uninterrupted, in this process."""
+    out = tmp_path_factory.mktemp("reference")
+    return cli.main([*SMALL, "--workers", "0", "--out", str(out)]), out
+
+
+def test_small_campaign_files_agree_with_each_other(reference):
+    code, out = reference
+    rows = rows_of(out)
+    assert len(rows) == 8 and {r["chunk"] for r in rows} == {0, 1, 2, 3}
+    summary = json.loads((out / "summary.json").read_text())
+    counts: dict[str, int] = {}
+    for r in rows:
+        counts[r["verdict"]["outcome"]] = counts.get(r["verdict"]["outcome"], 0) + 1
+    assert summary["solvers"]["analytic"]["verdicts"] == counts
+    bad = sum(r["disagreement"] for r in rows)
+    assert summary["solvers"]["analytic"]["disagreements"] == bad
+    assert code == (1 if bad else 0)
+    assert len(list((out / "reproducers").rglob("*.toml"))) == bad
+    csv_lines = (out / "summary.csv").read_text().splitlines()
+    assert len(csv_lines) == 2 and csv_lines[1].startswith(f"analytic,8,{bad},")
+    assert json.loads((out / "manifest.json").read_text())["spec"]["name"] == "small"
+
+
+def test_partial_campaign_resumes_to_the_same_rows(reference, tmp_path):
+    _, ref = reference
+    cli.main([*SMALL, "--workers", "0", "--out", str(tmp_path), "--max-chunks", "1"])
+    assert len(rows_of(tmp_path)) == 2
+    assert not json.loads((tmp_path / "summary.json").read_text())["complete"]
+    cli.main([*SMALL, "--workers", "2", "--out", str(tmp_path)])
+    assert rows_of(tmp_path) == rows_of(ref)
+    cli.main([*SMALL, "--workers", "0", "--out", str(tmp_path)])  # nothing left to do
+    assert rows_of(tmp_path) == rows_of(ref)
+
+
+def test_killed_campaign_resumes_without_duplicates(reference, tmp_path):
+    _, ref = reference
+    argv = [*XCHECK, *SMALL, "--chunk-size", "1", "--workers", "0", "--out", str(tmp_path)]
+    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    results = tmp_path / "results.jsonl"
+    try:
+        while proc.poll() is None and not (results.exists() and results.read_text().strip()):
+            time.sleep(0.01)
+    finally:
+        proc.kill()
+        proc.wait()
+    text = results.read_text()
+    if len(text.splitlines()) == 8:  # it finished before the kill: tear its tail instead
+        results.write_text(text[: len(text) * 3 // 4])
+    argv_resume = [*SMALL, "--chunk-size", "1", "--workers", "0", "--out", str(tmp_path)]
+    cli.main(argv_resume)
+    resumed = rows_of(tmp_path)
+    expected = rows_of(ref)
+    for r in expected:
+        r["chunk"] = int(r["scenario"].split("-")[0])  # chunks of 1 scenario
+    assert sorted(resumed, key=lambda r: r["scenario"]) == expected
+
+
+def test_resuming_into_another_campaign_is_refused(reference, capsys):
+    _, ref = reference
+    other = [*SMALL, "--seed", "6", "--workers", "0", "--out", str(ref)]
+    assert cli.main(other) == 2
+    assert "different campaign" in capsys.readouterr().err
+
+
+@pytest.mark.dask
+def test_campaign_on_a_local_dask_cluster_of_two_workers(reference, tmp_path):
+    pytest.importorskip("distributed")
+    _, ref = reference
+    done = xcheck(*SMALL, "--dask", "local:2", "--out", str(tmp_path))
+    assert done.returncode in (0, 1), done.stderr
+    assert rows_of(tmp_path) == rows_of(ref)
+
+
+def stay(scenarios: list) -> list:
+    """A wrong solver: it keeps the current attitude."""
+    return [Solution("ok", RN=s.BN) for s in scenarios]
+
+
+def test_a_wrong_solver_exits_1_with_reproducers_that_reproduce(tmp_path, capsys):
+    argv = ["campaign", "--name", "wrong", "--random", "2", "--seed", "2", "--solver",
+            "test_cli:stay", "--workers", "0", "--quiet", "--out", str(tmp_path), "--report"]
+    assert cli.main(argv) == 1
+    assert "2 disagreements" in capsys.readouterr().out
+    files = sorted((tmp_path / "reproducers" / "test_cli:stay").glob("*.toml"))
+    assert len(files) == 2
+    assert "worse" in (tmp_path / "report.md").read_text()
+    for f in files:
+        sc = scenario.load(f)
+        (truth,) = registry.get("oracle").solve([sc])
+        v = verdict.judge(sc, stay([sc])[0], truth)
+        assert v.outcome == "worse" and v.level == 0  # the alignment is lost
+
+
+# --- figures, experiments, run ------------------------------------------------------------------
+
+
+def test_figures_reproduce_the_paper(tmp_path):
+    done = xcheck("figures", "--out", str(tmp_path), "--grid", "37", "--oracle-grid", "3",
+                  "--oracle-k", "5", "--workers", "0")
+    assert done.returncode == 0, done.stderr
+    for name in ("figure2.png", "figure4.png", "figure5.png"):
+        assert (tmp_path / name).read_bytes().startswith(b"\x89PNG")
+    numbers = json.loads((tmp_path / "figures.json").read_text())
+    fig2 = numbers["figure2"]
+    assert fig2["max_abs_analytic_minus_eq23_rad"] < 1e-9
+    assert fig2["max_abs_analytic_minus_oracle_rad"] < 1e-6
+    assert fig2["max_gamma_rad"] == pytest.approx(np.pi / 2, abs=1e-9)  # the corners
+    assert 0.4 < fig2["plateau_fraction"] < 0.6  # the plateau is half of the square
+    assert numbers["figure5"]["critical_K"]["K1-"] == pytest.approx(0.454, abs=6e-4)
+    assert numbers["figure5"]["critical_K"]["K2-"] == pytest.approx(0.891, abs=6e-4)
+    for fig in ("figure4", "figure5"):
+        assert numbers[fig]["max_hausdorff_rad"] < 1e-6
+
+
+def test_experiment_top_priority_always_holds(tmp_path):
+    done = xcheck("experiment", "--random", "2", "--seed", "1", "--workers", "0", "--out",
+                  str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    with (tmp_path / "experiment.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    assert len(table) == 6  # 3! orders
+    labels = {"align", "power", "keep_out"}
+    for line in table:
+        first = line["order"].split(" > ")[0]
+        assert set(line["order"].split(" > ")) == labels
+        assert int(line["solved"]) == 2
+        # any one requirement of Eq. (1) alone is feasible, so the first always holds
+        assert float(line[f"holds:{first}"]) == 1.0
+    assert (tmp_path / "experiment.png").read_bytes().startswith(b"\x89PNG")
