@@ -6,10 +6,10 @@ quaternion), the requirement cosines of Eq. (1) and generic solvers.
 
 from oracle.errors import InputError
 from oracle.extrema import Extrema, extrema
+from oracle.lexicographic import solve
 from oracle.problem import Problem, Requirement
 from oracle.results import Level, Solution
 from oracle.sampling import Sampling, sample
-from oracle.solve import solve
 
 __all__ = ["Extrema", "InputError", "Level", "Problem", "Requirement", "Sampling", "Solution",
            "extrema", "sample", "solve"]

@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from oracle.attitude import attitude_distance, dcm_from_quaternion, quaternion_from_dcm
+from oracle.lexicographic import solve
 from oracle.problem import Problem, Requirement
 from oracle.sampling import sample
-from oracle.solve import solve
 
 FAMILIES = ("apk", "pak", "apkk")
 AGREE_TOL = 1e-10

@@ -30,7 +30,8 @@ BOUND_CLIP = 2.0
 """|trace(M Z)| <= 1 for every cosine form, so +-2 stands for an infinite bound."""
 RANK_TOL = 1e-6
 """Relative eigenvalue below which Z counts as rank one."""
-CLARABEL = {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "max_iter": 200}
+CLARABEL = {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11, "max_iter": 200}
+"""Tight enough to resolve gaps of 1e-8; below that Clarabel often stops at "almost solved"."""
 MOMENT_DEGREE = 3
 """Highest trigonometric moment in the plane relaxation."""
 SCS = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 20000}
@@ -80,30 +81,49 @@ def _plane_coefficients(P: np.ndarray) -> tuple[float, float, float]:
     return 0.5 * (P[0, 0] + P[1, 1]), 0.5 * (P[0, 0] - P[1, 1]), 0.5 * (P[0, 1] + P[1, 0])
 
 
+def _moment_rows(d: int, i: int, m: int) -> np.ndarray:
+    """(2, 2d+1): real and imaginary parts of E[f_i z^m] as rows over y = (1, Re y_1..d,
+    Im y_1..d), for f_0 = 1, f_1 = cos(theta), f_2 = sin(theta)."""
+
+    def ym(k: int) -> np.ndarray:
+        out = np.zeros((2, 2 * d + 1))
+        if k == 0:
+            out[0, 0] = 1.0
+        else:
+            out[0, abs(k)] = 1.0
+            out[1, d + abs(k)] = np.sign(k)
+        return out
+
+    if i == 0:
+        return ym(m)
+    lo, hi = ym(m - 1), ym(m + 1)
+    if i == 1:  # cos(theta) z^m = (z^(m+1) + z^(m-1)) / 2
+        return 0.5 * (lo + hi)
+    return 0.5 * np.stack([hi[1] - lo[1], lo[0] - hi[0]])  # sin(theta) z^m
+
+
+def _localising_map(d: int, n: int, i: int) -> np.ndarray:
+    """G with vec of the real embedding of E[f_i u u^H] (u = (1, z, .., z^(n-1))) = G y."""
+    G = np.zeros((2 * n, 2 * n, 2 * d + 1))
+    for j in range(n):
+        for k in range(n):
+            re, im = _moment_rows(d, i, j - k)
+            G[j, k] = G[n + j, n + k] = re
+            G[n + j, k], G[j, n + k] = im, -im
+    return G.reshape(4 * n * n, 2 * d + 1)
+
+
 def _moment_problem(n_rows: int) -> tuple[cp.Problem, dict]:
     key = (-MOMENT_DEGREE, n_rows)
     if key in _PROBLEMS:
         return _PROBLEMS[key]
     d = MOMENT_DEGREE
-    re, im = cp.Variable(d), cp.Variable(d)
+    moments = cp.Variable(2 * d)
+    y = cp.hstack([np.ones(1), moments])
 
-    def y(m: int) -> tuple[cp.Expression | float, cp.Expression | float]:
-        if m == 0:
-            return 1.0, 0.0
-        return (re[m - 1], im[m - 1]) if m > 0 else (re[-m - 1], -im[-m - 1])
-
-    def moment(b: tuple, m: int) -> tuple:
-        """E[f z^m] for f = b0 + b1 cos(theta) + b2 sin(theta), z = exp(i theta)."""
-        (r0, i0), (rm, imm), (rp, ip) = y(m), y(m - 1), y(m + 1)
-        b0, b1, b2 = b
-        return (b0 * r0 + 0.5 * (b1 * rm - b2 * imm + b1 * rp + b2 * ip),
-                b0 * i0 + 0.5 * (b1 * imm + b2 * rm + b1 * ip - b2 * rp))
-
-    def hermitian_psd(entry, n: int) -> cp.Constraint:
-        A = [[entry(j - k)[0] for k in range(n)] for j in range(n)]
-        B = [[entry(j - k)[1] for k in range(n)] for j in range(n)]
-        negB = [[-b for b in row] for row in B]
-        H = cp.bmat([[cp.bmat(A), cp.bmat(negB)], [cp.bmat(B), cp.bmat(A)]])
+    def psd(n: int, b: tuple) -> cp.Constraint:
+        H = sum(bi * cp.reshape(_localising_map(d, n, i) @ y, (2 * n, 2 * n), order="C")
+                for i, bi in enumerate(b))
         return 0.5 * (H + H.T) >> 0
 
     def coeffs() -> tuple:
@@ -112,18 +132,17 @@ def _moment_problem(n_rows: int) -> tuple[cp.Problem, dict]:
     par = {"T": coeffs(), "Mc": coeffs(), "lo": cp.Parameter(), "hi": cp.Parameter(),
            "s_max": cp.Parameter(nonneg=True), "M": [coeffs() for _ in range(n_rows)],
            "lb": [cp.Parameter() for _ in range(n_rows)],
-           "ub": [cp.Parameter() for _ in range(n_rows)], "y1": (re, im)}
+           "ub": [cp.Parameter() for _ in range(n_rows)], "y1": moments}
     s = cp.Variable(nonneg=True)
 
     def mean(b: tuple) -> cp.Expression:
-        return b[0] + b[1] * re[0] + b[2] * im[0]
+        return b[0] + b[1] * moments[0] + b[2] * moments[d]
 
     cur = mean(par["Mc"])
-    cons = [hermitian_psd(lambda m: (y(m)[0], y(m)[1]), d + 1), s <= par["s_max"],
-            cur + s >= par["lo"], cur - s <= par["hi"]]
+    cons = [psd(d + 1, (1.0,)), s <= par["s_max"], cur + s >= par["lo"],
+            cur - s <= par["hi"]]
     for (a0, a1, a2), lb, ub in zip(par["M"], par["lb"], par["ub"], strict=True):
-        for b in ((a0 - lb, a1, a2), (ub - a0, -a1, -a2)):
-            cons.append(hermitian_psd(lambda m, b=b: moment(b, m), d))
+        cons += [psd(d, (a0 - lb, a1, a2)), psd(d, (ub - a0, -a1, -a2))]
     prob = cp.Problem(cp.Minimize(s - mean(par["T"])), cons)
     _PROBLEMS[key] = (prob, par)
     return prob, par
@@ -140,7 +159,7 @@ def _solve(prob: cp.Problem) -> tuple[str, str]:
         except (cp.error.SolverError, ArithmeticError, ValueError) as exc:
             status = f"error: {exc}"
             continue
-        if status == cp.OPTIMAL:
+        if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             break
     return status, solver
 
@@ -218,7 +237,7 @@ def relax_plane(
     status, solver = _solve(prob)
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or prob.value is None:
         return BoundResult(None, status, solver, 0, None)
-    c1, s1 = (float(v.value[0]) for v in par["y1"])
+    c1, s1 = float(par["y1"].value[0]), float(par["y1"].value[MOMENT_DEGREE])
     if np.hypot(c1, s1) < 1.0 - RANK_TOL:
         return BoundResult(float(prob.value), status, solver, 2, None)
     half = 0.5 * np.arctan2(s1, c1)

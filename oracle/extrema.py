@@ -21,10 +21,10 @@ from oracle.attitude import (
 )
 from oracle.bound import relax_level, restrict
 from oracle.errors import InputError
+from oracle.lexicographic import alignment_rows, row_excess
 from oracle.nlp import solve_level
 from oracle.problem import Problem
 from oracle.results import plain
-from oracle.solve import alignment_rows, row_excess
 
 FEAS_TOL = 1e-9
 

@@ -33,7 +33,7 @@ class Level:
     (tie-break: 1 - (q_RN . q_BN)^2 = sin^2(slew/2), slew the rotation angle from [BN]);
     violation: the same quantity at the final attitude; status: IPOPT return status of the best
     run, or "trivial" (a top alignment, always exactly achievable) or "pinned" (the attitude was
-    already unique, see `oracle.solve`); iterations: IPOPT iterations of the best run;
+    already unique, see `oracle.lexicographic`); iterations: IPOPT iterations of the best run;
     solves: IPOPT runs spent; residual: largest excess of the best attitude over the held rows
     (cosine units); bound: the convex relaxation's lower bound on value (None if not computed);
     gap: value - bound; certified: gap <= tolerance (or, for pinned levels, the certificate of
