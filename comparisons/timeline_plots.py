@@ -1,0 +1,203 @@
+"""Plots (matplotlib Agg, PNG) and the Markdown section of a timeline run (comparisons.timeline).
+
+`plot_timeline`: incidence, keep margins, psi, array angle, reference rate and verdicts over
+time, events as vertical lines. `plot_convergence`: finite-difference rate error against the
+step. `markdown_section`: both PNGs and a section the campaign report can include.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from itertools import pairwise
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from comparisons.report import markdown_table
+from comparisons.timeline import TimelineReference, TimelineResult
+
+OUTCOME_ROWS = ("agree", "tie", "worse", "truth_uncertified", "solver_error", "unsupported")
+EVENT_COLOURS = {"split": "tab:green", "merge": "tab:olive", "tie": "tab:gray",
+                 "branch_switch": "tab:red", "jump": "tab:orange", "array_jump": "tab:purple"}
+
+
+def keep_margins(ref: TimelineReference) -> dict[str, np.ndarray]:
+    """Angular margin (rad, positive inside) of every keep_in / keep_out requirement, by name:
+    theta - angle(u, w) for keep_in, angle(u, w) - theta for keep_out."""
+    out = {}
+    for j, r in enumerate(ref.timeline.base.requirements):
+        if r.kind not in ("keep_in", "keep_out"):
+            continue
+        angle = np.arccos(np.clip(ref.cosine[:, j], -1.0, 1.0))
+        out[f"{j}:{r.kind} {r.name}".strip()] = (r.theta - angle if r.kind == "keep_in"
+                                                 else angle - r.theta)
+    return out
+
+
+def _events(ax: plt.Axes, ref: TimelineReference) -> None:
+    for e in ref.events:
+        ax.axvline(e.t, color=EVENT_COLOURS.get(e.kind, "k"), lw=0.8, ls="--", alpha=0.7)
+
+
+def plot_timeline(result: TimelineResult, path: str | Path) -> Path:
+    """Six panels over time t (s): incidence gamma, keep margins, psi (unwrapped), array
+    angle (unwrapped), |omega_RN| (exact, order-4 finite difference where not exact,
+    Basilisk's), verdicts of the oracle and Basilisk per step. Angles in degrees."""
+    ref = result.reference
+    t = ref.t
+    fig, axes = plt.subplots(6, 1, figsize=(9, 13), sharex=True)
+    deg = 180.0 / math.pi
+    ax = axes[0]
+    if ref.gamma is not None:
+        ax.plot(t, ref.gamma * deg, color="tab:blue")
+    ax.set_ylabel("incidence γ (deg)")
+    ax = axes[1]
+    for name, m in keep_margins(ref).items():
+        ax.plot(t, m * deg, label=name)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_ylabel("keep margin (deg)")
+    if keep_margins(ref):
+        ax.legend(fontsize=7, loc="best")
+    axes[2].plot(t, ref.psi * deg, color="tab:brown")
+    axes[2].set_ylabel("ψ unwrapped (deg)")
+    if ref.alpha is not None:
+        axes[3].plot(t, ref.alpha * deg, color="tab:purple")
+    axes[3].set_ylabel("array angle α (deg)")
+    ax = axes[4]
+    w = np.linalg.norm(ref.omega_RN_N, axis=-1)
+    ax.plot(t, w, color="tab:blue", label="analytic (exact)")
+    if not ref.rate_exact.all():
+        ax.plot(t[~ref.rate_exact], w[~ref.rate_exact], "x", color="tab:red",
+                label="finite difference (tangency)")
+    if result.basilisk is not None and result.basilisk.checks:
+        ax.plot(t, np.linalg.norm(result.basilisk.omega_RN_N, axis=-1), ".", ms=3,
+                color="tab:orange", label="Basilisk (differences across calls)")
+    ax.set_ylabel("|ω_RN| (rad/s)")
+    ax.legend(fontsize=7, loc="best")
+    ax = axes[5]
+    for label, checks, marker in (("oracle", result.oracle, "o"),
+                                  ("basilisk", result.basilisk.checks if result.basilisk
+                                   else None, "s")):
+        if checks:
+            y = [OUTCOME_ROWS.index(c.outcome) for c in checks]
+            ax.plot([c.t for c in checks], y, marker, ms=4, ls="none", label=label,
+                    alpha=0.7)
+    ax.set_yticks(range(len(OUTCOME_ROWS)), OUTCOME_ROWS, fontsize=7)
+    ax.set_ylim(-0.5, len(OUTCOME_ROWS) - 0.5)
+    ax.set_ylabel("verdict")
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_xlabel("t (s)")
+    for ax in axes:
+        _events(ax, ref)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"timeline {ref.timeline.name}: dashed lines are events "
+                      "(green split, olive merge, red branch switch, orange jump)", fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_convergence(result: TimelineResult, path: str | Path) -> Path:
+    """Largest |omega_fd - omega_exact| (rad/s) against the finite-difference step (s), with
+    reference slopes 2 and 4 through the first point, log-log."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for order, errors in sorted(result.convergence.items()):
+        h = result.fd_base_step / 2.0 ** np.arange(len(errors))
+        ax.loglog(h, errors, "o-", label=f"order {order}")
+        ax.loglog(h, errors[0] * (h / h[0]) ** order, "k:", lw=0.8)
+    ax.set_xlabel("finite-difference step h (s)")
+    ax.set_ylabel("max |ω_fd − ω_exact| (rad/s)")
+    ax.set_title(f"{result.reference.timeline.name}: rate convergence (dotted: h^2, h^4)",
+                 fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _ratios(errors: list[float]) -> str:
+    return ", ".join(f"{a / b:.3g}" if b > 0 else "-" for a, b in pairwise(errors))
+
+
+def markdown_section(result: TimelineResult, folder: str | Path) -> str:
+    """A Markdown section of the run, writing timeline-NAME.png and convergence-NAME.png into
+    folder (linked relative to it)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    ref = result.reference
+    tl = ref.timeline
+    main = plot_timeline(result, folder / f"timeline-{tl.name}.png")
+    conv = plot_convergence(result, folder / f"convergence-{tl.name}.png")
+    lines = [f"## Timeline {tl.name}", ""]
+    if tl.notes:
+        lines += [tl.notes.strip(), ""]
+    lines += [f"{len(tl.t)} steps over t = {tl.t[0]:.6g} to {tl.t[-1]:.6g} s; priority order "
+              f"{', '.join(tl.base.order)}; slew threshold {tl.slew_threshold:.4g} rad. "
+              "Branch policy: the optimal attitude nearest the previous reference.", ""]
+    lines += ["### Events", ""]
+    if ref.events:
+        lines.append(markdown_table(["t (s)", "step", "kind", "level", "value", "detail"],
+                                    [[e.t, e.step, e.kind, "-" if e.level is None else e.level,
+                                      "-" if e.value is None else e.value, e.detail]
+                                     for e in ref.events]))
+    else:
+        lines.append("None: one branch, no jump above the threshold.")
+    w = np.linalg.norm(ref.omega_RN_N, axis=-1)
+    lines += ["", "### Reference rate", "",
+              f"Largest |omega_RN| {w.max():.4g} rad/s, |domega_RN| "
+              f"{np.linalg.norm(ref.domega_RN_N, axis=-1).max():.4g} rad/s^2; exact rate at "
+              f"{int(ref.rate_exact.sum())} of {len(w)} steps (the rest are tangencies, "
+              "order-4 differences).", ""]
+    rows = []
+    for order in sorted(result.convergence):
+        e = result.convergence[order]
+        rows.append([order, result.fd_base_step, e[0], e[-1], _ratios(e), 2.0 ** order])
+    lines.append(markdown_table(["order", "h0 (s)", "error at h0 (rad/s)", "error at h_min",
+                                 "ratios per halving", "expected ratio"], rows))
+    lines += ["", "### Oracle step by step", ""]
+    if result.oracle:
+        counts = Counter(c.outcome for c in result.oracle)
+        dist = [c.distance_rad for c in result.oracle if c.distance_rad is not None]
+        lines.append(f"{len(result.oracle)} steps checked: "
+                     + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+                     + f"; largest attitude difference {max(dist, default=float('nan')):.3g}"
+                     f" rad; certified {sum(bool(c.certified) for c in result.oracle)}.")
+        bad = [c for c in result.oracle if c.outcome not in ("agree", "tie")]
+        if bad:
+            lines += ["", markdown_table(["t (s)", "step", "outcome", "reason"],
+                                         [[c.t, c.step, c.outcome, c.reason] for c in bad])]
+    else:
+        lines.append("Not run.")
+    lines += ["", "### Basilisk oneAxisSolarArrayPoint step by step", ""]
+    b = result.basilisk
+    if b is None:
+        lines.append("Not run.")
+    elif b.reason:
+        lines.append(f"Not comparable: {b.reason}.")
+    else:
+        counts = Counter(c.outcome for c in b.checks)
+        err = [c.omega_error for c in b.checks if c.omega_error is not None]
+        lines.append(f"{len(b.checks)} steps: " + ", ".join(f"{k} {v}" for k, v in
+                                                          sorted(counts.items()))
+                     + f"; rate error (its backward difference, order 1) median "
+                     f"{np.median(err):.3g}, largest {max(err):.3g} rad/s.")
+        bad = [c for c in b.checks if c.outcome not in ("agree", "tie")]
+        if bad:
+            lines += ["", markdown_table(["t (s)", "step", "outcome", "distance (rad)",
+                                          "reason"],
+                                         [[c.t, c.step, c.outcome, c.distance_rad, c.reason]
+                                          for c in bad])]
+    lines += ["", f"![timeline {tl.name}]({main.name})", "",
+              f"![rate convergence {tl.name}]({conv.name})", ""]
+    return "\n".join(lines)
+
