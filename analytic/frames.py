@@ -39,25 +39,18 @@ def quat_to_dcm(q: np.ndarray) -> np.ndarray:
 def dcm_to_quat(C: np.ndarray) -> np.ndarray:
     """Scalar-first quaternion (..., 4) with q0 >= 0 of the DCM C (Shepperd's method)."""
     C = np.asarray(C, dtype=np.float64)
-    tr = np.trace(C, axis1=-2, axis2=-1)
-    c = lambda i, j: C[..., i, j]  # noqa: E731
-    # P = 4 q q^T, each entry from the DCM; the column of the largest diagonal is well scaled.
-    P = np.stack(
-        [
-            np.stack([1 + tr, c(1, 2) - c(2, 1), c(2, 0) - c(0, 2), c(0, 1) - c(1, 0)], -1),
-            np.stack([c(1, 2) - c(2, 1), 1 + 2 * c(0, 0) - tr, c(0, 1) + c(1, 0),
-                      c(2, 0) + c(0, 2)], -1),
-            np.stack([c(2, 0) - c(0, 2), c(0, 1) + c(1, 0), 1 + 2 * c(1, 1) - tr,
-                      c(1, 2) + c(2, 1)], -1),
-            np.stack([c(0, 1) - c(1, 0), c(2, 0) + c(0, 2), c(1, 2) + c(2, 1),
-                      1 + 2 * c(2, 2) - tr], -1),
-        ],
-        -2,
-    )
-    i = np.argmax(np.diagonal(P, axis1=-2, axis2=-1), axis=-1)
-    col = np.take_along_axis(P, i[..., None, None], axis=-1)[..., 0]
-    pii = np.take_along_axis(col, i[..., None], axis=-1)
-    q = col / (2.0 * np.sqrt(pii))
+    tr = C[..., 0, 0] + C[..., 1, 1] + C[..., 2, 2]
+    # 4 q_i q_j from the DCM; the row with the largest 4 q_i^2 is divided by 2 |q_i|.
+    d = [1 + tr, 1 + 2 * C[..., 0, 0] - tr, 1 + 2 * C[..., 1, 1] - tr, 1 + 2 * C[..., 2, 2] - tr]
+    a, b = C[..., [1, 2, 0], [2, 0, 1]], C[..., [2, 0, 1], [1, 2, 0]]  # (C12, C20, C01), mirrors
+    u01, u02, u03 = (a - b)[..., 0], (a - b)[..., 1], (a - b)[..., 2]
+    u23, u13, u12 = (a + b)[..., 0], (a + b)[..., 1], (a + b)[..., 2]
+    rows = [(d[0], u01, u02, u03), (u01, d[1], u12, u13), (u02, u12, d[2], u23),
+            (u03, u13, u23, d[3])]
+    i = np.argmax(np.stack(d, -1), axis=-1)
+    pick = [i == k for k in range(4)]
+    q = np.stack([np.select(pick, [r[j] for r in rows]) for j in range(4)], -1)
+    q /= 2.0 * np.sqrt(np.select(pick, d))[..., None]
     q = np.where(q[..., :1] < 0, -q, q)
     return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
@@ -96,13 +89,18 @@ def prv_to_quat(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
 def prv_to_dcm(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """PRV(e, phi) (..., 3, 3): the passive rotation by phi (rad) about unit e (paper Eq. 10)."""
     e = np.asarray(e, dtype=np.float64)
-    phi = np.asarray(phi, dtype=np.float64)[..., None, None]
-    eye = np.broadcast_to(np.eye(3), (*e.shape[:-1], 3, 3))
-    return (
-        np.cos(phi) * eye
-        + (1.0 - np.cos(phi)) * e[..., :, None] * e[..., None, :]
-        - np.sin(phi) * tilde(e)
-    )
+    phi = np.asarray(phi, dtype=np.float64)
+    shape = np.broadcast_shapes(e.shape[:-1], phi.shape)
+    c, s = np.cos(phi), np.sin(phi)
+    k = 1.0 - c
+    x, y, z = e[..., 0], e[..., 1], e[..., 2]
+    out = np.empty((*shape, 3, 3))
+    out[..., 0, 0], out[..., 1, 1], out[..., 2, 2] = c + k * x * x, c + k * y * y, c + k * z * z
+    kxy, kxz, kyz = k * x * y, k * x * z, k * y * z
+    out[..., 0, 1], out[..., 1, 0] = kxy + s * z, kxy - s * z
+    out[..., 0, 2], out[..., 2, 0] = kxz - s * y, kxz + s * y
+    out[..., 1, 2], out[..., 2, 1] = kyz + s * x, kyz - s * x
+    return out
 
 
 def crp_to_dcm(q: np.ndarray) -> np.ndarray:
