@@ -58,7 +58,7 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
     margin_rad, and incidence_rad for power), `violations` (the lexicographic vector),
     `alignment_rad` (residual of the first align, None if none), `incidence_rad` (of the
     first power requirement), `slew_rad` (attitude distance from the current BN) and, when
-    alpha (rad) is given with an array, `array_sun_angle_rad` (angle between the array
+    alpha (rad) is given with an array, `alpha_rad`, `array_sun_angle_rad` (angle between the array
     normal and the Sun in the reference frame) and `array_error_rad` (its excess over the
     target: gamma for maximum power, else max(sigma, gamma) since Eq. 42 gives sigma >= gamma).
     """
@@ -99,6 +99,7 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
         gamma = out["incidence_rad"]
         sigma = scenario.array.sigma
         target = gamma if sigma is None else max(sigma, gamma)
+        out["alpha_rad"] = float(alpha)
         out["array_sun_angle_rad"] = sun_angle
         out["array_error_rad"] = sun_angle - target
     return out
