@@ -170,17 +170,16 @@ class ArcSet:
     def nearest(self, psi: np.ndarray) -> np.ndarray:
         """The point of the set (rad) (...) nearest to psi (...); psi itself if the set is empty.
 
-        Equidistant points: the one in the first interval, else the interval start.
+        Equidistant points: the smaller angle in [-pi, pi).
         """
         psi = np.asarray(psi, dtype=np.float64)
         inside, ds, de = (g[..., 0, :] for g in self._gaps(psi[..., None]))
         x = wrap(psi)[..., None]
-        cand = np.where(inside, x, np.where(ds <= de, self.start, self.stop))
-        d = np.where(inside, 0.0, np.minimum(ds, de))
-        d = np.where(self.valid, d, np.inf)
-        j = np.argmin(d, axis=-1)[..., None]
-        best = np.take_along_axis(cand, j, -1)[..., 0]
-        return np.where(self.is_empty(), wrap(psi), wrap(best))
+        cand = wrap(np.where(inside, x, np.where(ds <= de, self.start, self.stop)))
+        d = np.where(self.valid, np.where(inside, 0.0, np.minimum(ds, de)), np.inf)
+        tied = d <= d.min(axis=-1, keepdims=True)
+        best = np.where(tied, cand, np.inf).min(axis=-1)
+        return np.where(self.is_empty(), wrap(psi), best)
 
     def intersection(self, other: ArcSet) -> ArcSet:
         """Set intersection, scenario by scenario."""

@@ -122,14 +122,14 @@ CASE_NAMES = {c.value: c.name.lower() for c in Case}
 class Reference:
     """Result of `reference` for a batch of shape (...); n requirements. Angles in rad.
 
-    RN, sigma_RN, q_RN (scalar first): reference attitude; DN: the Eq. (7) frame; psi: angle
-    on the circle RN = PRV(h1_B, psi) DN; spaces: one ArcSet per requirement after the
-    alignment, the feasible set after that level; cosine, violation, margin (min(c - lo,
-    hi - c), positive inside), holds, case (Case codes), conflict (the level's band missed the
-    set of the levels above, Eq. 38): (..., n). gamma: achieved incidence arcsin|a . s| of the
-    first power requirement (None without one); alignment_error: angle(h1, hR1); alpha,
-    b_R_B, epsilon, array_flag: Section 5 (None without `array`); supported: all True (an
-    unsupported order raises).
+    RN, sigma_RN, q_RN (scalar first): the reference attitude; DN: the Eq. (7) frame; psi: the
+    angle on the circle RN = PRV(h1_B, psi) DN. spaces: one ArcSet per requirement other than
+    the alignment, in priority order: the feasible set on the circle after that level.
+    (..., n): cosine c, violation, margin (min(c - lo, hi - c), positive inside), holds,
+    case (Case codes), conflict (the level's band missed the set of the levels above: Eq. 38).
+    gamma: achieved incidence arcsin|a . s| of the first power requirement (None without one);
+    alignment_error: angle(h1, hR1); alpha, b_R_B, epsilon, array_flag: Section 5 (None
+    without `array`); supported: all True (an unsupported order raises InputError).
     """
 
     kinds: tuple[str, ...]
