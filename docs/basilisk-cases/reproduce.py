@@ -3,6 +3,7 @@ a dense sampling of the circle of aligned attitudes (the truth, independent of B
 
     .venv/bin/python docs/basilisk-cases/reproduce.py             # every case file
     .venv/bin/python docs/basilisk-cases/reproduce.py --campaign 2000
+    .venv/bin/python docs/basilisk-cases/reproduce.py --state
 
 The truth for (align, power with K = 0[, one cone]): the zeros of a . RN(psi) s on
 RN(psi) = PRV(h1, psi) R0 by sampling and bisection (or the minimiser of |a . RN s| when there
@@ -148,18 +149,47 @@ def report(scenario: Scenario, solver: BasiliskSolver) -> None:
         )
 
 
+def best_incidence(h1_B, hR_N, a_B, s_N) -> float:
+    """Smallest Sun incidence (rad) with h1 on hR: the paper's Eq. (23) written in one line."""
+    beta, delta = frames.vector_angle(a_B, h1_B), frames.vector_angle(s_N, hR_N)
+    return max(0.0, abs(math.pi / 2 - beta) + abs(math.pi / 2 - delta) - math.pi / 2)
+
+
+def _pct(x: list[float]) -> str:
+    return str(np.percentile(np.degrees(x), [50, 90, 100]).round(2)) if x else "-"
+
+
 def campaign(n: int, solver: BasiliskSolver, seed: int = 1) -> None:
-    """Random (align, power) and (align, power, keep_out of the Sun): how often Basilisk's
-    attitude differs from the nearest of the equally good ones, and by how much."""
+    """Random geometry: the agreement figures, how often Basilisk's attitude is not the nearest
+    of the equally good ones (and by how much), the a2Hat_B and h2Hat_B selections."""
     rng = np.random.default_rng(seed)
-    unit = lambda v: v / np.linalg.norm(v)  # noqa: E731
-    two = farther = both_hold = both_farther = 0
-    extra_slew, extra_slew_keep = [], []
+    worst = {
+        "align-first alignment 1 - c": 0.0,
+        "align-first |a.s| - sin(gamma*)": 0.0,
+        "power-first |a.s|": 0.0,
+        "power-first alignment excess, rad": 0.0,
+    }
+    two = farther = both_hold = both_farther = keep_wrong = h2_cases = h2_wrong = 0
+    extra_slew: list[float] = []
+    extra_slew_keep: list[float] = []
     for i in range(n):
-        h1, hR, a, s, u = (unit(rng.normal(size=3)) for _ in range(5))
+        h1, hR, a, s, u, h2 = (rng.normal(size=3) for _ in range(6))
+        h1, hR, a, s, u, h2 = (v / np.linalg.norm(v) for v in (h1, hR, a, s, u, h2))
         sigma = tuple(rng.uniform(-0.6, 0.6, 3))
         base = (Requirement("align", h1, hR), Requirement("power", a, s))
         plain = Scenario(f"c{i}", sigma, base)
+        RN = solver.solve([plain])[0].RN
+        worst["align-first alignment 1 - c"] = max(
+            worst["align-first alignment 1 - c"], 1.0 - h1 @ RN @ hR
+        )
+        key = "align-first |a.s| - sin(gamma*)"
+        worst[key] = max(worst[key], abs(abs(a @ RN @ s) - math.sin(best_incidence(h1, hR, a, s))))
+        first = Scenario(f"p{i}", sigma, base[::-1])
+        RP = solver.solve([first])[0].RN
+        worst["power-first |a.s|"] = max(worst["power-first |a.s|"], abs(a @ RP @ s))
+        excess = frames.vector_angle(h1, RP @ hR) - power_first_alignment_error(h1, hR, a, s)
+        key = "power-first alignment excess, rad"
+        worst[key] = max(worst[key], abs(excess))
         R0 = aligned_R0(h1, hR)
         psi, _ = max_power_psi(h1, R0, a, s)
         cands = [frames.prv(h1, p) @ R0 for p in psi]
@@ -167,38 +197,74 @@ def campaign(n: int, solver: BasiliskSolver, seed: int = 1) -> None:
             continue
         two += 1
         slews = [metrics.attitude_distance(R, plain.BN) for R in cands]
-        RN = solver.solve([plain])[0].RN
-        mine = metrics.attitude_distance(RN, plain.BN)
-        if mine > min(slews) + 1e-9:
+        if metrics.attitude_distance(RN, plain.BN) > min(slews) + 1e-9:
             farther += 1
-            extra_slew.append(mine - min(slews))
-        keep = Scenario(
-            f"k{i}", sigma, (*base, Requirement("keep_out", u, s, theta=math.radians(30)))
-        )
-        if all(metrics.evaluate(keep, R)["violations"][2] == 0.0 for R in cands):
+            extra_slew.append(metrics.attitude_distance(RN, plain.BN) - min(slews))
+        cone = Requirement("keep_out", u, s, theta=math.radians(30))
+        keep = Scenario(f"k{i}", sigma, (*base, cone))
+        RK = solver.solve([keep])[0].RN
+        cosines = [u @ R @ s for R in cands]
+        if u @ RK @ s > min(cosines) + 1e-9:
+            keep_wrong += 1
+        if max(cosines) <= math.cos(cone.theta):
             both_hold += 1
-            RK = solver.solve([keep])[0].RN
-            mine = metrics.attitude_distance(RK, keep.BN)
-            if mine > min(slews) + 1e-9:
+            if metrics.attitude_distance(RK, keep.BN) > min(slews) + 1e-9:
                 both_farther += 1
-                extra_slew_keep.append(mine - min(slews))
-    pct = lambda x: np.percentile(np.degrees(x), [50, 90, 100]).round(2) if x else []  # noqa: E731
-    print(f"\ncampaign of {n}: {two} with two max-power attitudes")
+                extra_slew_keep.append(metrics.attitude_distance(RK, keep.BN) - min(slews))
+        psi2, _ = max_power_psi(h2, aligned_R0(h2, hR), a, s)
+        if len(psi2) == 2:
+            h2_cases += 1
+            both = cands + [frames.prv(h2, p) @ aligned_R0(h2, hR) for p in psi2]
+            att = solver.attitude
+            att.h2Hat_B = h2.tolist()  # not used by the adapter: driven directly here
+            att.a2Hat_B = (-u).tolist()
+            att.Reset(0)
+            att.UpdateState(0)
+            RH = frames.mrp_to_dcm(np.array(att.attRefOutMsg.read().sigma_RN))
+            if u @ RH @ s > min(u @ R @ s for R in both) + 1e-9:
+                h2_wrong += 1
+    print(f"campaign of {n} random geometries (seed {seed})")
+    for label, value in worst.items():
+        print(f"  worst {label}: {value:.3g}")
+    print(f"  {two} with two max-power attitudes")
     print(
         f"  (align, power): Basilisk returns the farther one in {farther} "
-        f"({100 * farther / two:.1f} %); "
-        f"extra slew deg [median, p90, max] {pct(extra_slew)}"
+        f"({100 * farther / two:.1f} %); extra slew deg [median, p90, max] {_pct(extra_slew)}"
     )
     print(
-        f"  + keep_out(u, s, 30 deg) held by both: {both_hold}; Basilisk farther in {both_farther} "
-        f"({100 * both_farther / max(both_hold, 1):.1f} %); extra slew deg {pct(extra_slew_keep)}"
+        f"  + keep_out(u, s, 30 deg): a2 = -u not the smaller u.s in {keep_wrong} of {two}; "
+        f"held by both in {both_hold}, Basilisk the farther in {both_farther} "
+        f"({100 * both_farther / max(both_hold, 1):.1f} %); extra slew deg {_pct(extra_slew_keep)}"
     )
+    print(
+        f"  h2Hat_B set ({h2_cases} with two attitudes for h1 and for h2): result not the "
+        f"smallest u.s of the four in {h2_wrong}"
+    )
+
+
+def state(solver: BasiliskSolver) -> None:
+    """Two UpdateState calls at one time stamp without a Reset: the finite-difference rates."""
+    att = solver.attitude
+    att.h1Hat_B, att.hHat_N, att.a1Hat_B = [0.0, 0.0, 1.0], [0.6, 0.8, 0.0], [0.0, 1.0, 0.0]
+    att.a2Hat_B = att.h2Hat_B = [0.0, 0.0, 0.0]
+    att.Reset(0)
+    att.UpdateState(0)
+    att.hHat_N = [0.0, 0.8, 0.6]
+    att.UpdateState(0)
+    out = att.attRefOutMsg.read()
+    print(f"same time stamp, no Reset: omega_RN_N {out.omega_RN_N}, domega_RN_N {out.domega_RN_N}")
+    att.Reset(0)
+    att.UpdateState(0)
+    print(f"after Reset: omega_RN_N {att.attRefOutMsg.read().omega_RN_N}")
 
 
 def main(argv: list[str]) -> int:
     solver = BasiliskSolver()
     if "--campaign" in argv:
         campaign(int(argv[argv.index("--campaign") + 1]), solver)
+        return 0
+    if "--state" in argv:
+        state(solver)
         return 0
     for path in sorted(HERE.glob("*.toml")):
         report(loads_toml(path.read_text()), solver)
