@@ -4,6 +4,7 @@ a dense sampling of the circle of aligned attitudes (the truth, independent of B
     .venv/bin/python docs/basilisk-cases/reproduce.py             # every case file
     .venv/bin/python docs/basilisk-cases/reproduce.py --campaign 2000
     .venv/bin/python docs/basilisk-cases/reproduce.py --state
+    .venv/bin/python docs/basilisk-cases/reproduce.py --degenerate
 
 The truth for (align, power with K = 0[, one cone]): the zeros of a . RN(psi) s on
 RN(psi) = PRV(h1, psi) R0 by sampling and bisection (or the minimiser of |a . RN s| when there
@@ -13,6 +14,7 @@ violation, then the contract's tie-break, the attitude nearest the current one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -258,10 +260,45 @@ def state(solver: BasiliskSolver) -> None:
     print(f"after Reset: omega_RN_N {att.attRefOutMsg.read().omega_RN_N}")
 
 
+def degenerate(solver: BasiliskSolver, seed: int = 0) -> None:
+    """B3/B4: Basilisk's answer on a circle of equally good attitudes, against 1-ulp changes
+    of the Sun vector; and where it puts a1 at random conjunctions (documented: closest to +Z)."""
+    for name in ("b3-conjunction", "b4-constant-power"):
+        sc = loads_toml((HERE / f"{name}.toml").read_text())
+        slews = []
+        for k in range(40):
+            s_N = np.array(sc.requirements[1].inertial_N)
+            if k:
+                s_N[k % 3] = np.nextafter(s_N[k % 3], np.inf if k % 2 else -np.inf)
+            power = dataclasses.replace(sc.requirements[1], inertial_N=tuple(s_N))
+            one = dataclasses.replace(sc, requirements=(sc.requirements[0], power))
+            RN = solver.solve([one])[0].RN
+            slews.append(round(math.degrees(metrics.attitude_distance(RN, one.BN)), 3))
+        counts = {x: slews.count(x) for x in sorted(set(slews))}
+        print(f"{name}: slew deg -> count over the Sun vector and 39 one-ulp changes: {counts}")
+    rng = np.random.default_rng(seed)
+    print("random conjunctions (hR = s, h1 perpendicular to a1):")
+    for i in range(8):
+        a, hs = (v / np.linalg.norm(v) for v in rng.normal(size=(2, 3)))
+        h1 = np.cross(a, rng.normal(size=3))
+        h1 /= np.linalg.norm(h1)
+        reqs = (Requirement("align", h1, hs), Requirement("power", a, hs))
+        sc = Scenario(f"j{i}", tuple(rng.uniform(-0.6, 0.6, 3)), reqs)
+        RN = solver.solve([sc])[0].RN
+        reach = math.sqrt(1.0 - hs[2] ** 2)  # a1_N sweeps the great circle normal to hR
+        print(
+            f"  a1_N . z = {(RN.T @ a)[2]:+.4f} in [-{reach:.4f}, {reach:.4f}], "
+            f"slew {math.degrees(metrics.attitude_distance(RN, sc.BN)):.4f} deg"
+        )
+
+
 def main(argv: list[str]) -> int:
     solver = BasiliskSolver()
     if "--campaign" in argv:
         campaign(int(argv[argv.index("--campaign") + 1]), solver)
+        return 0
+    if "--degenerate" in argv:
+        degenerate(solver)
         return 0
     if "--state" in argv:
         state(solver)
