@@ -270,8 +270,8 @@ def _check_times(t: np.ndarray) -> np.ndarray:
         raise InputError("t", "must be finite (found NaN or infinity)")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if len(bad):
-        raise InputError("t", f"must increase strictly: t[{bad[0] + 1}] = {t[bad[0] + 1]!r} "
-                         f"after t[{bad[0]}] = {t[bad[0]]!r}")
+        raise InputError("t", f"must increase strictly: t[{bad[0] + 1}] = {t[bad[0] + 1]:.9g} "
+                         f"after t[{bad[0]}] = {t[bad[0]]:.9g}")
     return t
 
 
@@ -1052,9 +1052,11 @@ def _analytic_solution(ref: TimelineReference, k: int, certified: bool | None = 
                     alpha=None if ref.alpha is None else float(ref.alpha[k]))
 
 
-def oracle_timeline(ref: TimelineReference, stride: int = 1, **options: Any) -> list[StepCheck]:
-    """The oracle at every `stride`-th step, each with the current attitude RN[k-1] (the one
-    the analytic branch policy used, so the same problem), judged by comparisons.verdict."""
+def oracle_timeline(ref: TimelineReference, stride: int = 1, steps: Any = None,
+                    **options: Any) -> list[StepCheck]:
+    """The oracle at every `stride`-th step (or at the given `steps`), each with the current
+    attitude RN[k-1] (the one the analytic branch policy used, so the same problem), judged
+    by comparisons.verdict; `options` go to oracle.solve."""
     from comparisons.solvers.oracle import OracleSolver
     from comparisons.verdict import judge
 
@@ -1062,7 +1064,7 @@ def oracle_timeline(ref: TimelineReference, stride: int = 1, **options: Any) -> 
         raise InputError("stride", f"must be a positive integer, got {stride!r}")
     solver = OracleSolver(**options)
     out = []
-    for k in range(0, len(ref.t), stride):
+    for k in range(0, len(ref.t), stride) if steps is None else steps:
         scn = ref.timeline.step_scenario(k, _prev(ref, k), _prev_alpha(ref, k))
         truth = solver.solve_one(scn)
         v = judge(scn, _analytic_solution(ref, k), truth)

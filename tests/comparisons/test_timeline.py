@@ -1,0 +1,385 @@
+"""Timeline campaigns (issue 7) against independent truth: paper Eq. (23) and the event times
+it implies for the gimbal sweep, dense sampling of the aligned circle, scipy rotations for the
+gimbal, convergence orders of the finite differences against the exact rate, the certified
+oracle and Basilisk step by step, and named-field errors for bad timeline files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
+from scipy.spatial.transform import Rotation
+
+from comparisons import timeline as T
+from comparisons.errors import InputError
+from comparisons.scenario import ArrayGeometry, Requirement, Scenario
+from comparisons.timeline_plots import keep_margins, markdown_section
+
+DEG = math.pi / 180.0
+
+
+def eq23(beta: np.ndarray, delta: float) -> np.ndarray:
+    """Paper Eq. (23), the four cases as written (rad)."""
+    h = math.pi / 2
+    return np.select(
+        [(beta <= h) & (delta < h - beta), (beta <= h) & (delta > beta + h),
+         (beta > h) & (delta < beta - h), (beta > h) & (delta > 3 * h - beta)],
+        [h - beta - delta, -h - beta + delta, -h + beta - delta, beta + delta - 3 * h], 0.0)
+
+
+def dense_min_abs_power(h1_B, hR1_N, a_B, s_N, samples=4001):
+    """min over the aligned circle of |a . RN s| by sampling, refined by a bounded scalar
+    minimisation around the best sample (independent of analytic/)."""
+    # an aligned attitude R0 with R0 hR1 = h1 (R0 maps N to R), then R0 turned about h1
+    R0 = Rotation.align_vectors([h1_B], [hR1_N])[0].as_matrix()
+    s0 = R0 @ s_N
+
+    def f(psi):
+        return abs(Rotation.from_rotvec(psi * h1_B).apply(s0) @ a_B)
+
+    psi = np.linspace(-math.pi, math.pi, samples)
+    best = psi[np.argmin([f(x) for x in psi])]
+    step = psi[1] - psi[0]
+    return minimize_scalar(f, bounds=(best - step, best + step), method="bounded",
+                           options={"xatol": 1e-12}).fun
+
+
+def _base(reqs, sigma=(0.0, 0.0, 0.0), array=None) -> Scenario:
+    return Scenario("test", sigma, tuple(reqs), array)
+
+
+def _align_power(s_N=(1.0, 0.0, 0.0), K=0.0):
+    return [Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)),
+            Requirement("power", (0.0, 1.0, 0.0), s_N, K=K)]
+
+
+# --------------------------------------------------------------------------------- geometry
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0))
+def test_gimbal_heading_matches_scipy_and_its_rate(th1, th2, r1, r2):
+    g = T.Gimbal((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    h, dh = g.heading(np.array([[th1, th2]]), np.array([[r1, r2]]))
+    # active rotations: first gimbal about x, then the rider about its own (rotated) y
+    truth = (Rotation.from_rotvec([th1, 0, 0]) * Rotation.from_rotvec([0, th2, 0])).apply([0, 0, 1])
+    assert np.allclose(h[0], truth, atol=1e-12)
+    eps = 1e-6
+    plus = (Rotation.from_rotvec([th1 + r1 * eps, 0, 0])
+            * Rotation.from_rotvec([0, th2 + r2 * eps, 0])).apply([0, 0, 1])
+    minus = (Rotation.from_rotvec([th1 - r1 * eps, 0, 0])
+             * Rotation.from_rotvec([0, th2 - r2 * eps, 0])).apply([0, 0, 1])
+    assert np.allclose(dh[0], (plus - minus) / (2 * eps), atol=1e-8)
+
+
+def test_sampled_profile_interpolates_and_differentiates():
+    t = np.linspace(0.0, 10.0, 201)
+    phi = 0.3 * t
+    s = np.stack([np.cos(phi), np.sin(phi), 0.2 + 0 * t], -1) * 3.0  # not unit on purpose
+    tl = T.sampled_timeline("s", _base(_align_power()), t, s_N=s)
+    H = tl.headings()
+    assert np.allclose(H.s_N, s / np.linalg.norm(s, axis=1, keepdims=True), atol=1e-14)
+    u = s / np.linalg.norm(s, axis=1, keepdims=True)
+    du = np.stack([-np.sin(phi), np.cos(phi), 0 * t], -1) * 0.3 * 3.0 / np.linalg.norm(
+        s, axis=1, keepdims=True)
+    du -= u * np.sum(u * du, axis=1, keepdims=True)
+    assert np.allclose(H.ds_N[5:-5], du[5:-5], atol=1e-5)
+    assert np.allclose(H.dhR1_N, 0.0) and np.allclose(H.hR1_N, [0, 0, 1])
+
+
+# --------------------------------------------------------------------------------- bad files
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+SCENARIO = """
+[attitude]
+sigma_BN = [0.0, 0.0, 0.0]
+[[requirements]]
+kind = "align"
+body_B = [0.0, 0.0, 1.0]
+inertial_N = [0.0, 0.0, 1.0]
+[[requirements]]
+kind = "power"
+body_B = [0.0, 1.0, 0.0]
+inertial_N = [1.0, 0.0, 0.0]
+"""
+
+GOOD_CSV = "t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,1,0.1,0\n2,1,0.2,0\n"
+
+
+@pytest.mark.parametrize("csv_text, field", [
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n2,1,0.1,0\n1,1,0.2,0\n", "timeline.t"),  # non-monotonic
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n0,1,0.1,0\n", "timeline.t"),  # repeated time
+    ("t,s_N_x,s_N_y\n0,1,0\n1,1,0\n", "csv.columns"),  # partial group
+    ("t,sun_x,s_N_y,s_N_z\n0,1,0,0\n1,1,0,0\n", "csv.columns"),  # unknown column
+    ("s_N_x,s_N_y,s_N_z\n1,0,0\n1,0,0\n", "csv.columns"),  # no time
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,nan,0,0\n", "timeline.s_N[1]"),  # NaN
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,0,0,0\n", "timeline.s_N[1]"),  # zero vector
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,abc,0,0\n", "csv.s_N_x[1]"),  # not a number
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,1,0\n", "csv.row[1]"),  # short row
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n1,-1,0.01,0\n", "timeline.s_N[1]"),  # too coarse
+    ("t,s_N_x,s_N_y,s_N_z\n0,1,0,0\n", "timeline.t"),  # one sample
+    ("", "csv"),
+])
+def test_bad_csv_files_name_the_field(tmp_path, csv_text, field):
+    _write(tmp_path, "samples.csv", csv_text)
+    p = _write(tmp_path, "tl.toml", SCENARIO + '[timeline]\ncsv = "samples.csv"\n')
+    with pytest.raises(InputError) as exc:
+        T.load(p)
+    assert exc.value.field == field, exc.value
+
+
+@pytest.mark.parametrize("timeline_table, field", [
+    ("", "timeline"),
+    ('[timeline]\nt = [0, 1]\ns_N = [[1, 0, 0]]\n', "timeline.s_N"),  # wrong row count
+    ('[timeline]\nt = [0, 1]\nbogus = 1\n', "timeline.bogus"),
+    ('[timeline]\ns_N = [[1, 0, 0], [1, 0, 0]]\n', "timeline.t"),
+    ('[timeline]\nt = [0, 1]\nh1_B = [[0, 0, 1], [0, 0, 1]]\ngimbal_angles = [[0, 0], [0, 0]]\n',
+     "timeline.h1_B"),
+    ('[timeline]\nt = [0, 1]\ngimbal_angles = [[0, 0], [0, "x"]]\n', "timeline.gimbal_angles"),
+    ('[timeline]\nt = [0, 1]\nslew_threshold = -1\n', "slew_threshold"),
+    ('[timeline]\ngenerator = "nope"\n', "timeline.generator"),
+    ('[timeline]\ngenerator = "gimbal_sweep"\n', "attitude"),
+    ('[timeline]\ncsv = "missing.csv"\n', "timeline.csv"),
+])
+def test_bad_toml_timelines_name_the_field(tmp_path, timeline_table, field):
+    p = _write(tmp_path, "tl.toml", SCENARIO + timeline_table)
+    with pytest.raises(InputError) as exc:
+        T.load(p)
+    assert exc.value.field == field, exc.value
+
+
+def test_power_first_order_and_bad_generator_parameters_are_input_errors(tmp_path):
+    power_first = [Requirement("power", (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)),
+                   Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0))]
+    with pytest.raises(InputError) as exc:
+        T.sampled_timeline("x", _base(power_first), [0.0, 1.0])
+    assert exc.value.field == "requirements"
+    p = _write(tmp_path, "g.toml", '[timeline]\ngenerator = "gimbal_sweep"\n'
+               '[timeline.parameters]\nwobble = 3\n')
+    with pytest.raises(InputError) as exc:
+        T.load(p)
+    assert exc.value.field == "timeline.parameters"
+    with pytest.raises(InputError) as exc:
+        T.load(tmp_path / "nothing.txt")
+    assert exc.value.field == "path"
+
+
+def test_csv_and_inline_files_give_the_same_timeline(tmp_path):
+    _write(tmp_path, "samples.csv", GOOD_CSV)
+    a = T.load(_write(tmp_path, "a.toml", SCENARIO + '[timeline]\ncsv = "samples.csv"\n'))
+    b = T.load(_write(tmp_path, "b.toml", SCENARIO + '[timeline]\nt = [0, 1, 2]\n'
+                      's_N = [[1, 0, 0], [1, 0.1, 0], [1, 0.2, 0]]\n'))
+    x = np.linspace(0.0, 2.0, 7)
+    assert np.allclose(a.headings(x).s_N, b.headings(x).s_N, atol=1e-15)
+    assert np.allclose(a.headings().s_N[2], np.array([1, 0.2, 0]) / math.hypot(1, 0.2))
+
+
+# --------------------------------------------------------------------------------- references
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    tl = T.gimbal_sweep(n=121, seconds=120.0, delta=20 * DEG, sweep=40 * DEG)
+    return tl, T.analytic_timeline(tl)
+
+
+def test_gimbal_sweep_incidence_is_eq23_at_every_step(sweep):
+    tl, ref = sweep
+    H = tl.headings()
+    beta = np.arccos(np.clip(H.h1_B @ np.array([0.0, 1.0, 0.0]), -1, 1))
+    assert np.allclose(ref.gamma, eq23(beta, 20 * DEG), atol=1e-9)
+    for k in (0, 30, 60, 90):
+        truth = dense_min_abs_power(H.h1_B[k], H.hR1_N[k], np.array([0, 1.0, 0]), H.s_N[k])
+        assert abs(math.sin(ref.gamma[k]) - truth) < 1e-7
+    assert np.max(ref.violation[:, 0]) < 1e-14  # the alignment holds exactly
+
+
+def test_gimbal_sweep_reports_split_and_merge_at_the_eq23_times(sweep):
+    tl, ref = sweep
+    # |beta - pi/2| = delta: -sweep cos(pi t / T) = -+delta
+    t_split = 120.0 / math.pi * math.acos(20.0 / 40.0)
+    t_merge = 120.0 / math.pi * math.acos(-20.0 / 40.0)
+    first_after = lambda t0: float(tl.t[np.searchsorted(tl.t, t0)])  # noqa: E731
+    kinds = {e.kind: e.t for e in ref.events if e.kind in ("split", "merge")}
+    assert kinds == {"split": first_after(t_split), "merge": first_after(t_merge)}
+    assert any(e.kind == "tie" and e.t == kinds["split"] for e in ref.events)
+    assert set(ref.components) == {1, 2}
+
+
+def test_rates_converge_at_the_stencil_orders(sweep):
+    tl, ref = sweep
+    # the exact rate is unbounded only at the tangencies, samples t = 40 and 80 s here
+    assert list(tl.t[~ref.rate_exact]) == [40.0, 80.0]
+    h = 0.05
+    for order, expected in ((2, 4.0), (4, 16.0)):
+        err = T.rate_convergence(tl, ref, h, order, halvings=2)
+        ratios = np.array(err[:-1]) / np.array(err[1:])
+        assert np.all(np.abs(ratios / expected - 1.0) < 0.3), (order, err)
+    # the acceleration (order-4 differences of the exact rate): Richardson ratios near 16
+    smooth = np.r_[5:35, 45:75, 85:115]  # away from the tangencies at 40 and 80 s
+    d = [T.analytic_timeline(tl, h).domega_RN_N[smooth] for h in (0.04, 0.02, 0.01)]
+    r = np.max(np.abs(d[0] - d[1])) / np.max(np.abs(d[1] - d[2]))
+    assert 12.0 < r < 20.0, r
+
+
+def test_psyche_spiral_rates_converge_and_oracle_agrees():
+    tl = T.psyche_spiral(n=41, days=20.0)
+    ref = T.analytic_timeline(tl)
+    h = float(np.diff(tl.t).min()) * 0.1
+    err = T.rate_convergence(tl, ref, h, 4, halvings=2)
+    assert err[0] / err[1] > 12 and err[1] / err[2] > 12, err
+    assert set(np.unique(ref.active)) <= {0, 1, 2}
+    checks = T.oracle_timeline(ref, stride=20)
+    assert [c.outcome for c in checks] == ["agree"] * len(checks)
+    assert all(c.certified for c in checks)
+
+
+def _sun_circle_timeline(plane: bool, n: int = 181) -> T.Timeline:
+    """The Sun turning once: about hR1 at 60 deg (plane False), or in a plane through hR1."""
+    t = np.linspace(0.0, 360.0, n)
+    phi = t * DEG
+    if plane:
+        s = np.stack([np.sin(phi), 0 * phi, np.cos(phi)], -1)
+    else:
+        s = np.stack([np.sin(60 * DEG) * np.cos(phi), np.sin(60 * DEG) * np.sin(phi),
+                      np.cos(60 * DEG) + 0 * phi], -1)
+    base = _base(_align_power(tuple(s[0])), array=ArrayGeometry((0.0, 0.0, 1.0), 3.0))
+    return T.sampled_timeline("sun", base, t, s_N=s)
+
+
+def test_psi_is_continuous_across_the_wrap():
+    ref = T.analytic_timeline(_sun_circle_timeline(plane=False))
+    assert np.max(np.abs(np.diff(ref.psi))) < 3 * DEG
+    assert abs(abs(ref.psi[-1] - ref.psi[0]) - 2 * math.pi) < 1e-6  # one full turn
+    wrapped = np.angle(np.exp(1j * ref.psi))
+    assert np.max(np.abs(np.diff(wrapped))) > math.pi  # the raw angle does cross +-pi
+    assert np.max(ref.slew[1:]) < 3 * DEG
+    assert not [e for e in ref.events if e.kind in ("jump", "branch_switch")]
+
+
+def test_array_angle_is_continuous_across_the_wrap_and_sun_along_the_thrust():
+    tl = _sun_circle_timeline(plane=True)
+    ref = T.analytic_timeline(tl)
+    # the Sun turns once in the plane through hR1; the array follows it once about a
+    assert abs(abs(ref.alpha[-1] - ref.alpha[0]) - 2 * math.pi) < 1e-6
+    assert np.max(np.abs(np.diff(ref.alpha))) < 3 * DEG
+    # the normal sees the Sun at every step (gamma = 0, beta = pi/2)
+    a, b = np.array([0, 1.0, 0]), np.array([0, 0, 1.0])
+    n_B = np.cos(ref.alpha)[:, None] * b + np.sin(ref.alpha)[:, None] * np.cross(a, b)
+    s_R = np.einsum("nij,nj->ni", ref.RN, tl.headings().s_N)
+    assert np.allclose(np.sum(n_B * s_R, axis=1), 1.0, atol=1e-9)
+    # at phi = 0, 180 deg the Sun is along h1 (f constant on the circle): finite, no jump
+    assert np.all(np.isfinite(ref.omega_RN_N)) and np.all(np.isfinite(ref.domega_RN_N))
+    assert np.max(ref.slew[1:]) < 3 * DEG
+
+
+def test_singular_request_antiparallel_to_the_base_thrust_axis():
+    # hR1 passes through -z_N, anti-parallel to h1 at the base attitude (Eq. 7 undefined)
+    t = np.linspace(0.0, 60.0, 61)
+    phi = (150.0 + t) * DEG
+    hR = np.stack([np.sin(phi), 0 * phi, np.cos(phi)], -1)
+    base = _base(_align_power((0.0, 1.0, 0.3)))
+    tl = T.sampled_timeline("anti", base, t, hR1_N=hR)
+    assert np.any(np.abs(tl.headings().hR1_N @ [0, 0, 1.0] + 1.0) < 1e-12)
+    ref = T.analytic_timeline(tl)
+    assert np.all(np.isfinite(ref.RN)) and np.max(ref.slew[1:]) < 2 * DEG
+    assert np.max(ref.violation[:, 0]) < 1e-14
+    fd = T.fd_omega(tl, ref, 1e-3, 4, np.arange(3, 58))
+    assert np.allclose(fd, ref.omega_RN_N[3:58], atol=1e-8)
+
+
+def test_keep_out_flip_is_a_reported_branch_switch_and_the_oracle_agrees():
+    tl = T.load("keep-out-flip")
+    ref = T.analytic_timeline(tl)
+    # the radiator cosines at the two antipodal attitudes are +-sin(theta2 - 5 deg), theta2 =
+    # -20 + 0.4 t deg: the preferred attitude changes at t = 62.5 s (first sample 65 s)
+    switches = [e for e in ref.events if e.kind == "branch_switch"]
+    assert [(e.t, e.level) for e in switches] == [(65.0, 1)]
+    jumps = [e for e in ref.events if e.kind == "jump"]
+    assert [e.t for e in jumps] == [65.0] and abs(jumps[0].value - math.pi) < 1e-9
+    margins = keep_margins(ref)["2:keep_out radiator"]
+    assert np.all(margins < 0)  # violated at every step; the smaller violation is kept
+    checks = T.oracle_timeline(ref, steps=[12, 13, 14])
+    assert [c.outcome for c in checks] == ["agree"] * 3
+    assert all(c.certified for c in checks)
+
+
+# --------------------------------------------------------------------------------- Basilisk
+
+
+@pytest.mark.basilisk
+def test_basilisk_step_by_step_and_its_first_order_rates():
+    pytest.importorskip("Basilisk")
+    errors = []
+    for n in (41, 81):
+        tl = T.gimbal_sweep(n=n, seconds=200.0)
+        ref = T.analytic_timeline(tl)
+        run = T.basilisk_timeline(ref)
+        assert not run.reason
+        assert [c.outcome for c in run.checks] == ["agree"] * n
+        assert max(c.distance_rad for c in run.checks) < 1e-9
+        smooth = (tl.t > 0) & (tl.t <= 50.0)  # before the split at 66.7 s
+        errors.append(np.max(np.linalg.norm(run.omega_RN_N[smooth]
+                                            - ref.omega_RN_N[smooth], axis=1)))
+    assert 1.6 < errors[0] / errors[1] < 2.4, errors  # backward difference: order 1
+
+
+@pytest.mark.basilisk
+def test_basilisk_lags_the_keep_out_branch_switch():
+    pytest.importorskip("Basilisk")
+    ref = T.analytic_timeline(T.load("keep-out-flip"))
+    run = T.basilisk_timeline(ref)
+    worse = [c.t for c in run.checks if c.outcome == "worse"]
+    assert 65.0 in worse  # it keeps the branch nearer the current attitude at the switch
+    assert all(c.outcome == "agree" for c in run.checks if c.t not in (0.0, 65.0))
+
+
+def test_basilisk_reports_orders_it_cannot_express():
+    pytest.importorskip("Basilisk")
+    tl = T.gimbal_sweep(n=5, K=0.1)
+    run = T.basilisk_timeline(T.analytic_timeline(tl))
+    assert "K" in run.reason and not run.checks
+
+
+# --------------------------------------------------------------------------------- outputs
+
+
+def test_results_markdown_plots_and_cli(tmp_path):
+    tl = T.load("keep-out-flip")
+    result = T.run_timeline(tl, oracle_stride=None, basilisk=False)
+    rows = T.rows(result)
+    assert len(rows) == len(tl.t)
+    assert {"branch_switch", "jump"} <= set(rows[13]["events"])
+    assert all(not r["events"] for i, r in enumerate(rows) if i != 13)
+    jl = T.write_jsonl(result, tmp_path / "r.jsonl")
+    back = [json.loads(x) for x in jl.read_text().splitlines()]
+    assert [r["t"] for r in back] == list(tl.t)
+    text = T.write_csv(result, tmp_path / "r.csv").read_text().splitlines()
+    assert text[0].startswith("t,") and len(text) == len(tl.t) + 1
+    md = markdown_section(result, tmp_path)
+    assert "| 65 | 13 | branch_switch | 1 |" in md
+    for png in ("timeline-keep-out-flip.png", "convergence-keep-out-flip.png"):
+        assert (tmp_path / png).stat().st_size > 10_000 and f"({png})" in md
+
+    root = argparse.ArgumentParser()
+    T.add_parser(root.add_subparsers(dest="command"))
+    args = root.parse_args(["timeline", "gimbal-sweep", "--out", str(tmp_path / "cli"),
+                            "--oracle-stride", "0", "--no-basilisk"])
+    assert T.run(args) == 0
+    assert (tmp_path / "cli" / "timeline.md").exists()
+    bad = root.parse_args(["timeline", str(tmp_path / "r.csv"), "--oracle-stride", "0"])
+    with pytest.raises(InputError):
+        T.run(bad)
