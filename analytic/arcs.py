@@ -66,7 +66,7 @@ def _compact(start: np.ndarray, stop: np.ndarray, valid: np.ndarray) -> ArcSet:
     v = valid.reshape(-1, j)
     k = max(1, int(v.sum(axis=-1).max(initial=0)))
     rows, cols = np.nonzero(v)
-    pos = (np.cumsum(v, axis=-1) - 1)[rows, cols]
+    pos = (np.cumsum(v, axis=-1, dtype=np.int16) - 1)[rows, cols]
     out = [np.zeros((v.shape[0], k)), np.zeros((v.shape[0], k)), np.zeros((v.shape[0], k), bool)]
     out[0][rows, pos] = start.reshape(-1, j)[rows, cols]
     out[1][rows, pos] = stop.reshape(-1, j)[rows, cols]

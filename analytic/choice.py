@@ -53,6 +53,15 @@ def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.nda
     return T.put(i, P), conflict
 
 
+def solution_space(m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
+                   hi: np.ndarray) -> ArcSet:
+    """{lo <= m + r cos(psi - psi0) <= hi} on the whole circle, else its least-violating points."""
+    shape = np.shape(m)
+    flat = [np.ravel(x) for x in np.broadcast_arrays(m, r, psi0, lo, hi)]
+    S, _ = refine(ArcSet.circle((flat[0].size,)), *flat)
+    return S.reshape(shape)
+
+
 def closest_to(Psi: ArcSet, Theta: ArcSet) -> np.ndarray:
     """Paper Eq. (38): the psi in Psi (rad) nearest (circular distance) to the set Theta.
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from analytic.arcs import ArcSet, band
-from analytic.choice import least_violating
+from analytic.arcs import ArcSet
+from analytic.choice import solution_space
 from analytic.coefficients import sinusoid
 from analytic.inputs import angles, as_float
 
@@ -25,7 +25,4 @@ def keepout_space(D: object, E: object, F: object, Q: object) -> ArcSet:
                                                                    (F, "F"))),
                                      angles(Q, "Q", -1.0, 1.0))
     m, r, psi0 = sinusoid(D, E, F)
-    S = ArcSet.circle(D.shape)
-    hi = np.full(D.shape, 2.0)
-    T = S.intersection(band(m, r, psi0, Q, hi))
-    return T.where(~T.is_empty(), least_violating(S, m, r, psi0, Q, hi))
+    return solution_space(m, r, psi0, Q, np.full(D.shape, 2.0))

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from analytic.arcs import PI, ArcSet, band, wrap
-from analytic.choice import least_violating
+from analytic.arcs import PI, ArcSet, wrap
+from analytic.choice import solution_space
 from analytic.coefficients import sinusoid
 from analytic.inputs import angles, as_float
 
@@ -56,9 +56,7 @@ def power_space(A: object, B: object, C: object, K: object) -> ArcSet:
     """
     A, B, C, K = np.broadcast_arrays(*_abc(A, B, C), angles(K, "K", 0.0, 1.0))
     m, r, psi0 = sinusoid(A, B, C)
-    S = ArcSet.circle(A.shape)
-    T = S.intersection(band(m, r, psi0, -K, K))
-    return T.where(~T.is_empty(), least_violating(S, m, r, psi0, -K, K))
+    return solution_space(m, r, psi0, -K, K)
 
 
 def incidence(a: np.ndarray, s: np.ndarray) -> np.ndarray:
