@@ -38,8 +38,9 @@ WORST_PER_SOLVER = 5
 class Source:
     """Where a campaign's scenarios come from.
 
-    kind: `random` (options n, seed), `edge_cases` (no options), `figure2` (options n_beta,
-    n_delta, seed), `k_sweep` (options A, B, C, n, seed) or `files` (option paths).
+    kind: `random` (options n, seed), `edge_cases` (option stride: every stride-th case of
+    the library, default 1), `figure2` (options n_beta, n_delta), `k_sweep` (options A, B,
+    C, n: K evenly over [0, 1]) or `files` (option paths).
     """
 
     kind: str
@@ -356,7 +357,7 @@ def execute(
     return sort_rows(rows), len(done) == len(tasks)
 
 
-DEFAULT_RANDOM = 60
+DEFAULT_RANDOM = 24
 
 
 def default_spec(n_random: int | None = None, seed: int = 0) -> CampaignSpec:
@@ -395,7 +396,7 @@ def build_scenarios(spec: CampaignSpec) -> list[Any]:
             if src.kind == "random":
                 out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)))
             elif src.kind == "edge_cases":
-                out += edge_cases.library()
+                out += edge_cases.library()[:: int(o.get("stride", 1))]
             elif src.kind == "figure2":
                 out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
                                                                           o["n_beta"])))

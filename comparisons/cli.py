@@ -362,13 +362,13 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 def cmd_regress(args: argparse.Namespace) -> int:
     """The regression campaign against the committed baseline."""
-    from comparisons import campaign, regress
+    from comparisons import regress
 
     spec = regress.REGRESSION_SPEC
     baseline = args.baseline if args.baseline is not None else regress.BASELINE
     directory = _out(args, spec.name)
-    result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
-                                   progress=not args.quiet)
+    result = regress.run(directory, workers=args.workers, dask=args.dask,
+                         progress=not args.quiet)
     if args.update:
         path = regress.save_baseline(regress.verdict_table(result.records), spec, baseline)
         print(f"baseline rewritten: {path}")

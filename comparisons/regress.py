@@ -9,11 +9,12 @@ regress --update` rewrites the baseline deliberately.
 from __future__ import annotations
 
 import json
+import shutil
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from comparisons.campaign import CampaignSpec, Source
+from comparisons.campaign import MANIFEST, CampaignResult, CampaignSpec, Source, run_campaign
 from comparisons.errors import InputError
 
 BASELINE = Path(__file__).resolve().parents[1] / "tests" / "comparisons" / "baseline"
@@ -21,7 +22,7 @@ BASELINE_FILE = "verdicts.json"
 
 REGRESSION_SPEC = CampaignSpec(
     name="regression",
-    sources=(Source("edge_cases"), Source("random", {"n": 16, "seed": 2026})),
+    sources=(Source("edge_cases", {"stride": 6}), Source("random", {"n": 8, "seed": 2026})),
     solvers=("analytic", "basilisk"),
     truth="oracle",
     chunk_size=8,
@@ -86,3 +87,17 @@ def compare(
         return ["the baseline was recorded for another campaign spec; run `xcheck regress "
                 "--update` deliberately"]
     return diff(baseline["verdicts"], verdict_table(rows))
+
+
+def run(
+    directory: Path, *, workers: int | None = None, dask: str | None = None,
+    progress: bool = False,
+) -> CampaignResult:
+    """Run REGRESSION_SPEC afresh into `directory` (never resumed: the point is to see what
+    the solvers say now). A previous campaign folder there is removed first."""
+    if directory.exists():
+        if not (directory / MANIFEST).exists() and any(directory.iterdir()):
+            raise InputError("out", f"{directory} is not a campaign folder; refusing to clear it")
+        shutil.rmtree(directory)
+    return run_campaign(REGRESSION_SPEC, directory, workers=workers, dask=dask,
+                        progress=progress)

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -10,6 +13,7 @@ from comparisons import regress
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 
+ROOT = Path(__file__).resolve().parents[2]
 SPEC = CampaignSpec("t", (Source("edge_cases"),), ("analytic",))
 
 
@@ -50,3 +54,40 @@ def test_missing_or_broken_baseline_is_an_input_error(tmp_path):
     (tmp_path / regress.BASELINE_FILE).write_text("{not json")
     with pytest.raises(InputError):
         regress.load_baseline(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def regression(tmp_path_factory):
+    """`xcheck regress` against the committed baseline, run once for this module."""
+    out = tmp_path_factory.mktemp("regression")
+    done = subprocess.run(
+        [sys.executable, "-m", "comparisons.cli", "regress", "--quiet", "--out", str(out)],
+        capture_output=True, text=True, cwd=ROOT, timeout=600,
+    )
+    return done, out
+
+
+def test_solver_verdicts_match_the_committed_baseline(regression):
+    done, _ = regression
+    assert done.returncode == 0, (
+        "verdicts changed; if deliberate, run `xcheck regress --update`:\n" + done.stdout
+    )
+    assert "0 verdicts changed" in done.stdout
+
+
+def test_a_changed_verdict_shows_as_one_readable_line(regression, tmp_path):
+    _, out = regression
+    rows = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
+    table = regress.verdict_table(rows)
+    sid = sorted(table)[0]
+    table[sid]["analytic"] = "worse@1" if table[sid]["analytic"] != "worse@1" else "agree"
+    regress.save_baseline(table, regress.REGRESSION_SPEC, tmp_path)
+    changes = regress.compare(rows, regress.REGRESSION_SPEC, tmp_path)
+    assert len(changes) == 1 and changes[0].startswith(f"{sid} [analytic]: ")
+
+
+def test_regress_refuses_to_clear_a_folder_that_is_not_a_campaign(tmp_path):
+    (tmp_path / "precious.txt").write_text("keep me")
+    with pytest.raises(InputError) as err:
+        regress.run(tmp_path)
+    assert err.value.field == "out" and (tmp_path / "precious.txt").exists()
