@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic.alignment import vector_angle
 from analytic.arcs import PI, ArcSet, wrap
 from analytic.choice import solution_space
 from analytic.coefficients import sinusoid
@@ -63,6 +64,12 @@ def incidence(a: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Sun incidence gamma = arcsin|a . s| (rad) on an array with drive axis a (unit vectors)."""
     return np.arctan2(np.abs(np.einsum("...i,...i->...", a, s)),
                       np.linalg.norm(np.cross(a, s), axis=-1))
+
+
+def beta_delta(a_B: np.ndarray, h1_B: np.ndarray, s_N: np.ndarray,
+               hR1_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs. (22a, 22b): beta = angle(a_B, h1_B), delta = angle(s_N, hR1_N) (rad, by atan2)."""
+    return vector_angle(a_B, h1_B), vector_angle(s_N, hR1_N)
 
 
 def best_incidence(beta: object, delta: object) -> np.ndarray:

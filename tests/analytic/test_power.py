@@ -8,6 +8,7 @@ from conftest import random_dcms, random_units, unit
 
 import analytic as an
 from analytic.arcs import wrap
+from analytic.power import beta_delta
 
 FIG34 = (0.777, -1.112, -0.826)
 FIG5 = (-0.863, -0.216, -0.483)
@@ -117,6 +118,8 @@ def test_best_incidence_closed_form_over_the_whole_square(rng):
     BN, h1_B, hR1_N, a_B, s_N = _beta_delta_geometry(beta, delta, rng)
     ref = an.reference(BN, [an.Align(h1_B, hR1_N), an.Power(a_B, s_N, 0.0)])
     np.testing.assert_allclose(ref.gamma, an.best_incidence(beta, delta), atol=1e-9)
+    b2, d2 = beta_delta(a_B, h1_B, s_N, hR1_N)
+    np.testing.assert_allclose(np.stack([b2, d2]), np.stack([beta, delta]), atol=1e-12)
 
 
 def test_eq23_cases_as_printed(rng):

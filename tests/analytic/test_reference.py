@@ -240,3 +240,29 @@ def test_case_codes_match_sampling(rng):
             assert float(reqs[1].K[k]) == 0.0
     assert {an.Case.CIRCLE, an.Case.EMPTY, an.Case.ONE_ARC, an.Case.TWO_ARCS,
             an.Case.TWO_POINTS} <= seen
+
+
+def test_degenerate_geometry_is_finite_and_optimal(rng):
+    """Axes along each other (r = 0), cones of 0 and pi, K at the critical values, exact
+    anti-parallel alignment: every output finite and no sample of the circle beats it."""
+    ax = np.eye(3)
+    cases = []
+    for h1, hR1, a, s in [(ax[2], ax[2], ax[2], ax[0]), (ax[2], -ax[2], ax[0], ax[2]),
+                          (ax[0], ax[0], ax[0], ax[0]), (ax[1], -ax[1], ax[0], ax[1]),
+                          (ax[2], ax[2], ax[0], ax[1]), (ax[0], ax[1], ax[1], ax[0])]:
+        for K in (0.0, 0.5, 1.0):
+            for theta in (0.0, np.pi / 2, np.pi):
+                cases.append((h1, hR1, a, s, K, theta))
+    n = len(cases)
+    h1, hR1, a, s = (np.array([c[i] for c in cases]) for i in range(4))
+    K = np.array([c[4] for c in cases])
+    theta = np.array([c[5] for c in cases])
+    BN = random_dcms(rng, n)
+    reqs = [an.Align(h1, hR1), an.Power(a, s, K), an.KeepOut(a, hR1, theta)]
+    ref = an.reference(BN, reqs, an.ArrayGeometry(np.cross(a, rng.normal(size=(n, 3))), 0.3,
+                                                   0.4))
+    for field in ("RN", "psi", "cosine", "violation", "gamma", "alpha", "epsilon"):
+        assert np.all(np.isfinite(getattr(ref, field))), field
+    assert np.all(ref.alignment_error <= 1e-12)
+    for k in range(n):
+        assert not _beaten(ref.violation[k], _sampled_violations(ref, reqs, k)).any(), k
