@@ -1,0 +1,120 @@
+"""Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
+cluster of 2 workers, the runner's own overhead per scenario, and `xcheck run` end to end.
+
+    .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
+
+Every campaign goes through `comparisons.campaign.execute` (the runner: chunks, process pool
+or Dask, JSON Lines result file) with the analytic solver as candidate and the oracle as
+truth. The chunk function is `evaluate_chunk` wrapped to record the seconds the worker spent
+on the chunk, so the wall time splits into work and runner.
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from common import ROOT, best_of
+
+from comparisons import campaign
+from comparisons.campaign import CampaignSpec, Source
+
+
+def timed_chunk(task: campaign.ChunkTask) -> list[dict[str, Any]]:
+    """evaluate_chunk, each row carrying the chunk's work seconds measured in the worker."""
+    start = time.perf_counter()
+    rows = campaign.evaluate_chunk(task)
+    seconds = time.perf_counter() - start
+    return [{**r, "chunk_seconds": seconds} for r in rows]
+
+
+def spec(n: int, name: str = "bench") -> CampaignSpec:
+    """The benchmark campaign: n random scenarios, analytic against the oracle."""
+    return CampaignSpec(name, (Source("random", {"n": n, "seed": 0}),), ("analytic",))
+
+
+def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, float]:
+    """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
+    seconds and summed oracle seconds (per scenario, as the oracle adapter measured them)."""
+    sp = spec(n)
+    scenarios = campaign.build_scenarios(sp)
+    with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
+        start = time.perf_counter()
+        rows, complete = campaign.execute(sp, scenarios, Path(tmp), timed_chunk,
+                                          workers=workers, dask=dask)
+        wall = time.perf_counter() - start
+    if not complete or len(rows) != n:
+        raise RuntimeError(f"campaign incomplete: {len(rows)} rows of {n}")
+    work = sum({r["chunk"]: r["chunk_seconds"] for r in rows}.values())
+    return {"n": n, "wall_s": wall, "work_s": work,
+            "oracle_s": sum(r["truth_seconds"] for r in rows), "rows": rows}
+
+
+def runner_overhead(rows: list[dict[str, Any]], n: int) -> dict[str, float]:
+    """Seconds per scenario of the runner's own work on these rows: chunking, serialisation
+    (pickling each task and its rows, as the pool and Dask do) and result files (append with
+    fsync per chunk, read back, resume, sort, summary files), best of 3."""
+    sp = spec(n)
+    scenarios = campaign.build_scenarios(sp)
+    tasks = campaign.make_tasks(sp, scenarios)
+    by_chunk: dict[int, list[dict[str, Any]]] = {}
+    for r in rows:
+        by_chunk.setdefault(r["chunk"], []).append(r)
+    chunking = best_of(lambda: campaign.make_tasks(sp, scenarios), 3)
+
+    def serialise() -> None:
+        for t in tasks:
+            pickle.loads(pickle.dumps(t))
+            pickle.loads(pickle.dumps(by_chunk[t.index]))
+
+    def files() -> None:
+        with tempfile.TemporaryDirectory(prefix="bench-files-") as tmp:
+            path = Path(tmp) / campaign.RESULTS
+            for t in tasks:
+                campaign.append_rows(path, by_chunk[t.index])
+            campaign.resume_rows(path, campaign.expected_keys(tasks))
+            done, _ = campaign.read_results(path)
+            campaign.write_summary(Path(tmp), campaign.summarise(campaign.sort_rows(done), sp,
+                                                                 True))
+
+    return {"chunking_s": chunking / n, "serialisation_s": best_of(serialise, 3) / n,
+            "files_s": best_of(files, 3) / n}
+
+
+def xcheck_run_seconds() -> tuple[float, int]:
+    """Wall seconds and exit code of the real `xcheck run` (default campaign and report) into
+    a fresh folder."""
+    xcheck = Path(sys.executable).parent / "xcheck"
+    with tempfile.TemporaryDirectory(prefix="bench-xcheck-") as tmp:
+        start = time.perf_counter()
+        done = subprocess.run([str(xcheck), "run", "--out", tmp, "--quiet"], cwd=ROOT,
+                              capture_output=True, text=True, check=False)
+        seconds = time.perf_counter() - start
+    if done.returncode not in (0, 1):
+        raise RuntimeError(f"xcheck run failed ({done.returncode}): {done.stderr[-2000:]}")
+    return seconds, done.returncode
+
+
+def main(argv: list[str]) -> int:
+    n = int(argv[1]) if len(argv) > 1 else 2000
+    one = run(n, workers=1)
+    two = run(n, workers=2)
+    dask = run(n, dask="local:2")
+    oracle_per = one["oracle_s"] / n
+    print(f"{n} scenarios: 1 worker {one['wall_s']:.1f} s, 2 workers {two['wall_s']:.1f} s "
+          f"({one['wall_s'] / two['wall_s']:.2f}x), Dask local:2 {dask['wall_s']:.1f} s "
+          f"({one['wall_s'] / dask['wall_s']:.2f}x); oracle {oracle_per * 1e3:.1f} ms/scenario")
+    over = runner_overhead(one["rows"], n)
+    print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})
+    seconds, code = xcheck_run_seconds()
+    print(f"xcheck run: {seconds:.1f} s (exit {code})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,151 @@
+"""The performance benchmark of issue 5: every target measured in one run against baselines
+measured in the same run, printed as a table; exit status 1 when a target is missed.
+
+    .venv/bin/python bench/run.py [--quick] [--json PATH]
+
+--quick shrinks every size (the whole run takes a few minutes) so its figures are indicative
+only; --json also writes every measurement to PATH. After the table come the profiles: the
+analytic batch by stage and one oracle verdict split into IPOPT, cvxpy and Python glue.
+Baselines: Basilisk's oneAxisSolarArrayPoint per call on the same scenarios (target 1), one
+bare IPOPT solve of the same NLP (targets 3 and 4), the 1-worker campaign (target 5) and the
+oracle's own time per scenario (runner overhead).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import bench_campaign
+import bench_scaling
+from bench_basilisk import time_scenarios
+from common import Row, in_child, table
+
+FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
+        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 2}
+QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
+         "verdicts": 4, "campaign": 64, "profile_batch": 50_000, "repeats": 1}
+TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
+           "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
+           "runner": 0.05, "xcheck_s": 120.0}
+
+
+def analytic_rows(size: dict, out: dict) -> list[Row]:
+    """Targets 1 to 3 (analytic): speed against Basilisk, rates, memory, growth."""
+    n = size["batch"]
+    bsk = time_scenarios(bench_scaling.DISTINCT)
+    ref = in_child("bench_scaling", "child_reference", n, size["repeats"])
+    spaces = in_child("bench_scaling", "child_spaces", n, size["repeats"])
+    growth = bench_scaling.batch_growth(size["growth"])
+    out.update(basilisk_s=bsk, reference=ref, spaces=spaces, growth=growth)
+    per = ref["seconds"] / n
+    per_n = {r["n"]: r["seconds"] / r["n"] for r in growth["runs"]}
+    n_max = max(per_n)
+    return [
+        Row(f"1. analytic reference, {n:,} scenarios, per scenario", per * 1e6, "us",
+            bsk * 1e6, "us Basilisk/call", bsk / per, TARGETS["speedup_basilisk"], ">="),
+        Row("1. analytic reference rate (one process)", n / ref["seconds"], "/s",
+            1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
+        Row("1. peak RSS of the child process (inputs included)", ref["peak_rss_mb"], "MB",
+            ref["rss_before_mb"], "MB before the call", ref["peak_rss_mb"] / ref["rss_before_mb"],
+            TARGETS["peak_mb"], "<=", "value"),
+        Row(f"2. spaces (Alg. 2, 3, intersection, Eq. 38), {n:,}", n / spaces["seconds"], "/s",
+            None, "", None, TARGETS["spaces_rate"], ">=", "value"),
+        Row(f"3. batch {min(per_n):,}..{n_max:,}: fixed overhead (line fit)",
+            growth["fixed_s"] * 1e3, "ms"),
+        Row("3. per-scenario cost (line fit)", growth["per_scenario_s"] * 1e6, "us"),
+        Row(f"3. linearity: cost per scenario at {n_max:,} / at 100,000", per_n[n_max] * 1e6,
+            "us", per_n[100_000] * 1e6, "us", per_n[n_max] / per_n[100_000],
+            TARGETS["linearity"], "<="),
+    ]
+
+
+def oracle_rows(size: dict, out: dict) -> list[Row]:
+    """Targets 3 (oracle growth) and 4 (verdict against bare IPOPT solves)."""
+    growth = bench_scaling.requirement_growth([1, 2, 3, 4, 5, 6], size["growth_m"])
+    verdicts = bench_scaling.verdict_seconds(bench_scaling.verdict_problems(size["verdicts"]),
+                                             size["repeats"] + 1)
+    out.update(oracle_growth=growth, verdicts=verdicts)
+    rows = [Row(f"3. oracle, {g['k']} requirement(s) ({g['solves']:.1f} IPOPT runs)",
+                g["seconds"] * 1e3, "ms", g["bare_s"] * 1e3, "ms bare IPOPT",
+                g["seconds"] / g["bare_s"]) for g in growth]
+    probs = verdicts["problems"]
+    m = len(probs)
+    certified = sum(p["certified"] for p in probs)
+    rows.append(Row(f"4. 3-level verdict, mean of {m} ({certified} certified, "
+                    f"{sum(p['solves'] for p in probs) / m:.1f} IPOPT runs)",
+                    verdicts["verdict_s"] / m * 1e3, "ms", verdicts["bare_s"] / m * 1e3,
+                    "ms bare IPOPT", verdicts["verdict_s"] / verdicts["bare_s"],
+                    TARGETS["verdict_bare"], "<="))
+    return rows
+
+
+def campaign_rows(size: dict, out: dict) -> list[Row]:
+    """Targets 5 (campaign throughput, runner overhead) and 6 (xcheck run)."""
+    n = size["campaign"]
+    one = bench_campaign.run(n, workers=1)
+    two = bench_campaign.run(n, workers=2)
+    dask = bench_campaign.run(n, dask="local:2")
+    oracle_per = one["oracle_s"] / n
+    over = bench_campaign.runner_overhead(one["rows"], n)
+    runner = sum(over.values())
+    xcheck_s, xcheck_code = bench_campaign.xcheck_run_seconds()
+    out.update(campaign={k: {x: y for x, y in r.items() if x != "rows"}
+                         for k, r in (("one", one), ("two", two), ("dask", dask))},
+               runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
+    return [
+        Row(f"5. campaign {n} scenarios, 2 local workers", two["wall_s"], "s", one["wall_s"],
+            "s 1 worker", one["wall_s"] / two["wall_s"], TARGETS["workers"], ">="),
+        Row(f"5. campaign {n} scenarios, Dask local:2", dask["wall_s"], "s", one["wall_s"],
+            "s 1 worker", one["wall_s"] / dask["wall_s"], TARGETS["workers"], ">="),
+        Row("5. runner overhead per scenario (chunks, pickling, files)", runner * 1e6, "us",
+            oracle_per * 1e3, "ms oracle/scenario", runner / oracle_per, TARGETS["runner"],
+            "<="),
+        Row("5. 1-worker wall time not spent in chunks (pool start, IPC)",
+            one["wall_s"] - one["work_s"], "s", one["wall_s"], "s wall",
+            (one["wall_s"] - one["work_s"]) / one["wall_s"]),
+        Row(f"6. xcheck run end to end (exit {xcheck_code})", xcheck_s, "s", None, "", None,
+            TARGETS["xcheck_s"], "<=", "value"),
+    ]
+
+
+def profiles(size: dict, out: dict) -> str:
+    """The analytic batch by stage and the oracle verdict by component, as text."""
+    stages = bench_scaling.analytic_profile(size["profile_batch"])
+    verdict = bench_scaling.oracle_profile(bench_scaling.verdict_problems(size["verdicts"]))
+    out.update(analytic_profile=stages, oracle_profile=verdict)
+    total = stages["total (profiled)"]
+    lines = [f"analytic.reference on {size['profile_batch']:,} scenarios (cProfile):"]
+    lines += [f"  {k:62s} {v:8.4f} s {v / total:6.1%}" for k, v in stages.items()]
+    per = verdict["seconds_per_verdict"]
+    lines.append(f"oracle.solve, mean of {verdict['verdicts']} three-level verdicts (cProfile):")
+    for key in ("seconds_per_verdict", "ipopt_s", "cvxpy_s", "cvxpy_canonicalisation_s",
+                "conic_solver_s", "glue_s"):
+        lines.append(f"  {key:62s} {verdict[key] * 1e3:8.2f} ms {verdict[key] / per:6.1%}")
+    lines.append(f"  {'IPOPT runs / conic relaxations per verdict':62s} "
+                 f"{verdict['ipopt_solves']:.1f} / {verdict['relaxations']:.1f}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    quick = "--quick" in argv
+    size = QUICK if quick else FULL
+    out: dict = {"quick": quick, "size": size}
+    rows = analytic_rows(size, out) + oracle_rows(size, out) + campaign_rows(size, out)
+    text = profiles(size, out)
+    print(table(rows))
+    print()
+    print(text)
+    missed = [r.figure for r in rows if r.met is False]
+    out["rows"] = [{**vars(r), "met": r.met} for r in rows]
+    if "--json" in argv:
+        path = Path(argv[argv.index("--json") + 1])
+        path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(f"\n{len(missed)} of {sum(r.met is not None for r in rows)} targets missed"
+          + ("" if not quick else " (--quick: indicative sizes)"))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
