@@ -110,6 +110,17 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
+def _uncertified(truth: Solution) -> str:
+    """Which levels of the truth's evidence (`extra["levels"]`, as the oracle's) lack a
+    certificate."""
+    levels = truth.extra.get("levels")
+    if not isinstance(levels, list):
+        return "truth not certified"
+    bad = [f"{lv.get('index')}:{lv.get('kind')} (gap {lv.get('gap')}, {lv.get('status')})"
+           for lv in levels if isinstance(lv, dict) and not lv.get("certified", True)]
+    return "truth not certified at " + ", ".join(bad) if bad else "truth not certified"
+
+
 def _level_name(scenario: Scenario, level: int) -> str:
     if level >= len(scenario.requirements):
         return "array"
@@ -151,7 +162,7 @@ def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
         return Verdict("solver_error", name, why)
     m_t = _evaluate(scenario, truth)
     if m_t is None or not truth.certified:
-        why = truth.message or ("truth not certified" if m_t is not None else "truth failed")
+        why = truth.message or ("truth failed" if m_t is None else _uncertified(truth))
         return Verdict("truth_uncertified", name, why, details={"candidate": m_c})
     v_c, tols = _comparable(scenario, m_c)
     v_t, _ = _comparable(scenario, m_t)

@@ -230,3 +230,12 @@ def test_spaces_need_alignment_first_and_both_answers() -> None:
     assert verdict.judge_spaces(s, cand, Solution("failed")).outcome == "truth_uncertified"
     cand.spaces = cand.spaces * 2
     assert verdict.judge_spaces(s, cand, sampled).outcome == "solver_error"
+
+
+def test_uncertified_truth_names_its_levels() -> None:
+    RN = RN_OF(ROOTS[0])
+    levels = [{"index": 0, "kind": "align", "certified": True},
+              {"index": 1, "kind": "power", "certified": False, "gap": 3e-7,
+               "status": "Solve_Succeeded"}]
+    v = verdict.judge(S, ok(RN), ok(RN, certified=False, extra={"levels": levels}))
+    assert v.outcome == "truth_uncertified" and "1:power" in v.reason and "3e-07" in v.reason
