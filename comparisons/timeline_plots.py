@@ -57,12 +57,16 @@ def plot_timeline(result: TimelineResult, path: str | Path) -> Path:
         ax.plot(t, ref.gamma * deg, color="tab:blue")
     ax.set_ylabel("incidence γ (deg)")
     ax = axes[1]
-    for name, m in keep_margins(ref).items():
+    margins = keep_margins(ref)
+    for name, m in margins.items():
         ax.plot(t, m * deg, label=name)
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_ylabel("keep margin (deg)")
-    if keep_margins(ref):
+    if margins:
         ax.legend(fontsize=7, loc="best")
+    else:
+        ax.text(0.5, 0.5, "no keep-in / keep-out requirement", ha="center",
+                transform=ax.transAxes)
     axes[2].plot(t, ref.psi * deg, color="tab:brown")
     axes[2].set_ylabel("ψ unwrapped (deg)")
     if ref.alpha is not None:

@@ -338,12 +338,12 @@ def test_basilisk_step_by_step_and_its_first_order_rates():
 
 
 @pytest.mark.basilisk
-def test_basilisk_lags_the_keep_out_branch_switch():
+def test_basilisk_keeps_the_nearest_branch_at_the_keep_out_switch():
+    # a finding, not a wish: a2Hat_B does not make the module leave the nearer attitude
     pytest.importorskip("Basilisk")
     ref = T.analytic_timeline(T.load("keep-out-flip"))
     run = T.basilisk_timeline(ref)
-    worse = [c.t for c in run.checks if c.outcome == "worse"]
-    assert 65.0 in worse  # it keeps the branch nearer the current attitude at the switch
+    assert [c.t for c in run.checks if c.outcome == "worse"] == [0.0, 65.0]
     assert all(c.outcome == "agree" for c in run.checks if c.t not in (0.0, 65.0))
 
 
