@@ -110,17 +110,17 @@ def attitude_distance(R1: Any, R2: Any) -> float:
     return frames.rotation_angle(_rotation(R1, "R1") @ _rotation(R2, "R2").T)
 
 
-def lexicographic_compare(v1: Any, v2: Any, tol: float) -> tuple[int, int | None, float]:
-    """Compare violation vectors level by level with absolute tolerance tol.
+def lexicographic_compare(v1: Any, v2: Any, tol: Any) -> tuple[int, int | None, float]:
+    """Compare violation vectors level by level with absolute tolerance tol (one number, or
+    one per level).
 
     Returns (sign, level, amount): sign -1 when v1 is better, +1 when worse, 0 when equal
     within tol at every level; level is the first level that decides; amount = v1 - v2 there.
     """
-    for i, (a, b) in enumerate(zip(v1, v2, strict=True)):
-        if a > b + tol:
-            return 1, i, float(a - b)
-        if a < b - tol:
-            return -1, i, float(a - b)
+    tols = np.broadcast_to(np.asarray(tol, dtype=float), (len(v1),))
+    for i, (a, b, t) in enumerate(zip(v1, v2, tols, strict=True)):
+        if abs(a - b) > t:
+            return (1 if a > b else -1), i, float(a - b)
     return 0, None, 0.0
 
 

@@ -173,16 +173,14 @@ def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
         "slew_candidate_rad": m_c["slew_rad"],
         "slew_truth_rad": m_t["slew_rad"],
     }
-    for i, (a, b, t) in enumerate(zip(v_c, v_t, tols, strict=True)):
-        if abs(a - b) <= t:
-            continue
-        label = _level_name(scenario, i)
-        if a > b:
-            return Verdict("worse", name, "violation larger than the truth's", i, label, a - b,
-                           details)
+    sign, i, amount = metrics.lexicographic_compare(v_c, v_t, tols)
+    if sign > 0:
+        return Verdict("worse", name, "violation larger than the truth's", i,
+                       _level_name(scenario, i), amount, details)  # type: ignore[arg-type]
+    if sign < 0:
         return Verdict("truth_uncertified", name,
-                       f"candidate better than the truth by {b - a:.3g}: the truth failed",
-                       i, label, a - b, details)
+                       f"candidate better than the truth by {-amount:.3g}: the truth failed",
+                       i, _level_name(scenario, i), amount, details)  # type: ignore[arg-type]
     if "array_error_rad" in m_c:
         err = m_c["array_error_rad"]
         details["array_error_rad"] = err

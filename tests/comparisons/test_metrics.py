@@ -204,3 +204,8 @@ def test_desired_sun_angle_below_gamma_targets_gamma() -> None:
     sc = scenario([Requirement("power", a, s, K=0.5)], ArrayGeometry(b, sigma=0.1))
     m = metrics.evaluate(sc, np.eye(3), alpha=0.0)
     assert m["array_error_rad"] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_lexicographic_compare_per_level_tolerances() -> None:
+    assert metrics.lexicographic_compare([1e-5, 1.0], [0.0, 0.0], [1e-4, 1e-6]) == (1, 1, 1.0)
+    assert metrics.lexicographic_compare([1e-5, 1.0], [0.0, 0.0], [1e-6, 1e-6])[:2] == (1, 0)
