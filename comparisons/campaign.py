@@ -357,7 +357,7 @@ def execute(
     return sort_rows(rows), len(done) == len(tasks)
 
 
-DEFAULT_RANDOM = 24
+DEFAULT_RANDOM = 40
 
 
 def default_spec(n_random: int | None = None, seed: int = 0) -> CampaignSpec:
@@ -576,12 +576,22 @@ def numeric_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, floa
     return flat
 
 
+def worst_first(row: dict[str, Any]) -> tuple[bool, int, float]:
+    """Sort key of disagreements: a higher-priority level first (the tie-break and the array
+    angle after every requirement), then the larger amount."""
+    v = row["verdict"]
+    tie_break = v.get("level_name") == "tie-break"
+    level = v.get("level")
+    rank = -1 if level is None or tie_break else level
+    return tie_break, rank, -float(row.get("severity", 0.0))
+
+
 def summarise(
     rows: Sequence[dict[str, Any]], spec: CampaignSpec, complete: bool
 ) -> dict[str, Any]:
     """Verdict counts per solver, metric percentiles per solver, and the worst cases.
 
-    The worst cases of a solver are its disagreements ranked by `severity` (largest first).
+    The worst cases of a solver are its disagreements ranked by `worst_first`.
     """
     by_solver: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
@@ -594,9 +604,7 @@ def summarise(
             for name, v in numeric_metrics(r.get("metrics", {})).items():
                 values[name].append(v)
             values["seconds"].append(float(r.get("seconds", 0.0)))
-        worst = sorted(
-            (r for r in mine if r["disagreement"]), key=lambda r: -float(r.get("severity", 0.0))
-        )[:WORST_PER_SOLVER]
+        worst = sorted((r for r in mine if r["disagreement"]), key=worst_first)[:WORST_PER_SOLVER]
         solvers[solver] = {
             "rows": len(mine),
             "verdicts": dict(sorted(Counter(r["verdict"]["outcome"] for r in mine).items())),

@@ -66,27 +66,41 @@ def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
     return f"## Worst disagreements\n\n{table}\n\n![worst disagreements]({SCATTER})"
 
 
+def _level_kind(row: dict[str, Any]) -> str:
+    name = row["verdict"].get("level_name") or ""
+    return name if name in ("tie-break", "array") else "requirement"
+
+
 def scatter_worst(rows: Sequence[dict[str, Any]], path: Path) -> bool:
-    """Scatter of every disagreement's severity against its scenario index, per solver;
-    the five worst are labelled. Returns False (and draws nothing) without disagreements."""
+    """Scatter of every disagreement's severity against its scenario index: colour by solver,
+    marker by the level that decides (a requirement, the array angle, the tie-break); the
+    worst of each solver is labelled. Returns False (drawing nothing) without disagreements."""
+    from comparisons.campaign import worst_first
+
     bad = [r for r in rows if r["disagreement"]]
     if not bad:
         return False
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for solver in sorted({r["solver"] for r in bad}):
+    markers = {"requirement": "o", "array": "s", "tie-break": "^"}
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for c, solver in enumerate(sorted({r["solver"] for r in bad})):
         mine = [r for r in bad if r["solver"] == solver]
-        x = [int(r["scenario"].split("-", 1)[0]) for r in mine]
-        y = [max(float(r.get("severity", 0.0)), 1e-18) for r in mine]
-        ax.scatter(x, y, label=solver, alpha=0.75)
-    for r in sorted(bad, key=lambda r: -float(r.get("severity", 0.0)))[:5]:
-        ax.annotate(r["scenario"], (int(r["scenario"].split("-", 1)[0]),
-                                    max(float(r.get("severity", 0.0)), 1e-18)),
-                    fontsize=7, xytext=(3, 3), textcoords="offset points")
+        for kind, marker in markers.items():
+            pts = [r for r in mine if _level_kind(r) == kind]
+            if pts:
+                ax.scatter([int(r["scenario"].split("-", 1)[0]) for r in pts],
+                           [max(float(r.get("severity", 0.0)), 1e-18) for r in pts],
+                           marker=marker, color=f"C{c}", alpha=0.75,
+                           label=f"{solver}: {kind} ({len(pts)})")
+        top = min(mine, key=worst_first)
+        ax.annotate(top["scenario"], (int(top["scenario"].split("-", 1)[0]),
+                                      max(float(top.get("severity", 0.0)), 1e-18)),
+                    fontsize=7, xytext=(4, 4 + 10 * c), textcoords="offset points",
+                    color=f"C{c}")
     ax.set_yscale("log")
     ax.set_xlabel("scenario index in the campaign")
-    ax.set_ylabel("severity (violation excess at the first differing level)")
-    ax.set_title("Disagreements with the truth")
-    ax.legend()
+    ax.set_ylabel("amount worse at the deciding level\n(cosine; rad for align, array, tie-break)")
+    ax.set_title("Disagreements with the truth (worst of each solver labelled)")
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
