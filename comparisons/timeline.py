@@ -758,9 +758,9 @@ def circle_angle(h1_B: np.ndarray, DN: np.ndarray, R: np.ndarray) -> np.ndarray:
     return np.arctan2(-_dot(h1_B, axial), np.trace(M, axis1=-2, axis2=-1) - hMh)
 
 
-def _components(S: Any, k: int) -> list[tuple[float, float]]:
-    """Components (lo, length) (rad) of scenario k of an ArcSet, in psi order."""
-    lo, length, valid = (x[k] for x in S.arcs())
+def _components(arcs: tuple[np.ndarray, ...], k: int) -> list[tuple[float, float]]:
+    """Components (lo, length) (rad) of scenario k of ArcSet.arcs(), in psi order."""
+    lo, length, valid = (x[k] for x in arcs)
     return [(float(a), float(b)) for a, b, v in zip(lo, length, valid, strict=True) if v]
 
 
@@ -790,9 +790,10 @@ def _choose(tl: Timeline, ref1: Any, H: Headings, BN0: np.ndarray
     ncomp = np.empty(n, int)
     events: list[Event] = []
     prev = BN0
+    arcs = [S.arcs() for S in ref1.spaces]
     for k in range(n):
         x = float(circle_angle(H.h1_B[k], ref1.DN[k], prev))
-        spaces = [_components(S, k) for S in ref1.spaces] or [full]
+        spaces = [_components(a, k) for a in arcs] or [full]
         last = spaces[-1] or full
         j, p, d = _nearest(x, last)
         ncomp[k] = len(last)
@@ -1253,7 +1254,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run `xcheck timeline`: 0 if every checked step agrees or ties, 1 otherwise."""
+    """Run `xcheck timeline`: 1 if the oracle finds the analytic reference worse (or failing)
+    at some step, else 0 (an uncertified oracle step is reported, not counted)."""
     from comparisons.timeline_plots import markdown_section
 
     if args.oracle_stride < 0:
@@ -1268,5 +1270,5 @@ def run(args: argparse.Namespace) -> int:
     md = markdown_section(result, out)
     (out / "timeline.md").write_text(md, encoding="utf-8")
     print(md)
-    bad = [c for c in result.oracle or [] if c.outcome not in ("agree", "tie")]
+    bad = [c for c in result.oracle or [] if c.outcome in ("worse", "solver_error")]
     return 1 if bad else 0

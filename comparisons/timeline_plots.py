@@ -159,9 +159,11 @@ def markdown_section(result: TimelineResult, folder: str | Path) -> str:
     w = np.linalg.norm(ref.omega_RN_N, axis=-1)
     lines += ["", "### Reference rate", "",
               f"Largest |omega_RN| {w.max():.4g} rad/s, |domega_RN| "
-              f"{np.linalg.norm(ref.domega_RN_N, axis=-1).max():.4g} rad/s^2; exact rate at "
-              f"{int(ref.rate_exact.sum())} of {len(w)} steps (the rest are tangencies, "
-              "order-4 differences).", ""]
+              f"{np.linalg.norm(ref.domega_RN_N, axis=-1).max():.4g} rad/s^2; exact rate "
+              f"(implicit differentiation) at {int(ref.rate_exact.sum())} of {len(w)} steps"
+              + ("." if ref.rate_exact.all() else
+                 "; the others are tangencies, where it is the order-4 difference."),
+              "", "Finite differences against the exact rate, the step halved each time:", ""]
     rows = []
     for order in sorted(result.convergence):
         e = result.convergence[order]
@@ -178,8 +180,10 @@ def markdown_section(result: TimelineResult, folder: str | Path) -> str:
                      f" rad; certified {sum(bool(c.certified) for c in result.oracle)}.")
         bad = [c for c in result.oracle if c.outcome not in ("agree", "tie")]
         if bad:
-            lines += ["", markdown_table(["t (s)", "step", "outcome", "reason"],
-                                         [[c.t, c.step, c.outcome, c.reason] for c in bad])]
+            lines += ["", markdown_table(
+                ["t (s)", "step", "outcome", "attitude difference (rad)", "reason"],
+                [[c.t, c.step, c.outcome, "-" if c.distance_rad is None else c.distance_rad,
+                  c.reason] for c in bad])]
     else:
         lines.append("Not run.")
     lines += ["", "### Basilisk oneAxisSolarArrayPoint step by step", ""]
