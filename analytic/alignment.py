@@ -9,6 +9,8 @@ lands on hR1 to rounding at every angle.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from analytic.frames import prv_to_dcm
@@ -18,13 +20,14 @@ def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", x, y)
 
 
-def safe_unit(v: np.ndarray, fallback: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """v / |v| without overflow or underflow, and a mask of zero vectors (replaced by fallback)."""
+def safe_unit(v: np.ndarray, fallback: Callable[[], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """v / |v| without overflow or underflow, and a mask of zero vectors (replaced by the
+    vectors that `fallback()` returns, computed only when some v is zero)."""
     scale = np.max(np.abs(v), axis=-1, keepdims=True)
     zero = scale[..., 0] == 0.0
     w = v / np.where(scale == 0.0, 1.0, scale)
     w = w / np.sqrt(np.maximum(_dot(w, w), 1e-300))[..., None]
-    return np.where(zero[..., None], fallback, w), zero
+    return (np.where(zero[..., None], fallback(), w) if zero.any() else w), zero
 
 
 def perpendicular(u: np.ndarray) -> np.ndarray:
@@ -49,8 +52,8 @@ def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarr
     h1_N = np.einsum("...ji,...j->...i", BN, h1_B)
     cross = np.cross(h1_N, hR1_N)
     phi = np.arctan2(np.linalg.norm(cross, axis=-1), _dot(h1_N, hR1_N))
-    e_N, _ = safe_unit(cross, perpendicular(h1_N))
-    e_N, _ = safe_unit(e_N - _dot(e_N, h1_N)[..., None] * h1_N, perpendicular(h1_N))
+    e_N, _ = safe_unit(cross, lambda: perpendicular(h1_N))
+    e_N, _ = safe_unit(e_N - _dot(e_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
     return BN @ prv_to_dcm(e_N, phi)
 
 

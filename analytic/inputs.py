@@ -26,6 +26,9 @@ def unit_vectors(v: object, field: str) -> np.ndarray:
     a = as_float(v, field)
     if a.ndim == 0 or a.shape[-1] != 3:
         raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
+    n2 = np.einsum("...i,...i->...", a, a)
+    if np.all((n2 > 1e-290) & (n2 < 1e290)):  # no overflow or underflow in |a|^2
+        return a / np.sqrt(n2)[..., None]
     scale = np.max(np.abs(a), axis=-1, keepdims=True)
     if np.any(scale == 0.0):
         raise InputError(field, "zero vector has no direction")
@@ -49,6 +52,6 @@ def dcm(BN: object, field: str = "BN") -> np.ndarray:
     err = np.abs(a @ np.swapaxes(a, -1, -2) - np.eye(3))
     if np.any(err > ORTHONORMAL_TOL):
         raise InputError(field, f"not orthonormal (|BN BN^T - I| up to {err.max():.3g})")
-    if np.any(np.linalg.det(a) < 0):
+    if np.any(np.einsum("...i,...i->...", a[..., 0, :], np.cross(a[..., 1, :], a[..., 2, :])) < 0):
         raise InputError(field, "not a rotation (determinant -1)")
     return a

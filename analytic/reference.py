@@ -198,7 +198,7 @@ def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np
     s_R = np.einsum("...ij,...j->...i", RN, s_N)
     sa = np.einsum("...i,...i->...", a_B, s_R)
     n, _ = safe_unit(np.where(sa[..., None] < 0, -1.0, 1.0) * np.cross(a_B, s_R),
-                     perpendicular(a_B))
+                     lambda: perpendicular(a_B))
     phi = np.maximum(incidence(a_B, s_R) - np.arcsin(K), 0.0)
     return frames.prv_to_dcm(n, -phi) @ RN
 
