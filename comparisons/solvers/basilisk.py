@@ -18,9 +18,11 @@ express, found by driving them (docs/basilisk.md has the evidence):
   from zero_B to the Eq. (39) direction, the representative within pi of the current angle.
   It has no Eq. (42) offset, so a scenario with array.sigma is unsupported.
 
-Each scenario is independent: both modules are Reset before every scenario, which clears the
-finite-difference history (calling UpdateState twice at one time stamp without a Reset turns
-the rates into NaN).
+Between equally good attitudes the module's choice ignores the current attitude, so its
+Solutions say `extra["honours_tie_break"] = False` (the verdict then calls a different
+attitude with equal violations a tie). Each scenario is independent: both modules are Reset
+before every scenario, which clears the finite-difference history (calling UpdateState twice
+at one time stamp without a Reset turns the rates into NaN).
 """
 
 from __future__ import annotations
@@ -187,6 +189,8 @@ class BasiliskSolver:
             return Solution(status="failed", message=f"Basilisk: {err}".strip())
         seconds = time.perf_counter() - start
         extra: dict[str, Any] = {
+            # Between equally good attitudes the module does not take the nearest (B1-B4).
+            "honours_tie_break": False,
             "alignmentPriority": inputs.alignment_priority,
             "a2Hat_B": inputs.a2_B.tolist(),
             "sigma_RN": sigma_RN.tolist(),

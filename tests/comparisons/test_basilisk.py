@@ -299,3 +299,17 @@ def test_array_angle_is_the_signed_eq39_40_angle_nearest_the_current_one(
     assert abs(sol.alpha - current) <= math.pi + 1e-9
     normal = math.cos(sol.alpha) * b + math.sin(sol.alpha) * np.cross(a, b)
     assert normal @ s_R == pytest.approx(math.sqrt(1.0 - (a @ s_R) ** 2), abs=1e-9)
+
+
+def test_equal_violations_elsewhere_on_the_circle_is_a_tie_not_worse(solver):
+    from comparisons.solvers import Solution
+    from comparisons.verdict import judge
+
+    h1, hR, a, s = (unit(v) for v in ((0, 0, 1.0), (0.6, 0.8, 0), (0, 1.0, 0), (1.0, 0, 0)))
+    sc = scenario(h1, hR, a, s, (0.1, -0.2, 0.05))
+    candidates = max_power_attitudes(h1, hR, a, s)
+    nearest = max(candidates, key=lambda R: np.trace(R @ sc.BN.T))
+    sol = solver.solve([sc])[0]
+    assert frames.rotation_angle(sol.RN @ nearest.T) > 1.0  # B1: the module takes the other
+    truth = Solution(status="ok", RN=nearest, certified=True)
+    assert judge(sc, sol, truth).outcome == "tie"
