@@ -94,7 +94,10 @@ def plot_timeline(result: TimelineResult, path: str | Path) -> Path:
     ax.set_yticks(range(len(OUTCOME_ROWS)), OUTCOME_ROWS, fontsize=7)
     ax.set_ylim(-0.5, len(OUTCOME_ROWS) - 0.5)
     ax.set_ylabel("verdict")
-    ax.legend(fontsize=7, loc="upper right")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper right")
+    else:
+        ax.text(0.5, 0.5, "no step-by-step check run", ha="center", transform=ax.transAxes)
     ax.set_xlabel("t (s)")
     for ax in axes:
         _events(ax, ref)

@@ -6,6 +6,7 @@ oracle and Basilisk step by step, and named-field errors for bad timeline files.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -383,3 +384,40 @@ def test_results_markdown_plots_and_cli(tmp_path):
     bad = root.parse_args(["timeline", str(tmp_path / "r.csv"), "--oracle-stride", "0"])
     with pytest.raises(InputError):
         T.run(bad)
+
+
+def test_sun_across_the_drive_axis_holds_then_flips_the_array():
+    # drive axis = thrust axis, Sun through the request at the middle sample: the Sun lies
+    # along the drive axis there (alpha undefined, held), and the array must turn by pi
+    t = np.linspace(0.0, 20.0, 21)
+    phi = (t - 10.0) * DEG
+    s = np.stack([np.sin(phi), 0 * phi, np.cos(phi)], -1)
+    reqs = [Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0)),
+            Requirement("power", (0.0, 0.0, 1.0), tuple(s[0]))]
+    tl = T.sampled_timeline("along", _base(reqs, array=ArrayGeometry((1.0, 0.0, 0.0), 0.5)),
+                            t, s_N=s)
+    ref = T.analytic_timeline(tl)
+    assert np.all(np.isfinite(ref.alpha)) and ref.alpha[10] == ref.alpha[9]
+    flips = [e for e in ref.events if e.kind == "array_jump"]
+    assert [e.step for e in flips] == [11] and abs(flips[0].value - math.pi) < 1e-9
+    assert np.max(ref.slew[1:]) < 1e-12  # f is constant on the circle: the attitude stays
+    checks = T.oracle_timeline(ref, steps=[10])
+    assert checks[0].outcome in ("agree", "tie")
+
+
+def test_desired_sun_angle_keeps_its_branch_and_eq42():
+    # Eq. (42): cos(sigma) = cos(gamma) cos(epsilon); the normal sees the Sun at sigma
+    tl0 = T.gimbal_sweep(n=61, seconds=60.0)
+    base = tl0.base
+    sigma = 25 * DEG
+    base = Scenario(base.name, base.sigma_BN, base.requirements,
+                    ArrayGeometry((0.0, 0.0, 1.0), 0.0, sigma))
+    tl = dataclasses.replace(tl0, base=base)
+    ref = T.analytic_timeline(tl)
+    a, b = np.array([0, 1.0, 0]), np.array([0, 0, 1.0])
+    n_B = np.cos(ref.alpha)[:, None] * b + np.sin(ref.alpha)[:, None] * np.cross(a, b)
+    s_R = np.einsum("nij,nj->ni", ref.RN, tl.headings().s_N)
+    ok = ref.gamma <= sigma
+    assert ok.sum() > 10
+    assert np.allclose(np.arccos(np.clip(np.sum(n_B * s_R, 1), -1, 1))[ok], sigma, atol=1e-9)
+    assert np.max(np.abs(np.diff(ref.alpha))) < 0.2
