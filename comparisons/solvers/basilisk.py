@@ -6,7 +6,9 @@ express, found by driving them (docs/basilisk.md has the evidence):
 
 - `alignmentPriority` 0 is the order (align, power) with K = 0: h1 on hR exactly, then
   |a1 . s| as small as possible. `alignmentPriority` 1 is (power, align) with K = 0: a1 . s = 0
-  exactly, then h1 as close to hR as possible. K > 0 (an arc of power) is not in the module.
+  exactly, then h1 as close to hR as possible. K > 0 (an arc of power) is not in the module;
+  `BasiliskSolver(max_power_for_k=True)` passes such a requirement as maximum power, which is
+  all the flight module does, and its later levels can then be worse than the truth.
 - `a2Hat_B` is the only third requirement: among the two max-power attitudes the module keeps
   the one with the larger a2 . s. That is a keep-in of the Sun for a2 = u, and a keep-out of
   the Sun for a2 = -u (smaller u . s means a smaller violation for any cone half-angle, which
@@ -73,8 +75,9 @@ def _sun_sign(keep: Requirement, s_N: np.ndarray) -> int:
     return 0
 
 
-def unsupported_reason(scenario: Scenario) -> str:
-    """Why the modules cannot express the scenario; "" when they can."""
+def unsupported_reason(scenario: Scenario, max_power_for_k: bool = False) -> str:
+    """Why the modules cannot express the scenario; "" when they can. With max_power_for_k a
+    power requirement with K > 0 counts as expressible (as maximum power)."""
     order = scenario.order
     if order[:2] not in ORDERS or len(order) > 3:
         return (
@@ -82,7 +85,7 @@ def unsupported_reason(scenario: Scenario) -> str:
             "optionally followed by one keep_in/keep_out cone about the Sun"
         )
     power = scenario.power
-    if power is None or power.K > 0.0:
+    if power is None or (power.K > 0.0 and not max_power_for_k):
         return f"power K = {power.K if power else None}: the module only maximises power (K = 0)"
     if len(order) == 3:
         keep = scenario.requirements[2]
@@ -127,12 +130,14 @@ class BasiliskSolver:
 
     The modules are created once per solver; `solve` writes each scenario's inputs, Resets
     both modules and calls UpdateState once. RN is the module's sigma_RN as a DCM; alpha the
-    array angle theta in rad (None without an array).
+    array angle theta in rad (None without an array). max_power_for_k: accept power
+    requirements with K > 0 and give the module maximum power (see the module docstring).
     """
 
     name = "basilisk"
 
-    def __init__(self) -> None:
+    def __init__(self, max_power_for_k: bool = False) -> None:
+        self.max_power_for_k = max_power_for_k
         try:
             from Basilisk.architecture import bskLogging, messaging
             from Basilisk.fswAlgorithms import oneAxisSolarArrayPoint, solarArrayReference
@@ -171,14 +176,14 @@ class BasiliskSolver:
 
     def supports(self, scenario: Scenario) -> bool:
         """True when the modules express the scenario (see `unsupported_reason`)."""
-        return self.available and not unsupported_reason(scenario)
+        return self.available and not unsupported_reason(scenario, self.max_power_for_k)
 
     def solve(self, scenarios: list[Scenario]) -> list[Solution]:
         """One Solution per scenario, in order; unsupported ones say why in `message`."""
         return [self._solve_one(s) for s in scenarios]
 
     def _solve_one(self, scenario: Scenario) -> Solution:
-        reason = self._why_not or unsupported_reason(scenario)
+        reason = self._why_not or unsupported_reason(scenario, self.max_power_for_k)
         if reason:
             return Solution(status="unsupported", message=reason)
         start = time.perf_counter()

@@ -313,3 +313,15 @@ def test_equal_violations_elsewhere_on_the_circle_is_a_tie_not_worse(solver):
     assert frames.rotation_angle(sol.RN @ nearest.T) > 1.0  # B1: the module takes the other
     truth = Solution(status="ok", RN=nearest, certified=True)
     assert judge(sc, sol, truth).outcome == "tie"
+
+
+def test_max_power_for_k_passes_a_power_bound_as_maximum_power(solver):
+    relaxed = BasiliskSolver(max_power_for_k=True)
+    rng = np.random.default_rng(13)
+    for _ in range(10):
+        h1, hR, a, s, sigma = random_geometry(rng)
+        bounded = scenario(h1, hR, a, s, sigma, K=0.3)
+        assert not solver.supports(bounded) and relaxed.supports(bounded)
+        RN = relaxed.solve([bounded])[0].RN
+        assert abs(a @ RN @ s) == pytest.approx(math.sin(best_incidence(h1, hR, a, s)), abs=1e-9)
+        assert np.array_equal(RN, solver.solve([scenario(h1, hR, a, s, sigma)])[0].RN)
