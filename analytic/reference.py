@@ -294,6 +294,8 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     except ValueError as exc:
         raise InputError("requirements", f"batch shapes do not broadcast: {shapes}") from exc
     N = int(np.prod(batch))
+    if N == 0:
+        raise InputError("BN", f"empty batch (shape {batch}): no scenario to solve")
 
     def flat(x: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
         return np.ascontiguousarray(np.broadcast_to(x, batch + tail).reshape((N, *tail)))
@@ -303,7 +305,7 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
                                      None if arr[2] is None else flat(arr[2]))
     parts = []
-    for s in range(0, max(N, 1), CHUNK):
+    for s in range(0, N, CHUNK):
         sl = slice(s, min(s + CHUNK, N))
         parts.append(_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl])
                                       for r, u, v, lo, hi in reqs],

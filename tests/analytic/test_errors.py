@@ -43,6 +43,12 @@ def test_bad_attitude(BN):
     assert e.value.field == "BN"
 
 
+def test_empty_batch():
+    with pytest.raises(an.InputError) as e:
+        an.reference(np.zeros((0, 3, 3)), [an.Align(np.zeros((0, 3)), [1, 0, 0])])
+    assert e.value.field == "BN"
+
+
 def test_batch_shapes_that_do_not_broadcast():
     with pytest.raises(an.InputError) as e:
         an.reference(np.eye(3), [an.Align(np.ones((2, 3)), np.ones((3, 3)))])

@@ -32,14 +32,20 @@ def _scenarios(rng, n, kinds):
     return BN, reqs
 
 
+def _vec(x, k):
+    """Unit vector of scenario k."""
+    v = np.asarray(x, float)[k]
+    return v / np.linalg.norm(v)
+
+
 def _sampled_violations(ref, reqs, k):
     """Violation vectors (M, n) on the dense circle through ref.DN, built with scipy."""
-    h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
+    h1 = _vec(reqs[0].u_B, k)
     RN = prv_scipy(np.broadcast_to(h1, (*GRID.shape, 3)), GRID) @ ref.DN[k]
     out = []
     for req in reqs:
-        u = np.asarray(req.u_B)[k] / np.linalg.norm(np.asarray(req.u_B)[k])
-        v = np.asarray(req.v_N)[k] / np.linalg.norm(np.asarray(req.v_N)[k])
+        u = _vec(req.u_B, k)
+        v = _vec(req.v_N, k)
         c = np.einsum("i,mij,j->m", u, RN, v)
         if req.kind == "align":
             out.append(np.maximum(0, 1 - c))
@@ -74,7 +80,7 @@ def test_no_sample_of_the_circle_beats_the_reference(rng, kinds):
         samples = _sampled_violations(ref, reqs, k)
         assert not _beaten(ref.violation[k], samples).any(), (kinds, k, ref.violation[k])
         # the reported violations are those of the attitude returned
-        RN = prv_scipy(np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k]),
+        RN = prv_scipy(_vec(reqs[0].u_B, k),
                        ref.psi[k]) @ ref.DN[k]
         np.testing.assert_allclose(RN, ref.RN[k], atol=1e-13)
 
@@ -104,9 +110,9 @@ def test_paper_choice_between_the_two_solutions_agrees(rng):
     checked = 0
     for k in np.flatnonzero(two):
         pts = [lo for lo, _ in ref.spaces[0].to_list(k)]
-        h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
-        u = np.asarray(reqs[2].u_B)[k] / np.linalg.norm(np.asarray(reqs[2].u_B)[k])
-        v = np.asarray(reqs[2].v_N)[k] / np.linalg.norm(np.asarray(reqs[2].v_N)[k])
+        h1 = _vec(reqs[0].u_B, k)
+        u = _vec(reqs[2].u_B, k)
+        v = _vec(reqs[2].v_N, k)
         g = [-u @ prv_scipy(h1, p) @ ref.DN[k] @ v for p in pts]  # cone axis -s, as Eq. (20)
         Q = -np.cos(np.asarray(reqs[2].theta)[k])
         ok = [gi >= Q - 1e-12 for gi in g]
@@ -124,7 +130,7 @@ def test_tie_break_is_the_nearest_feasible_attitude(rng):
     reqs[1] = an.KeepIn(reqs[1].u_B, reqs[1].v_N, np.full(n, 1.2))
     ref = an.reference(BN, reqs)
     for k in range(n):
-        h1 = np.asarray(reqs[0].u_B)[k] / np.linalg.norm(np.asarray(reqs[0].u_B)[k])
+        h1 = _vec(reqs[0].u_B, k)
         RN = prv_scipy(np.broadcast_to(h1, (*GRID.shape, 3)), GRID) @ ref.DN[k]
         samples = _sampled_violations(ref, reqs, k)
         feas = samples[:, 1] <= ref.violation[k, 1] + 1e-12
@@ -147,10 +153,7 @@ def test_power_first_relaxes_the_alignment_by_the_eq23_gap(rng):
     K = rng.uniform(0, 0.3, n)
     reqs[0] = an.Power(reqs[0].u_B, reqs[0].v_N, K)
     ref = an.reference(BN, reqs)
-    a = np.asarray(reqs[0].u_B) / np.linalg.norm(reqs[0].u_B, axis=1, keepdims=True)
-    s = np.asarray(reqs[0].v_N) / np.linalg.norm(reqs[0].v_N, axis=1, keepdims=True)
-    h1 = np.asarray(reqs[1].u_B) / np.linalg.norm(reqs[1].u_B, axis=1, keepdims=True)
-    hR1 = np.asarray(reqs[1].v_N) / np.linalg.norm(reqs[1].v_N, axis=1, keepdims=True)
+    a, s, h1, hR1 = reqs[0].u_B, reqs[0].v_N, reqs[1].u_B, reqs[1].v_N  # unit already
     gap = np.maximum(an.best_incidence(vector_angle(a, h1), vector_angle(s, hR1))
                      - np.arcsin(K), 0.0)
     assert np.all(ref.violation[:, 0] <= 1e-12)  # power holds
