@@ -72,11 +72,6 @@ class Verdict:
     amount: float | None = None
     details: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def disagrees(self) -> bool:
-        """True for outcomes that point at the candidate (worse)."""
-        return self.outcome == "worse"
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable form."""
         return {
