@@ -5,6 +5,7 @@ a dense sampling of the circle of aligned attitudes (the truth, independent of B
     .venv/bin/python docs/basilisk-cases/reproduce.py --campaign 2000
     .venv/bin/python docs/basilisk-cases/reproduce.py --state
     .venv/bin/python docs/basilisk-cases/reproduce.py --degenerate
+    .venv/bin/python docs/basilisk-cases/reproduce.py --power-bound 500
 
 The truth for (align, power with K = 0[, one cone]): the zeros of a . RN(psi) s on
 RN(psi) = PRV(h1, psi) R0 by sampling and bisection (or the minimiser of |a . RN s| when there
@@ -50,13 +51,16 @@ def on_circle(h1: np.ndarray, R0: np.ndarray, u: np.ndarray, v: np.ndarray):
     return lambda psi: np.cos(psi) * p + (1.0 - np.cos(psi)) * m + np.sin(psi) * q
 
 
-def max_power_psi(h1, R0, a, s) -> tuple[np.ndarray, str]:
-    """The psi of the smallest |a . RN s| on the circle, and which case that was."""
+def power_psi(h1, R0, a, s, K: float = 0.0) -> tuple[np.ndarray, str]:
+    """The psi of the power level's optimal set on the circle, and which case that was: for
+    K = 0 the smallest |a . RN s|; for K > 0 the samples with |a . RN s| <= K."""
     f = on_circle(h1, R0, a, s)
     psi = -math.pi + 0.1234567 + np.linspace(0.0, 2 * math.pi, SAMPLES)
     fs = f(psi)
     if np.max(np.abs(fs)) - np.min(np.abs(fs)) < TIE:
         return psi, "|a . s| constant on the circle"
+    if K > 0.0 and np.any(np.abs(fs) <= K):
+        return psi[np.abs(fs) <= K], f"arcs of |a . s| <= K = {K:.4g}, sampled"
     change = np.flatnonzero(fs[:-1] * fs[1:] < 0)
     if change.size:
         roots = [brentq(f, psi[i], psi[i + 1], xtol=1e-15) for i in change]
@@ -76,7 +80,7 @@ def truth(scenario: Scenario) -> tuple[np.ndarray, str]:
     align, power = scenario.requirements[0], scenario.requirements[1]
     h1 = np.asarray(align.body_B)
     R0 = aligned_R0(h1, np.asarray(align.inertial_N))
-    psi, case = max_power_psi(h1, R0, np.asarray(power.body_B), np.asarray(power.inertial_N))
+    psi, case = power_psi(h1, R0, np.asarray(power.body_B), np.asarray(power.inertial_N), power.K)
     if len(scenario.requirements) == 3:
         keep = scenario.requirements[2]
         lo, hi = keep.bounds
@@ -193,7 +197,7 @@ def campaign(n: int, solver: BasiliskSolver, seed: int = 1) -> None:
         key = "power-first alignment excess, rad"
         worst[key] = max(worst[key], abs(excess))
         R0 = aligned_R0(h1, hR)
-        psi, _ = max_power_psi(h1, R0, a, s)
+        psi, _ = power_psi(h1, R0, a, s)
         cands = [frames.prv(h1, p) @ R0 for p in psi]
         if len(cands) != 2:
             continue
@@ -213,7 +217,7 @@ def campaign(n: int, solver: BasiliskSolver, seed: int = 1) -> None:
             if metrics.attitude_distance(RK, keep.BN) > min(slews) + 1e-9:
                 both_farther += 1
                 extra_slew_keep.append(metrics.attitude_distance(RK, keep.BN) - min(slews))
-        psi2, _ = max_power_psi(h2, aligned_R0(h2, hR), a, s)
+        psi2, _ = power_psi(h2, aligned_R0(h2, hR), a, s)
         if len(psi2) == 2:
             h2_cases += 1
             both = cands + [frames.prv(h2, p) @ aligned_R0(h2, hR) for p in psi2]
@@ -292,10 +296,40 @@ def degenerate(solver: BasiliskSolver, seed: int = 0) -> None:
         )
 
 
+def power_bound(n: int, solver: BasiliskSolver, seed: int = 2) -> None:
+    """(align, power K > 0, keep_out of the Sun) with max_power_for_k: how much worse the cone
+    level is when the module spends the K margin on nothing."""
+    rng = np.random.default_rng(seed)
+    worse: list[float] = []
+    for i in range(n):
+        h1, hR, a, s, u = (v / np.linalg.norm(v) for v in rng.normal(size=(5, 3)))
+        K = float(rng.uniform(0.05, 0.5))
+        reqs = (
+            Requirement("align", h1, hR),
+            Requirement("power", a, s, K=K),
+            Requirement("keep_out", u, s, theta=math.radians(60)),
+        )
+        sc = Scenario(f"k{i}", tuple(rng.uniform(-0.6, 0.6, 3)), reqs)
+        RT, _ = truth(sc)
+        vb = metrics.evaluate(sc, solver.solve([sc])[0].RN)["violations"][2]
+        vt = metrics.evaluate(sc, RT)["violations"][2]
+        if vb > vt + 1e-8:
+            worse.append(vb - vt)
+    print(f"{n} random (align, power K in [0.05, 0.5], keep_out(u, s, 60 deg)), max power for K:")
+    print(
+        f"  cone level worse than the truth in {len(worse)} ({100 * len(worse) / n:.1f} %); "
+        f"excess violation (cosine) [median, p90, max] "
+        f"{np.percentile(worse, [50, 90, 100]).round(4) if worse else '-'}"
+    )
+
+
 def main(argv: list[str]) -> int:
-    solver = BasiliskSolver()
+    solver = BasiliskSolver(max_power_for_k=True)  # identical to the default for K = 0
     if "--campaign" in argv:
         campaign(int(argv[argv.index("--campaign") + 1]), solver)
+        return 0
+    if "--power-bound" in argv:
+        power_bound(int(argv[argv.index("--power-bound") + 1]), solver)
         return 0
     if "--degenerate" in argv:
         degenerate(solver)
