@@ -4,7 +4,7 @@ conv(SO(3)) is exactly { L(Z) : Z 4x4 PSD, trace Z = 1 }, L the linear map takin
 quaternion outer product q q^T to C(q), and every requirement cosine is linear in the DCM, so
 q^T M q becomes trace(M Z). A level's relaxation is
 
-    minimise s - trace(T Z)  s.t.  Z PSD, trace Z = 1, 0 <= s <= s_max,
+    minimise s - trace(T Z)  s.t.  Z PSD, trace Z = 1, s >= 0,
                                    trace(Mc Z) + s >= lo_c, trace(Mc Z) - s <= hi_c,
                                    lb_j <= trace(M_j Z) <= ub_j
 
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import cvxpy as cp
 import numpy as np
+from cvxpy import settings as cvxpy_settings
 
 from oracle.nlp import Row
 
@@ -31,9 +32,9 @@ BOUND_CLIP = 2.0
 RANK_TOL = 1e-6
 """Relative eigenvalue below which Z counts as rank one."""
 CLARABEL = {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11, "max_iter": 200}
-"""Tight enough to resolve gaps of 1e-8; below that Clarabel often stops at "almost solved"."""
-MOMENT_DEGREE = 3
-"""Highest trigonometric moment in the plane relaxation."""
+"""Tight enough to resolve gaps of 1e-8."""
+MOMENT_DEGREE = 2
+"""Highest trigonometric moment in the plane relaxation (3 and up stall Clarabel sooner)."""
 SCS = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 20000}
 
 _PROBLEMS: dict[tuple[int, int], tuple[cp.Problem, dict]] = {}
@@ -58,12 +59,12 @@ def _problem(r: int, n_rows: int) -> tuple[cp.Problem, dict]:
         s = cp.Variable(nonneg=True)
         par = {"T": cp.Parameter((r, r), symmetric=True),
                "Mc": cp.Parameter((r, r), symmetric=True),
-               "lo": cp.Parameter(), "hi": cp.Parameter(), "s_max": cp.Parameter(nonneg=True),
+               "lo": cp.Parameter(), "hi": cp.Parameter(),
                "M": [cp.Parameter((r, r), symmetric=True) for _ in range(n_rows)],
                "lb": [cp.Parameter() for _ in range(n_rows)],
                "ub": [cp.Parameter() for _ in range(n_rows)], "W": W}
         cur = cp.sum(cp.multiply(par["Mc"], W))
-        cons = [cp.trace(W) == 1, s <= par["s_max"], cur + s >= par["lo"], cur - s <= par["hi"]]
+        cons = [cp.trace(W) == 1, cur + s >= par["lo"], cur - s <= par["hi"]]
         for M, lb, ub in zip(par["M"], par["lb"], par["ub"], strict=True):
             row = cp.sum(cp.multiply(M, W))
             cons += [row >= lb, row <= ub]
@@ -113,24 +114,33 @@ def _localising_map(d: int, n: int, i: int) -> np.ndarray:
     return G.reshape(4 * n * n, 2 * d + 1)
 
 
-def _moment_problem(n_rows: int) -> tuple[cp.Problem, dict]:
-    key = (-MOMENT_DEGREE, n_rows)
+def _row_kind(row: Row) -> str:
+    if row.lb == row.ub:
+        return "eq"
+    return ("lo" if np.isfinite(row.lb) else "") + ("hi" if np.isfinite(row.ub) else "")
+
+
+def _moment_problem(kinds: tuple[str, ...]) -> tuple[cp.Problem, dict]:
+    """The moment relaxation for held rows of the given kinds ("eq", "lo", "hi", "lohi", "");
+    an equality row's localising matrix is zero, one-sided rows get one localising matrix."""
+    key = (-MOMENT_DEGREE, *kinds)
     if key in _PROBLEMS:
         return _PROBLEMS[key]
     d = MOMENT_DEGREE
     moments = cp.Variable(2 * d)
     y = cp.hstack([np.ones(1), moments])
 
-    def psd(n: int, b: tuple) -> cp.Constraint:
+    def localising(n: int, b: tuple) -> cp.Expression:
         H = sum(bi * cp.reshape(_localising_map(d, n, i) @ y, (2 * n, 2 * n), order="C")
                 for i, bi in enumerate(b))
-        return 0.5 * (H + H.T) >> 0
+        return 0.5 * (H + H.T)
 
     def coeffs() -> tuple:
         return cp.Parameter(), cp.Parameter(), cp.Parameter()
 
+    n_rows = len(kinds)
     par = {"T": coeffs(), "Mc": coeffs(), "lo": cp.Parameter(), "hi": cp.Parameter(),
-           "s_max": cp.Parameter(nonneg=True), "M": [coeffs() for _ in range(n_rows)],
+           "M": [coeffs() for _ in range(n_rows)],
            "lb": [cp.Parameter() for _ in range(n_rows)],
            "ub": [cp.Parameter() for _ in range(n_rows)], "y1": moments}
     s = cp.Variable(nonneg=True)
@@ -139,29 +149,47 @@ def _moment_problem(n_rows: int) -> tuple[cp.Problem, dict]:
         return b[0] + b[1] * moments[0] + b[2] * moments[d]
 
     cur = mean(par["Mc"])
-    cons = [psd(d + 1, (1.0,)), s <= par["s_max"], cur + s >= par["lo"],
-            cur - s <= par["hi"]]
-    for (a0, a1, a2), lb, ub in zip(par["M"], par["lb"], par["ub"], strict=True):
-        cons += [psd(d, (a0 - lb, a1, a2)), psd(d, (ub - a0, -a1, -a2))]
+    cons = [localising(d + 1, (1.0,)) >> 0, cur + s >= par["lo"], cur - s <= par["hi"]]
+    for kind, (a0, a1, a2), lb, ub in zip(kinds, par["M"], par["lb"], par["ub"], strict=True):
+        if kind == "eq":
+            cons.append(localising(d, (a0 - lb, a1, a2)) == 0)
+        if "lo" in kind:
+            cons.append(localising(d, (a0 - lb, a1, a2)) >> 0)
+        if "hi" in kind:
+            cons.append(localising(d, (ub - a0, -a1, -a2)) >> 0)
     prob = cp.Problem(cp.Minimize(s - mean(par["T"])), cons)
     _PROBLEMS[key] = (prob, par)
     return prob, par
 
 
-def _solve(prob: cp.Problem) -> tuple[str, str]:
-    status, solver = "not solved", "none"
+def _solve(prob: cp.Problem) -> tuple[str, str, float | None]:
+    """Solve; return (status, solver, lower bound). Clarabel's bound is its dual objective
+    (weak duality: a lower bound whenever the dual is feasible, even if the primal stopped
+    short), via cvxpy's get_problem_data / solve_via_data / unpack_results path; SCS, the
+    fallback, gives its primal value."""
+    status, solver, value = "not solved", "none", None
     for solver, opts in (("CLARABEL", CLARABEL), ("SCS", SCS)):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the status says it
-                prob.solve(solver=solver, **opts)
+                if solver == "CLARABEL":
+                    data, chain, inverse = prob.get_problem_data(solver)
+                    raw = chain.solve_via_data(prob, data, solver_opts=dict(opts))
+                    if getattr(inverse[-1], "solver_options", {}) is None:
+                        inverse[-1].solver_options = {}  # read by the Clarabel inversion
+                    prob.unpack_results(raw, chain, inverse)
+                    offset = inverse[-1][cvxpy_settings.OFFSET]
+                    value = float(raw.obj_val_dual) + float(offset)
+                else:
+                    prob.solve(solver=solver, **opts)
+                    value = prob.value
             status = str(prob.status)
         except (cp.error.SolverError, ArithmeticError, ValueError) as exc:
             status = f"error: {exc}"
             continue
-        if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-            break
-    return status, solver
+        if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and value is not None:
+            return status, solver, float(min(value, prob.value))
+    return status, solver, None
 
 
 def relax_level(
@@ -169,15 +197,18 @@ def relax_level(
     rows: list[Row],
     current: Row | None = None,
     T: np.ndarray | None = None,
+    moments: bool = False,
 ) -> BoundResult:
     """Solve the relaxation of one level on the subspace spanned by the columns of V (4 x r).
 
-    Same meaning of current, T and rows as `oracle.nlp.solve_level`. On a plane (r = 2) the
-    relaxation is the tighter trigonometric moment relaxation (see `relax_plane`). Never raises
-    for a failed conic solve: value None and the status say so.
+    Same meaning of current, T and rows as `oracle.nlp.solve_level`. moments: on a plane
+    (r = 2) use the tighter trigonometric moment relaxation (`relax_plane`), whose conic solves
+    are less accurate (Clarabel stalls near 1e-8 on its rank-deficient optima), so it serves
+    as the second attempt. Never raises for a failed conic solve: value None and the status
+    say so.
     """
     r = V.shape[1]
-    if r == 2:
+    if moments and r == 2:
         return relax_plane(V, rows, current, T)
     prob, par = _problem(r, len(rows))
 
@@ -191,20 +222,19 @@ def relax_level(
     _set_bounds(par, rows, current)
     for row, M in zip(rows, par["M"], strict=True):
         M.value = proj(row.M)
-    status, solver = _solve(prob)
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or prob.value is None:
+    status, solver, value = _solve(prob)
+    if value is None:
         return BoundResult(None, status, solver, 0, None)
     Z = V @ par["W"].value @ V.T
     lam, vec = np.linalg.eigh(0.5 * (Z + Z.T))
     rank = int(np.sum(lam > RANK_TOL * max(lam[-1], 1e-300)))
     q = vec[:, -1] / np.linalg.norm(vec[:, -1]) if rank == 1 else None
-    return BoundResult(float(prob.value), status, solver, rank, q)
+    return BoundResult(value, status, solver, rank, q)
 
 
 def _set_bounds(par: dict, rows: list[Row], current: Row | None) -> None:
     par["lo"].value = _clip(current.lb) if current is not None else -BOUND_CLIP
     par["hi"].value = _clip(current.ub) if current is not None else BOUND_CLIP
-    par["s_max"].value = BOUND_CLIP if current is not None else 0.0
     for row, lb, ub in zip(rows, par["lb"], par["ub"], strict=True):
         lb.value, ub.value = _clip(row.lb), _clip(row.ub)
 
@@ -224,7 +254,7 @@ def relax_plane(
     alone is the PSD-W relaxation (a disk); the localising matrices cut off the disk's points
     that mix separate arcs, so the bound stays tight when the held set is not connected.
     """
-    prob, par = _moment_problem(len(rows))
+    prob, par = _moment_problem(tuple(_row_kind(r) for r in rows))
     zero = np.zeros((4, 4))
     for name, M in (("T", T), ("Mc", None if current is None else current.M)):
         for p, a in zip(par[name], _plane_coefficients(V.T @ (M if M is not None else zero) @ V),
@@ -234,14 +264,14 @@ def relax_plane(
         for p, a in zip(coeff, _plane_coefficients(V.T @ row.M @ V), strict=True):
             p.value = a
     _set_bounds(par, rows, current)
-    status, solver = _solve(prob)
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or prob.value is None:
+    status, solver, value = _solve(prob)
+    if value is None:
         return BoundResult(None, status, solver, 0, None)
     c1, s1 = float(par["y1"].value[0]), float(par["y1"].value[MOMENT_DEGREE])
     if np.hypot(c1, s1) < 1.0 - RANK_TOL:
-        return BoundResult(float(prob.value), status, solver, 2, None)
+        return BoundResult(value, status, solver, 2, None)
     half = 0.5 * np.arctan2(s1, c1)
-    return BoundResult(float(prob.value), status, solver, 1,
+    return BoundResult(value, status, solver, 1,
                        V @ np.array([np.cos(half), np.sin(half)]))
 
 

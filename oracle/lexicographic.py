@@ -24,8 +24,9 @@ rotation of [BN] that aligns, by quaternion composition) and the relaxation is r
 its plane of quaternions. After the last requirement the tie-break level maximises
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
-Multistart: the warm starts (the previous level's optima, or q_BN) first; the deterministic
-super-Fibonacci set only when the bound does not certify them.
+Multistart: the warm starts (the previous level's optima, or q_BN) first, then the attitude
+recovered from a rank-one relaxation, and the deterministic super-Fibonacci set only when the
+bound certifies none of them.
 """
 
 from __future__ import annotations
@@ -152,6 +153,13 @@ class _Lexicographic:
         def certified(run: _Run) -> bool:
             return run.valid and bound is not None and run.value - bound <= self.cert_tol
 
+        if not certified(self.best(runs)) and self.V.shape[1] == 2:
+            tighter = relax_level(self.V, self.sdp_rows, current, T, moments=True)
+            if tighter.value is not None and (bound is None or tighter.value + offset > bound):
+                relaxed, bound = tighter, max(0.0, tighter.value + offset)
+
+        if not certified(self.best(runs)) and relaxed.q is not None:
+            runs += self.runs([relaxed.q], value, current, T)
         if not certified(self.best(runs)):
             runs += self.runs([*self.multistart, self.q_BN], value, current, T)
         top = self.best(runs)
