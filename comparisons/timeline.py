@@ -241,7 +241,9 @@ class Timeline:
                         tuple(reqs), array, self.base.tolerances, self.base.notes)
 
 
-def _sun_signs(base: Scenario) -> tuple[int, ...]:
+def sun_signs(base: Scenario) -> tuple[int, ...]:
+    """Per requirement of base: +1 if its inertial vector is the Sun (the power requirement's
+    inertial_N, within SUN_AXIS_TOL rad), -1 if it is -s, 0 otherwise."""
     power = base.power
     if power is None:
         return (0,) * len(base.requirements)
@@ -345,7 +347,7 @@ def sampled_timeline(name: str, base: Scenario, t: Any, *, hR1_N: Any = None, h1
         h1 = _check_vectors(np.broadcast_to(align.body_B, (n, 3)) if h1_B is None else h1_B,
                             n, "h1_B")
     ang = None if gimbal is None else _check_angles(angles, n, "gimbal_angles")
-    return Timeline(name, base, t, sampled_profile(t, hR, h1, s, gimbal, ang), _sun_signs(base),
+    return Timeline(name, base, t, sampled_profile(t, hR, h1, s, gimbal, ang), sun_signs(base),
                     _threshold(slew_threshold), gimbal, ang, notes)
 
 
@@ -392,7 +394,7 @@ def psyche_spiral(n: int = 121, days: float = 60.0, *, base: Scenario | None = N
 
     t = np.linspace(0.0, days * day, n)
     return Timeline("psyche-spiral", base, _check_times(t), complex_step_profile(vectors),
-                    _sun_signs(base), _threshold(slew_threshold), gimbal, None,
+                    sun_signs(base), _threshold(slew_threshold), gimbal, None,
                     "Psyche-like spiral cruise, slowly turning thrust and Sun, gimbal wobble")
 
 
@@ -433,7 +435,7 @@ def gimbal_sweep(n: int = 201, seconds: float = 200.0, *, delta: float = math.ra
 
     t = np.linspace(0.0, seconds, n)
     return Timeline("gimbal-sweep", base, _check_times(t), complex_step_profile(vectors),
-                    _sun_signs(base), _threshold(slew_threshold), gimbal, None,
+                    sun_signs(base), _threshold(slew_threshold), gimbal, None,
                     f"gimbal sweep of beta across pi/2, delta = {math.degrees(delta):.6g} deg")
 
 

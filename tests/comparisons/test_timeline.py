@@ -421,3 +421,40 @@ def test_desired_sun_angle_keeps_its_branch_and_eq42():
     assert ok.sum() > 10
     assert np.allclose(np.arccos(np.clip(np.sum(n_B * s_R, 1), -1, 1))[ok], sigma, atol=1e-9)
     assert np.max(np.abs(np.diff(ref.alpha))) < 0.2
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_exact_rate_matches_finite_differences_on_random_timelines(seed):
+    # random requirements and smooth random motions of hR1, h1 and the Sun; every kind of
+    # active condition (free, boundary, extremum) occurs over the examples
+    rng = np.random.default_rng(seed)
+
+    def vec():
+        return tuple(rng.normal(size=3))
+
+    reqs = [Requirement("align", vec(), vec()),
+            Requirement("power", vec(), vec(), K=float(rng.choice([0.0, rng.uniform(0, 0.5)])))]
+    if rng.random() < 0.6:
+        axis = reqs[1].inertial_N if rng.random() < 0.5 else vec()
+        reqs.append(Requirement(str(rng.choice(["keep_out", "keep_in"])), vec(), axis,
+                                theta=float(rng.uniform(0.3, 2.8))))
+    base = Scenario("random", tuple(rng.normal(size=3) * 0.3), tuple(reqs))
+    c = rng.normal(size=(3, 3, 3)) * 0.3
+    start = [reqs[0].inertial_N, reqs[0].body_B, reqs[1].inertial_N]
+
+    def vectors(t):
+        return tuple(np.asarray(start[i]) + np.stack(
+            [c[i, j, 0] * np.sin(0.3 * t + c[i, j, 1]) + 0.05 * c[i, j, 2] * t
+             for j in range(3)], -1) for i in range(3))
+
+    tl = T.Timeline("random", base, np.linspace(0.0, 20.0, 41),
+                    T.complex_step_profile(vectors), T.sun_signs(base))
+    ref = T.analytic_timeline(tl)
+    near = {k + d for e in ref.events for k in (e.step,) for d in (-1, 0, 1)}
+    steps = np.array([k for k in range(1, 40) if ref.rate_exact[k] and k not in near])
+    if len(steps) == 0:
+        return
+    fd = T.fd_omega(tl, ref, 1e-3, 4, steps)
+    w = np.linalg.norm(ref.omega_RN_N[steps], axis=1)
+    assert np.all(np.linalg.norm(fd - ref.omega_RN_N[steps], axis=1) <= 1e-6 * (1 + w))
