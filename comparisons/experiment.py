@@ -165,7 +165,7 @@ def plot(result: dict[str, Any], path: Path) -> Path:
         axes[0].bar(np.arange(len(entries)) + i * width, [t[f"holds:{lab}"] for t in table],
                     width, label=lab)
     axes[0].set_ylabel("fraction of scenarios where it holds")
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=8, loc="lower left")
     keep = [i for i, lab in enumerate(labels) if lab.startswith("keep")]
     series = {
         "Sun incidence (deg)": lambda r: r["incidence_rad"],
