@@ -8,6 +8,8 @@ import textwrap
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import analytic
 from comparisons import edge_cases, generators, metrics, scenario, verdict
@@ -232,3 +234,15 @@ def test_figure4_sweep_spaces_match_sampling() -> None:
     measures = [metrics.measure(c.spaces[0]) for c in cand]
     assert measures[0] == 0.0 and measures == sorted(measures)
     assert measures[-1] == pytest.approx(2 * math.pi)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([("align", "power", "keep_out"),
+                                                    ("align", "keep_in", "power"),
+                                                    ("align", "power", "keep_in", "keep_out")]))
+def test_random_spaces_agree_with_the_sampling_oracle(seed: int, order) -> None:
+    s = generators.random_scenarios(1, seed=seed, order=order)[0]
+    cand = AnalyticSolver().solve([s])[0]
+    sampled = SamplingSolver().solve([s])[0]
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome == "agree", v
