@@ -56,12 +56,12 @@ def _number(value: Any, where: str) -> float:
     return x
 
 
-def _vector(value: Any, where: str) -> tuple[float, float, float]:
+def _vector(value: Any, where: str, n: int = 3) -> tuple[float, ...]:
     if isinstance(value, np.ndarray):
         value = value.tolist()
-    if not isinstance(value, list | tuple) or len(value) != 3:
-        raise InputError(where, f"expected a list of 3 numbers, got {value!r}")
-    return tuple(_number(x, f"{where}[{i}]") for i, x in enumerate(value))  # type: ignore[return-value]
+    if not isinstance(value, list | tuple) or len(value) != n:
+        raise InputError(where, f"expected a list of {n} numbers, got {value!r}")
+    return tuple(_number(x, f"{where}[{i}]") for i, x in enumerate(value))
 
 
 def unit_vector(value: Any, where: str) -> tuple[float, float, float]:
@@ -281,7 +281,7 @@ def _attitude(value: Any) -> tuple[float, float, float]:
     if key == "sigma_BN":
         return _vector(d[key], where)
     if key == "q_BN":
-        q = np.array(_vector_n(d[key], where, 4))
+        q = np.array(_vector(d[key], where, 4))
         n = float(np.linalg.norm(q))
         if not n > 1e-300:
             raise InputError(where, "must be a non-zero quaternion")
@@ -294,12 +294,6 @@ def _attitude(value: Any) -> tuple[float, float, float]:
     if err > ORTHONORMAL_TOL or np.linalg.det(C) < 0.0:
         raise InputError(where, f"must be a rotation matrix (|BN BN^T - I| = {err:.3g}, det > 0)")
     return tuple(frames.dcm_to_mrp(C))  # type: ignore[return-value]
-
-
-def _vector_n(value: Any, where: str, n: int) -> list[float]:
-    if not isinstance(value, list | tuple) or len(value) != n:
-        raise InputError(where, f"expected a list of {n} numbers, got {value!r}")
-    return [_number(x, f"{where}[{i}]") for i, x in enumerate(value)]
 
 
 def _prefixed(where: str, build: Any, *args: Any, **kwargs: Any) -> Any:
