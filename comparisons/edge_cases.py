@@ -32,12 +32,14 @@ OFFSETS_RAD: tuple[float, ...] = (1e-15, 1e-12, 1e-9, 1e-6, 1e-3)
 """Angular offsets from exact (anti)parallelism, rad."""
 
 FIGURE4 = (0.777, -1.112, -0.826)
+"""A, B, C of the paper's Figures 3 and 4 (Delta > 0)."""
 FIGURE5 = (-0.863, -0.216, -0.483)
+"""A, B, C of the paper's Figure 5 (Delta < 0)."""
 
 
 def critical_K(A: float, B: float, C: float) -> list[float]:
-    """The positive critical K values of Eq. 31 (K+- = -+(A + C)/2 + sqrt((A - C)^2 + B^2)/2
-    and their negatives), sorted: the |extrema| of the cosine on the circle."""
+    """The distinct non-zero |K| among Eq. 31's K+ = (-(A + C) +- sqrt((A - C)^2 + B^2)) / 2
+    and K- = ((A + C) +- sqrt(...)) / 2, sorted: the |min| and |max| of f on the circle."""
     m, r = 0.5 * (A + C), 0.5 * math.hypot(A - C, B)
     return sorted({abs(x) for x in (m - r, m + r) if abs(x) > 0.0})
 
