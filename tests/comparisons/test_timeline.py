@@ -18,6 +18,8 @@ from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 from scipy.spatial.transform import Rotation
 
+import analytic
+from comparisons import metrics
 from comparisons import timeline as T
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
@@ -458,3 +460,23 @@ def test_exact_rate_matches_finite_differences_on_random_timelines(seed):
     fd = T.fd_omega(tl, ref, 1e-3, 4, steps)
     w = np.linalg.norm(ref.omega_RN_N[steps], axis=1)
     assert np.all(np.linalg.norm(fd - ref.omega_RN_N[steps], axis=1) <= 1e-6 * (1 + w))
+
+
+@pytest.mark.parametrize("tl", [T.psyche_spiral(n=31, days=30.0), T.gimbal_sweep(n=61)],
+                         ids=["psyche", "sweep"])
+def test_policy_equals_the_analytic_tie_break_followed_step_by_step(tl):
+    # one analytic.reference per step with the previous reference as the current attitude:
+    # the contract's tie-break applied sequentially is the continuity policy
+    ref = T.analytic_timeline(tl)
+    H = tl.headings()
+    first_tie = min((e.step for e in ref.events if e.kind == "tie"), default=len(tl.t))
+    prev = tl.base.BN
+    for k in range(first_tie):
+        reqs = [analytic.Align(H.h1_B[k], H.hR1_N[k])]
+        for j, r in enumerate(tl.base.requirements[1:], start=1):
+            v = tl.sun_signs[j] * H.s_N[k] if tl.sun_signs[j] else np.asarray(r.inertial_N)
+            reqs.append(analytic.Power(r.body_B, v, r.K) if r.kind == "power" else
+                        (analytic.KeepOut if r.kind == "keep_out" else analytic.KeepIn)(
+                            r.body_B, v, r.theta))
+        prev = analytic.reference(prev, reqs).RN
+        assert metrics.attitude_distance(prev, ref.RN[k]) < 1e-9, k
