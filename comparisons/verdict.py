@@ -87,7 +87,7 @@ class Verdict:
     def __str__(self) -> str:
         where = f" at {self.level_name}" if self.level_name else ""
         by = f" by {self.amount:.3g}" if self.amount is not None else ""
-        why = f": {self.reason}" if self.reason else ""
+        why = f": {' '.join(self.reason.split())}" if self.reason else ""
         return f"{self.scenario}: {self.outcome}{where}{by}{why}"
 
 

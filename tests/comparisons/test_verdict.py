@@ -138,6 +138,8 @@ def test_verdict_serialises_and_prints_one_line() -> None:
     assert json.loads(text)["outcome"] == "worse"
     line = str(v)
     assert "\n" not in line and "worse" in line and S.name in line
+    failed = verdict.judge(S, Solution("failed", message="Traceback\n  line 1\nBoom"), ok(RN_OF(0)))
+    assert "\n" not in str(failed) and "Boom" in str(failed)
     assert set(verdict.OUTCOMES) >= {"agree", "worse", "tie", "truth_uncertified",
                                      "solver_error", "unsupported"}
 
