@@ -157,11 +157,15 @@ def test_power_first_doubly_parallel_geometry_stays_within_1e_7(solver):
         assert angle(h1, RN @ hR) - power_first_alignment_error(h1, hR, a, s) < 1e-7
 
 
+@pytest.mark.parametrize("order", [("align", "power"), ("power", "align")])
 @pytest.mark.parametrize(
     ("kind", "sun_sign", "prefer"),
     [("keep_out", 1, min), ("keep_in", 1, max), ("keep_out", -1, max), ("keep_in", -1, min)],
 )
-def test_sun_cone_picks_the_better_of_the_two_max_power_attitudes(solver, kind, sun_sign, prefer):
+def test_sun_cone_picks_the_better_of_the_two_max_power_attitudes(
+    solver, kind, sun_sign, prefer, order
+):
+    # With two max-power aligned attitudes both orders have the same two optima.
     rng = np.random.default_rng(5)
     checked = 0
     while checked < 15:
@@ -172,7 +176,7 @@ def test_sun_cone_picks_the_better_of_the_two_max_power_attitudes(solver, kind, 
         if len(candidates) != 2 or abs(cosines[0] - cosines[1]) < 1e-3:
             continue
         keep = Requirement(kind, tuple(u), tuple(sun_sign * s), theta=math.radians(40.0))
-        sol = solver.solve([scenario(h1, hR, a, s, sigma, keep=keep)])[0]
+        sol = solver.solve([scenario(h1, hR, a, s, sigma, keep=keep, order=order)])[0]
         assert sol.status == "ok"
         best = candidates[cosines.index(prefer(cosines))]
         assert frames.rotation_angle(sol.RN @ best.T) < 1e-7
