@@ -13,8 +13,9 @@ import numpy as np
 
 from analytic.arcs import PI, ArcSet, band
 
-VIOLATION_TIE = 1e-14
-"""Violations (cosine) within this of the least one count as equally good minimisers."""
+VIOLATION_TIE = 1e-12
+"""Violations (cosine) within this of each other are equal: near-minimisers are all kept, and a
+requirement whose cosine varies by no more than this over the feasible set leaves it as is."""
 
 
 def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -26,16 +27,18 @@ def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
                     lo: np.ndarray, hi: np.ndarray) -> ArcSet:
     """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad).
 
-    r = 0 (c constant over the circle) leaves S unchanged.
+    If the cosine varies by at most VIOLATION_TIE over S (r = 0, or tiny by rounding), S is
+    returned unchanged: every point of it is equally good.
     """
     ext = np.stack([psi0, psi0 + PI], -1)
     cand = np.concatenate([S.start, S.stop, ext], -1)
     ok = np.concatenate([S.valid, S.valid, S.contains(ext)], -1)
-    v = violation(m[..., None] + r[..., None] * np.cos(cand - psi0[..., None]),
-                  lo[..., None], hi[..., None])
+    c = m[..., None] + r[..., None] * np.cos(cand - psi0[..., None])
+    spread = np.where(ok, c, -np.inf).max(axis=-1) - np.where(ok, c, np.inf).min(axis=-1)
+    v = violation(c, lo[..., None], hi[..., None])
     best = np.where(ok, v, np.inf).min(axis=-1, keepdims=True)
     pts = ArcSet.points(cand, ok & (v <= best + VIOLATION_TIE))
-    return S.where(r == 0.0, pts)
+    return S.where(spread <= VIOLATION_TIE, pts)
 
 
 def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,

@@ -269,3 +269,17 @@ def test_degenerate_geometry_is_finite_and_optimal(rng):
     assert np.all(ref.alignment_error <= 1e-12)
     for k in range(n):
         assert not _beaten(ref.violation[k], _sampled_violations(ref, reqs, k)).any(), k
+
+
+@pytest.mark.parametrize("tilt", [0.0, 1e-15, 1e-13])
+def test_requirement_constant_to_rounding_leaves_the_tie_break_to_the_attitude(rng, tilt):
+    """a (nearly) along h1: the power cosine is the same on the whole circle to < 1e-12, so
+    the reference is the aligned attitude nearest BN (psi = 0), not an argmin of rounding."""
+    n = 50
+    BN = random_dcms(rng, n)
+    h1, hR1, s = random_units(rng, n), random_units(rng, n), random_units(rng, n)
+    w = np.cross(h1, rng.normal(size=(n, 3)))
+    a = h1 + tilt * w / np.linalg.norm(w, axis=1, keepdims=True)
+    ref = an.reference(BN, [an.Align(h1, hR1), an.Power(a, s, 0.0)])
+    np.testing.assert_allclose(ref.psi, 0.0, atol=1e-12)
+    np.testing.assert_allclose(ref.RN, ref.DN, atol=1e-12)
