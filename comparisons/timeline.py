@@ -65,8 +65,10 @@ from comparisons.scenario import (
     ArrayGeometry,
     Requirement,
     Scenario,
+    builtin,
     unit_vector,
 )
+from comparisons.scenario import from_dict as scenario_from_dict
 from comparisons.solvers import Solution
 
 SLEW_THRESHOLD = 0.1
@@ -181,7 +183,7 @@ def sampled_profile(t: np.ndarray, hR1_N: np.ndarray, h1_B: np.ndarray | None,
     """A Profile through samples: cubic splines (not-a-knot) of the vector components (and of
     the gimbal angles, rad, when `gimbal` is given), normalised; derivatives of the splines."""
     def spline(y: np.ndarray) -> CubicSpline:
-        return CubicSpline(t, y, axis=0) if len(t) > 1 else None
+        return CubicSpline(t, y, axis=0)
 
     parts = [spline(hR1_N), None if gimbal else spline(h1_B), spline(s_N)]
     ang = spline(angles) if gimbal else None
@@ -205,8 +207,9 @@ class Timeline:
     """A timeline campaign: base scenario, sample times t (s, increasing), the profile.
 
     sun_signs: per requirement +1 (inertial vector follows s_N(t)), -1 (follows -s_N(t)) or 0
-    (fixed); slew_threshold: step slew (rad) reported as a jump; gimbal: the gimbal geometry,
-    if the thrust axis comes from gimbal angles (then `angles` (n, 2) are the samples, rad).
+    (fixed); slew_threshold: step slew (rad) reported as a jump; gimbal: the gimbal geometry
+    when the thrust axis comes from gimbal angles; angles (n, 2): their samples (rad) for a
+    sampled timeline (None for a generator's).
     """
 
     name: str
@@ -315,6 +318,15 @@ def _check_angles(v: Any, n: int, field_name: str) -> np.ndarray:
     return np.unwrap(a, axis=0)
 
 
+def _samples(n: Any, span: Any, field_name: str) -> np.ndarray:
+    """n >= 2 equally spaced times over [0, span] (s)."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 2:
+        raise InputError("n", f"must be an integer >= 2 (samples), got {n!r}")
+    if isinstance(span, bool) or not isinstance(span, int | float) or not 0 < span < math.inf:
+        raise InputError(field_name, f"must be a positive duration, got {span!r}")
+    return np.linspace(0.0, float(span), int(n))
+
+
 def _threshold(x: Any) -> float:
     if isinstance(x, bool) or not isinstance(x, int | float) or not 0.0 < x <= math.pi:
         raise InputError("slew_threshold", f"must be a number in (0, pi] rad, got {x!r}")
@@ -355,8 +367,6 @@ def sampled_timeline(name: str, base: Scenario, t: Any, *, hR1_N: Any = None, h1
 
 
 def _psyche_base() -> Scenario:
-    from comparisons.scenario import builtin
-
     return builtin("psyche-cruise")
 
 
@@ -392,8 +402,8 @@ def psyche_spiral(n: int = 121, days: float = 60.0, *, base: Scenario | None = N
         h1 = rotate(g1, th1, rotate(g2, th2, h0 + 0.0 * r_hat))
         return hR, h1, s
 
-    t = np.linspace(0.0, days * day, n)
-    return Timeline("psyche-spiral", base, _check_times(t), complex_step_profile(vectors),
+    t = _samples(n, days, "days") * day
+    return Timeline("psyche-spiral", base, t, complex_step_profile(vectors),
                     sun_signs(base), _threshold(slew_threshold), gimbal, None,
                     "Psyche-like spiral cruise, slowly turning thrust and Sun, gimbal wobble")
 
@@ -433,8 +443,8 @@ def gimbal_sweep(n: int = 201, seconds: float = 200.0, *, delta: float = math.ra
         return (np.stack([0.0 * one, 0.0 * one, one], -1), h1,
                 np.stack([s0[0] * one, s0[1] * one, s0[2] * one], -1))
 
-    t = np.linspace(0.0, seconds, n)
-    return Timeline("gimbal-sweep", base, _check_times(t), complex_step_profile(vectors),
+    t = _samples(n, seconds, "seconds")
+    return Timeline("gimbal-sweep", base, t, complex_step_profile(vectors),
                     sun_signs(base), _threshold(slew_threshold), gimbal, None,
                     f"gimbal sweep of beta across pi/2, delta = {math.degrees(delta):.6g} deg")
 
@@ -485,6 +495,8 @@ def read_csv(text: str) -> dict[str, np.ndarray]:
                 raise InputError(f"csv.{header[j]}[{i}]", f"line {i + 2}: not a number: "
                                  f"{c!r}") from None
     col = {c: data[:, j] for j, c in enumerate(header)}
+    if "gimbal1" in col and "gimbal1_deg" in col:
+        raise InputError("csv.columns", "give gimbal angles in rad or in deg, not both")
     out = {"t": col["t"]}
     for group, cols in _GROUPS.items():
         present = [c for c in cols if c in col]
@@ -500,8 +512,6 @@ def read_csv(text: str) -> dict[str, np.ndarray]:
                 out["gimbal_angles"] = v
             else:
                 out[group] = v
-    if "gimbal" in col and "gimbal1_deg" in col:
-        raise InputError("csv.columns", "give gimbal angles in rad or in deg, not both")
     return out
 
 
@@ -535,7 +545,7 @@ def from_dict(data: Any, folder: Path | None = None) -> Timeline:
             tl["slew_threshold_deg"], int | float) else tl["slew_threshold_deg"]
     if "generator" in tl:
         return _generated(tl, data, _threshold(threshold))
-    base = _scenario_from_dict(data)
+    base = scenario_from_dict(data)
     name = data.get("name", base.name)
     source: dict[str, Any] = {}
     if "csv" in tl:
@@ -554,9 +564,9 @@ def from_dict(data: Any, folder: Path | None = None) -> Timeline:
         if "gimbal_angles" in tl:
             source["gimbal_angles"] = tl["gimbal_angles"]
         if "gimbal_angles_deg" in tl:
-            source["gimbal_angles"] = np.radians(_check_angles(tl["gimbal_angles_deg"],
-                                                               len(tl["t"]),
-                                                               "timeline.gimbal_angles_deg"))
+            deg = tl["gimbal_angles_deg"]
+            source["gimbal_angles"] = np.radians(_check_angles(
+                deg, len(deg) if isinstance(deg, list) else -1, "timeline.gimbal_angles_deg"))
     gimbal = None
     if "gimbal_angles" in source:
         gimbal = _gimbal(tl.get("gimbal", {}), base)
@@ -577,12 +587,6 @@ def _prefixed_timeline(build: Callable[[], Timeline]) -> Timeline:
         raise InputError(f"timeline.{err.field}", err.problem) from None
 
 
-def _scenario_from_dict(data: dict[str, Any]) -> Scenario:
-    from comparisons import scenario as scenario_module
-
-    return scenario_module.from_dict(data)
-
-
 def _generated(tl: dict[str, Any], data: dict[str, Any], threshold: float) -> Timeline:
     """A generator's timeline: [timeline.parameters] are its keyword arguments (`*_deg` keys
     in degrees); psyche_spiral takes the file's scenario keys, if any, as its base."""
@@ -600,7 +604,7 @@ def _generated(tl: dict[str, Any], data: dict[str, Any], threshold: float) -> Ti
               for k, v in params.items()}
     scenario_keys = sorted(set(data) - {"name", "notes"})
     if scenario_keys and name == "psyche_spiral":
-        params["base"] = _scenario_from_dict(data)
+        params["base"] = scenario_from_dict(data)
     elif scenario_keys:
         raise InputError(scenario_keys[0], f"{name} builds its own scenario; remove the "
                          "scenario keys")

@@ -480,3 +480,29 @@ def test_policy_equals_the_analytic_tie_break_followed_step_by_step(tl):
                             r.body_B, v, r.theta))
         prev = analytic.reference(prev, reqs).RN
         assert metrics.attitude_distance(prev, ref.RN[k]) < 1e-9, k
+
+
+def test_gimbal_csv_in_degrees_equals_radians(tmp_path):
+    rows = [(t, 0.0, -20.0 + 2.0 * t) for t in range(6)]
+    deg = "t,gimbal1_deg,gimbal2_deg\n" + "".join(f"{a},{b},{c}\n" for a, b, c in rows)
+    rad = "t,gimbal1,gimbal2\n" + "".join(f"{a},{math.radians(b)!r},{math.radians(c)!r}\n"
+                                          for a, b, c in rows)
+    _write(tmp_path, "deg.csv", deg)
+    _write(tmp_path, "rad.csv", rad)
+    gimbal = '[timeline.gimbal]\naxis1_B = [1, 0, 0]\naxis2_B = [0, 1, 0]\n'
+    a = T.load(_write(tmp_path, "a.toml", SCENARIO + '[timeline]\ncsv = "deg.csv"\n' + gimbal))
+    b = T.load(_write(tmp_path, "b.toml", SCENARIO + '[timeline]\ncsv = "rad.csv"\n' + gimbal))
+    # h1 = Rot(y, theta2) z at the samples
+    th2 = np.radians([-20.0 + 2.0 * t for t in range(6)])
+    truth = np.stack([np.sin(th2), 0 * th2, np.cos(th2)], -1)
+    assert np.allclose(a.headings().h1_B, truth, atol=1e-14)
+    assert np.allclose(b.headings().h1_B, truth, atol=1e-14)
+    _write(tmp_path, "both.csv",
+           "t,gimbal1,gimbal2,gimbal1_deg,gimbal2_deg\n0,0,0,0,0\n1,0,0,0,0\n")
+    with pytest.raises(InputError) as exc:
+        T.load(_write(tmp_path, "c.toml", SCENARIO + '[timeline]\ncsv = "both.csv"\n' + gimbal))
+    assert exc.value.field == "csv.columns"
+    for bad_n in (1, -3, 2.5):
+        with pytest.raises(InputError) as exc:
+            T.gimbal_sweep(n=bad_n)
+        assert exc.value.field == "n"
