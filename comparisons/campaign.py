@@ -29,6 +29,7 @@ from typing import Any
 from comparisons.errors import InputError
 
 MANIFEST = "manifest.json"
+SPACES_SUFFIX = "/spaces"
 RESULTS = "results.jsonl"
 PERCENTILES = (50, 90, 99, 100)
 WORST_PER_SOLVER = 5
@@ -49,13 +50,23 @@ class Source:
 
 @dataclass(frozen=True)
 class CampaignSpec:
-    """A campaign: the scenario sources, the solvers checked, the truth, the chunk size."""
+    """A campaign: the scenario sources, the solvers checked, the truth, the chunk size.
+
+    spaces: candidates whose solution spaces (arcs of psi per level) are also judged against
+    the sampling oracle (verdict.judge_spaces), as extra rows named `<solver>/spaces`.
+    """
 
     name: str
     sources: tuple[Source, ...]
     solvers: tuple[str, ...]
     truth: str = "oracle"
     chunk_size: int = 8
+    spaces: tuple[str, ...] = ()
+
+    @property
+    def row_solvers(self) -> tuple[str, ...]:
+        """The solver column of the rows of each scenario."""
+        return self.solvers + tuple(f"{name}{SPACES_SUFFIX}" for name in self.spaces)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form written to the manifest."""
@@ -72,6 +83,7 @@ class CampaignSpec:
                 solvers=tuple(data["solvers"]),
                 truth=str(data.get("truth", "oracle")),
                 chunk_size=int(data.get("chunk_size", 8)),
+                spaces=tuple(data.get("spaces", ())),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError("spec", f"not a campaign spec ({exc})") from exc
@@ -88,6 +100,8 @@ class CampaignSpec:
             raise InputError("solvers", "a campaign needs at least one solver to check")
         if self.truth in self.solvers:
             raise InputError("solvers", f"the truth {self.truth!r} cannot also be a candidate")
+        if not set(self.spaces) <= set(self.solvers):
+            raise InputError("spaces", f"{self.spaces} must be among the solvers {self.solvers}")
 
 
 @dataclass(frozen=True)
@@ -99,6 +113,12 @@ class ChunkTask:
     scenarios: tuple[Any, ...]
     solvers: tuple[str, ...]
     truth: str
+    spaces: tuple[str, ...] = ()
+
+    @property
+    def row_solvers(self) -> tuple[str, ...]:
+        """The solver column of the rows of each scenario."""
+        return self.solvers + tuple(f"{name}{SPACES_SUFFIX}" for name in self.spaces)
 
 
 @dataclass
@@ -297,6 +317,7 @@ def make_tasks(spec: CampaignSpec, scenarios: Sequence[Any]) -> list[ChunkTask]:
             scenarios=tuple(scenarios[i : i + k]),
             solvers=spec.solvers,
             truth=spec.truth,
+            spaces=spec.spaces,
         )
         for j, i in enumerate(range(0, len(scenarios), k))
     ]
@@ -304,7 +325,7 @@ def make_tasks(spec: CampaignSpec, scenarios: Sequence[Any]) -> list[ChunkTask]:
 
 def expected_keys(tasks: Sequence[ChunkTask]) -> dict[int, set[tuple[str, str]]]:
     """The (scenario, solver) pairs each chunk must produce."""
-    return {t.index: {(s, v) for s in t.scenario_ids for v in t.solvers} for t in tasks}
+    return {t.index: {(s, v) for s in t.scenario_ids for v in t.row_solvers} for t in tasks}
 
 
 def sort_rows(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -362,11 +383,12 @@ DEFAULT_RANDOM = 40
 
 def default_spec(n_random: int | None = None, seed: int = 0) -> CampaignSpec:
     """The campaign of `xcheck run`: random scenarios and the edge-case library, the analytic
-    solver and Basilisk against the oracle (sized to finish in under two minutes on 2 cores).
-    """
+    solver and Basilisk against the oracle, and the analytic solution spaces against the
+    sampling oracle (sized to finish in under two minutes on 2 cores)."""
     n = DEFAULT_RANDOM if n_random is None else n_random
     sources = (Source("random", {"n": n, "seed": seed}), Source("edge_cases"))
-    return CampaignSpec("default", sources if n else sources[1:], ("analytic", "basilisk"))
+    return CampaignSpec("default", sources if n else sources[1:], ("analytic", "basilisk"),
+                        spaces=("analytic",))
 
 
 # --- scenarios, solvers, verdicts -------------------------------------------------------------
@@ -479,30 +501,65 @@ def row_metrics(scenario: Any, candidate: Any, truth: Any) -> dict[str, float]:
     return {k: v for k, v in out.items() if v is not None}
 
 
+def verdict_row(sid: str, solver: str, v: Any, metrics: dict[str, float],
+                seconds: float, truth_seconds: float, message: str) -> dict[str, Any]:
+    """One results row (the runner adds the chunk index)."""
+    return {
+        "scenario": sid,
+        "solver": solver,
+        "verdict": v.to_dict(),
+        "disagreement": v.outcome in DISAGREEMENTS,
+        "severity": abs(v.amount) if v.amount is not None else 0.0,
+        "metrics": metrics,
+        "seconds": float(seconds),
+        "truth_seconds": float(truth_seconds),
+        "message": message,
+    }
+
+
+def space_metrics(v: Any) -> dict[str, float]:
+    """Worst Hausdorff distance and symmetric difference (rad) over a spaces verdict's levels."""
+    levels = v.details.get("levels", [])
+    out = {}
+    for key in ("hausdorff_rad", "symmetric_difference_rad", "extremum_error"):
+        values = [d[key] for d in levels if isinstance(d.get(key), int | float)]
+        if values:
+            out[key] = max(values)
+    return out
+
+
 def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
-    """Solve a chunk with the truth and every candidate; one row per scenario x candidate."""
+    """Solve a chunk with the truth and every candidate; one row per scenario x candidate,
+    plus one per scenario x candidate of `task.spaces` judging its arcs against sampling."""
     from comparisons import verdict
 
     scenarios = list(task.scenarios)
     truths = solve_safely(task.truth, scenarios)
+    sampled = solve_safely("sampling", scenarios) if task.spaces else []
     rows = []
     for name in task.solvers:
-        for sid, sc, cand, truth in zip(
-            task.scenario_ids, scenarios, solve_safely(name, scenarios), truths, strict=True
-        ):
-            v = verdict.judge(sc, cand, truth)
-            rows.append({
-                "scenario": sid,
-                "solver": name,
-                "verdict": v.to_dict(),
-                "disagreement": v.outcome in DISAGREEMENTS,
-                "severity": abs(v.amount) if v.amount is not None else 0.0,
-                "metrics": row_metrics(sc, cand, truth),
-                "seconds": float(cand.seconds),
-                "truth_seconds": float(truth.seconds),
-                "message": cand.message,
-            })
-    return rows
+        solutions = solve_safely(name, scenarios)
+        for i, (sid, sc, cand) in enumerate(zip(task.scenario_ids, scenarios, solutions,
+                                                 strict=True)):
+            v = verdict.judge(sc, cand, truths[i])
+            rows.append(verdict_row(sid, name, v, row_metrics(sc, cand, truths[i]),
+                                    cand.seconds, truths[i].seconds, cand.message))
+            if name in task.spaces:
+                v = verdict.judge_spaces(sc, cand, sampled[i])
+                rows.append(verdict_row(sid, name + SPACES_SUFFIX, v, space_metrics(v),
+                                        cand.seconds, sampled[i].seconds, cand.message))
+    return [sanitise(r) for r in rows]
+
+
+def sanitise(value: Any) -> Any:
+    """JSON-safe copy: non-finite floats become None (JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {k: sanitise(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [sanitise(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def write_reproducers(
@@ -517,11 +574,13 @@ def write_reproducers(
     from comparisons import verdict
 
     by_id = dict(zip(scenario_ids(scenarios), scenarios, strict=True))
+    fields_of = verdict.Verdict.__dataclass_fields__
     written = {}
     for r in rows:
         if not r["disagreement"]:
             continue
-        v = verdict.Verdict(**{**r["verdict"], "scenario": r["scenario"]})
+        known = {k: r["verdict"][k] for k in fields_of if k in r["verdict"]}
+        v = verdict.Verdict(**{**known, "scenario": r["scenario"]})
         scenario = replace(by_id[r["scenario"]], name=r["scenario"])
         path = verdict.write_reproducer(scenario, v, directory / "reproducers" / r["solver"])
         written[f"{r['scenario']}|{r['solver']}"] = str(path.relative_to(directory))
@@ -597,7 +656,7 @@ def summarise(
     for r in rows:
         by_solver[r["solver"]].append(r)
     solvers = {}
-    for solver in spec.solvers:
+    for solver in spec.row_solvers:
         mine = by_solver.get(solver, [])
         values: dict[str, list[float]] = defaultdict(list)
         for r in mine:

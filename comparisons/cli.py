@@ -93,8 +93,9 @@ def build_parser() -> Parser:
     run = sub.add_parser(
         "run", help="the default campaign (random and edge cases) and its report",
         description="Run the default campaign: random scenarios plus the edge-case library, "
-        "the analytic solver and Basilisk against the oracle; write results, summary, "
-        "reproducers and a Markdown report with figures to runs/default/.",
+        "the analytic solver and Basilisk against the oracle, and the analytic solution "
+        "spaces against the sampling oracle; write results, summary, reproducers and a "
+        "Markdown report to runs/default/.",
     )
     run.add_argument("--random", type=count, default=None, metavar="N",
                      help="random scenarios (default: the default campaign's size)")
@@ -124,6 +125,11 @@ def build_parser() -> Parser:
         "(default: analytic)",
     )
     camp.add_argument("--truth", default="oracle", help="truth solver (default: oracle)")
+    camp.add_argument(
+        "--spaces", action="append", default=[], metavar="NAME",
+        help="also judge this candidate's solution spaces (arcs of psi) against the sampling "
+        "oracle; repeatable",
+    )
     camp.add_argument("--chunk-size", type=positive_int, default=8, help="scenarios per chunk")
     camp.add_argument("--max-chunks", type=count, default=None, metavar="N",
                       help="stop after N new chunks (resume later with the same command)")
@@ -322,7 +328,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from comparisons import campaign
 
     spec = campaign.CampaignSpec(args.name, sources_of(args), tuple(args.solver or ["analytic"]),
-                                 args.truth, args.chunk_size)
+                                 args.truth, args.chunk_size, tuple(args.spaces))
     directory = _out(args, args.name)
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
                                    max_chunks=args.max_chunks, progress=not args.quiet)

@@ -26,6 +26,7 @@ REGRESSION_SPEC = CampaignSpec(
     solvers=("analytic", "basilisk"),
     truth="oracle",
     chunk_size=8,
+    spaces=("analytic",),
 )
 
 

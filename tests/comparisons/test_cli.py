@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from comparisons import cli, frames, scenario, verdict
+from comparisons import campaign, cli, frames, scenario, verdict
 from comparisons.solvers import Solution, registry
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -115,7 +115,7 @@ def test_solve_a_scenario_file(tmp_path):
 
 # the sampling oracle is the truth of the runner's tests: they are about the runner, and fast
 SMALL = ["campaign", "--name", "small", "--random", "8", "--seed", "5", "--solver", "analytic",
-         "--truth", "sampling", "--chunk-size", "2", "--quiet"]
+         "--truth", "sampling", "--spaces", "analytic", "--chunk-size", "2", "--quiet"]
 TIMING = ("seconds", "truth_seconds")
 
 
@@ -138,25 +138,37 @@ def reference(tmp_path_factory) -> tuple[int, Path]:
 def test_small_campaign_files_agree_with_each_other(reference):
     code, out = reference
     rows = rows_of(out)
-    assert len(rows) == 8 and {r["chunk"] for r in rows} == {0, 1, 2, 3}
+    assert {r["chunk"] for r in rows} == {0, 1, 2, 3}
+    solvers = ("analytic", "analytic/spaces")
+    assert sorted((r["scenario"], r["solver"]) for r in rows) == sorted(
+        (sid, v) for sid in {r["scenario"] for r in rows} for v in solvers
+    )
+    assert len(rows) == 16
     summary = json.loads((out / "summary.json").read_text())
-    counts: dict[str, int] = {}
-    for r in rows:
-        counts[r["verdict"]["outcome"]] = counts.get(r["verdict"]["outcome"], 0) + 1
-    assert summary["solvers"]["analytic"]["verdicts"] == counts
-    bad = sum(r["disagreement"] for r in rows)
-    assert summary["solvers"]["analytic"]["disagreements"] == bad
-    assert code == (1 if bad else 0)
-    assert len(list((out / "reproducers").rglob("*.toml"))) == bad
+    bad_total = 0
+    for solver in solvers:
+        mine = [r for r in rows if r["solver"] == solver]
+        counts: dict[str, int] = {}
+        for r in mine:
+            counts[r["verdict"]["outcome"]] = counts.get(r["verdict"]["outcome"], 0) + 1
+        assert summary["solvers"][solver]["verdicts"] == counts
+        bad = sum(r["disagreement"] for r in mine)
+        assert summary["solvers"][solver]["disagreements"] == bad
+        bad_total += bad
+    assert code == (1 if bad_total else 0)
+    assert len(list((out / "reproducers").rglob("*.toml"))) == bad_total
     csv_lines = (out / "summary.csv").read_text().splitlines()
-    assert len(csv_lines) == 2 and csv_lines[1].startswith(f"analytic,8,{bad},")
+    assert len(csv_lines) == 3 and csv_lines[1].startswith("analytic,8,")
     assert json.loads((out / "manifest.json").read_text())["spec"]["name"] == "small"
+    spaces = [r for r in rows if r["solver"] == "analytic/spaces"]
+    assert all("hausdorff_rad" in r["metrics"] for r in spaces if r["verdict"]["outcome"]
+               in ("agree", "worse"))
 
 
 def test_partial_campaign_resumes_to_the_same_rows(reference, tmp_path):
     _, ref = reference
     cli.main([*SMALL, "--workers", "0", "--out", str(tmp_path), "--max-chunks", "1"])
-    assert len(rows_of(tmp_path)) == 2
+    assert len(rows_of(tmp_path)) == 2 * 2
     assert not json.loads((tmp_path / "summary.json").read_text())["complete"]
     cli.main([*SMALL, "--workers", "2", "--out", str(tmp_path)])
     assert rows_of(tmp_path) == rows_of(ref)
@@ -176,7 +188,7 @@ def test_killed_campaign_resumes_without_duplicates(reference, tmp_path):
         proc.kill()
         proc.wait()
     text = results.read_text()
-    if len(text.splitlines()) == 8:  # it finished before the kill: tear its tail instead
+    if len(text.splitlines()) == 16:  # it finished before the kill: tear its tail instead
         results.write_text(text[: len(text) * 3 // 4])
     argv_resume = [*SMALL, "--chunk-size", "1", "--workers", "0", "--out", str(tmp_path)]
     cli.main(argv_resume)
@@ -259,3 +271,17 @@ def test_experiment_top_priority_always_holds(tmp_path):
         # any one requirement of Eq. (1) alone is feasible, so the first always holds
         assert float(line[f"holds:{first}"]) == 1.0
     assert (tmp_path / "experiment.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_run_writes_its_report_and_exits_by_its_verdicts(tmp_path, monkeypatch, capsys):
+    small = campaign.CampaignSpec("default", (campaign.Source("random", {"n": 4, "seed": 9}),),
+                                  ("analytic",), "sampling", 2, ("analytic",))
+    monkeypatch.setattr(campaign, "default_spec", lambda n, seed: small)
+    code = cli.main(["run", "--out", str(tmp_path), "--workers", "0", "--quiet"])
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    bad = sum(s["disagreements"] for s in summary["solvers"].values())
+    assert code == (1 if bad else 0)
+    assert f"{bad} disagreements" in capsys.readouterr().out
+    text = (tmp_path / "report.md").read_text()
+    assert "## Verdicts" in text
+    assert "| analytic | 4 |" in text and "| analytic/spaces | 4 |" in text
