@@ -280,6 +280,17 @@ def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> set[in
     return done
 
 
+def clear_campaign(directory: Path) -> None:
+    """Remove a campaign folder (to start afresh); refuse a folder that is not a campaign's."""
+    import shutil
+
+    if not directory.exists():
+        return
+    if not (directory / MANIFEST).exists() and any(directory.iterdir()):
+        raise InputError("out", f"{directory} is not a campaign folder; refusing to clear it")
+    shutil.rmtree(directory)
+
+
 def check_manifest(directory: Path, spec: CampaignSpec) -> None:
     """Write the manifest, or refuse (InputError) if the directory holds another spec."""
     path = directory / MANIFEST

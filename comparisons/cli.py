@@ -45,8 +45,8 @@ def count(text: str) -> int:
     return value
 
 
-def add_execution(p: argparse.ArgumentParser) -> None:
-    """Options shared by every command that runs a campaign."""
+def add_execution(p: argparse.ArgumentParser, resumable: bool = True) -> None:
+    """Options shared by every command that runs chunks (--fresh where a re-run resumes)."""
     g = p.add_argument_group("execution")
     g.add_argument("--out", type=Path, help="output folder (default: runs/<name>/)")
     g.add_argument(
@@ -59,6 +59,9 @@ def add_execution(p: argparse.ArgumentParser) -> None:
         "cluster of N worker processes",
     )
     g.add_argument("--quiet", action="store_true", help="no progress bar")
+    if resumable:
+        g.add_argument("--fresh", action="store_true",
+                       help="delete the output folder's previous campaign first (default: resume)")
 
 
 def add_sources(p: argparse.ArgumentParser) -> None:
@@ -168,7 +171,7 @@ def build_parser() -> Parser:
     exp.add_argument("--scenario", action="append", type=Path, default=[], metavar="FILE",
                      help="use these scenario files instead of random ones; repeatable")
     exp.add_argument("--solver", default="oracle", help="solver of every order (oracle)")
-    add_execution(exp)
+    add_execution(exp, resumable=False)
 
     reg = sub.add_parser(
         "regress", help="compare a fixed campaign's verdicts with the committed baseline",
@@ -178,7 +181,7 @@ def build_parser() -> Parser:
     reg.add_argument("--update", action="store_true",
                      help="rewrite the baseline with the current verdicts (deliberately)")
     reg.add_argument("--baseline", type=Path, default=None, help="baseline folder")
-    add_execution(reg)
+    add_execution(reg, resumable=False)
     return root
 
 
@@ -214,6 +217,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     spec = campaign.default_spec(args.random, args.seed)
     directory = _out(args, spec.name)
+    if args.fresh:
+        campaign.clear_campaign(directory)
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
                                    progress=not args.quiet)
     _print_summary(result, directory)
@@ -330,6 +335,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     spec = campaign.CampaignSpec(args.name, sources_of(args), tuple(args.solver or ["analytic"]),
                                  args.truth, args.chunk_size, tuple(args.spaces))
     directory = _out(args, args.name)
+    if args.fresh:
+        campaign.clear_campaign(directory)
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
                                    max_chunks=args.max_chunks, progress=not args.quiet)
     _print_summary(result, directory)

@@ -9,12 +9,17 @@ regress --update` rewrites the baseline deliberately.
 from __future__ import annotations
 
 import json
-import shutil
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from comparisons.campaign import MANIFEST, CampaignResult, CampaignSpec, Source, run_campaign
+from comparisons.campaign import (
+    CampaignResult,
+    CampaignSpec,
+    Source,
+    clear_campaign,
+    run_campaign,
+)
 from comparisons.errors import InputError
 
 BASELINE = Path(__file__).resolve().parents[1] / "tests" / "comparisons" / "baseline"
@@ -96,9 +101,6 @@ def run(
 ) -> CampaignResult:
     """Run REGRESSION_SPEC afresh into `directory` (never resumed: the point is to see what
     the solvers say now). A previous campaign folder there is removed first."""
-    if directory.exists():
-        if not (directory / MANIFEST).exists() and any(directory.iterdir()):
-            raise InputError("out", f"{directory} is not a campaign folder; refusing to clear it")
-        shutil.rmtree(directory)
+    clear_campaign(directory)
     return run_campaign(REGRESSION_SPEC, directory, workers=workers, dask=dask,
                         progress=progress)

@@ -285,3 +285,16 @@ def test_run_writes_its_report_and_exits_by_its_verdicts(tmp_path, monkeypatch, 
     text = (tmp_path / "report.md").read_text()
     assert "## Verdicts" in text
     assert "| analytic | 4 |" in text and "| analytic/spaces | 4 |" in text
+
+
+def test_fresh_restarts_instead_of_resuming(tmp_path, capsys):
+    argv = [*SMALL, "--workers", "0", "--out", str(tmp_path), "--max-chunks", "1"]
+    cli.main(argv)
+    cli.main([*argv, "--fresh"])
+    assert len(rows_of(tmp_path)) == 2 * 2  # one chunk again, not two
+    precious = tmp_path / "elsewhere"
+    precious.mkdir()
+    (precious / "notes.txt").write_text("keep")
+    assert cli.main([*SMALL, "--out", str(precious), "--fresh"]) == 2
+    assert (precious / "notes.txt").exists()
+    assert "not a campaign folder" in capsys.readouterr().err
