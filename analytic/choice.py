@@ -45,11 +45,16 @@ def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.nda
            hi: np.ndarray) -> tuple[ArcSet, np.ndarray]:
     """One priority level: (new feasible set, conflict mask where S ∩ band was empty).
 
-    Flat batches (N,) only (the conflicting scenarios are solved as a subset).
+    A requirement constant to VIOLATION_TIE on the circle (2 r <= VIOLATION_TIE) keeps S and
+    conflicts where its violation exceeds VIOLATION_TIE. Flat batches (N,) only (the
+    conflicting scenarios are solved as a subset).
     """
+    flat = 2.0 * r <= VIOLATION_TIE
     T = S.intersection(band(m, r, psi0, lo, hi, raw=True))
-    conflict = T.is_empty()
-    i = np.flatnonzero(conflict)
+    empty = T.is_empty()
+    conflict = np.where(flat, violation(m, lo, hi) > VIOLATION_TIE, empty)
+    T = T.where(~flat, S)
+    i = np.flatnonzero(empty & ~flat)
     if i.size == 0:
         return T, conflict
     P = least_violating(S.take(i), m[i], r[i], psi0[i], lo[i], hi[i])

@@ -28,7 +28,7 @@ from analytic.alignment import (
 )
 from analytic.arcs import PI, ArcSet, band_half_widths, concatenate
 from analytic.array import array_reference
-from analytic.choice import nearest_psi, refine, violation
+from analytic.choice import VIOLATION_TIE, nearest_psi, refine, violation
 from analytic.coefficients import circle_coefficients
 from analytic.errors import InputError
 from analytic.inputs import angles, as_float, dcm, unit_vectors
@@ -112,7 +112,7 @@ class Case(IntEnum):
     CIRCLE = 7
     """Whole circle (K >= max |f|; Alg. 3 Delta_KO < 0 with D > Q)."""
     CONSTANT = 8
-    """The requirement does not depend on psi (A = C, B = 0)."""
+    """The requirement does not depend on psi (A = C, B = 0; to VIOLATION_TIE)."""
 
 
 CASE_NAMES = {c.value: c.name.lower() for c in Case}
@@ -186,7 +186,7 @@ def _shape_case(m: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) ->
     a1, a2, ok = band_half_widths(m, r, lo, hi)
     whole, joined = (a2 == 0) & (a1 == PI), (a2 == 0) | (a1 == PI)
     case = np.select(
-        [r == 0, ~ok, whole, (a1 == a2) & joined, a1 == a2, joined],
+        [2.0 * r <= VIOLATION_TIE, ~ok, whole, (a1 == a2) & joined, a1 == a2, joined],
         [Case.CONSTANT, Case.EMPTY, Case.CIRCLE, Case.ONE_POINT, Case.TWO_POINTS, Case.ONE_ARC],
         Case.TWO_ARCS,
     )

@@ -283,3 +283,16 @@ def test_requirement_constant_to_rounding_leaves_the_tie_break_to_the_attitude(r
     ref = an.reference(BN, [an.Align(h1, hR1), an.Power(a, s, 0.0)])
     np.testing.assert_allclose(ref.psi, 0.0, atol=1e-12)
     np.testing.assert_allclose(ref.RN, ref.DN, atol=1e-12)
+
+
+def test_power_identically_zero_to_rounding_keeps_the_whole_circle(rng):
+    """a perpendicular to h1 and the Sun on hR1: f = 0 on the whole circle (up to rounding),
+    so with K = 0 every aligned attitude holds and the nearest one (psi = 0) is the answer."""
+    n = 50
+    BN = random_dcms(rng, n)
+    h1, hR1 = random_units(rng, n), random_units(rng, n)
+    a = np.cross(h1, rng.normal(size=(n, 3)))
+    ref = an.reference(BN, [an.Align(h1, hR1), an.Power(a, hR1, 0.0)])
+    np.testing.assert_allclose(ref.psi, 0.0, atol=1e-12)
+    assert np.all(ref.case[:, 1] == an.Case.CONSTANT) and ref.holds.all()
+    np.testing.assert_allclose(ref.spaces[0].measure(), 2 * np.pi)
