@@ -1007,9 +1007,15 @@ def _jump_events(tl: Timeline, slew: np.ndarray, alpha: np.ndarray | None) -> li
 
 def rate_convergence(tl: Timeline, ref: TimelineReference, h: float, order: int,
                      halvings: int = 3, steps: np.ndarray | None = None) -> list[float]:
-    """Largest |omega_fd - omega_exact| (rad/s) over `steps` (default: exact-rate steps) for
-    the step h, h/2, ... (halvings + 1 values): each should fall by 2**order."""
-    steps = np.flatnonzero(ref.rate_exact) if steps is None else np.asarray(steps)
+    """Largest |omega_fd - omega_exact| (rad/s) over `steps` for the step h, h/2, ...
+    (halvings + 1 values): each should fall by 2**order. Default steps: those with an exact
+    rate, not next to an event (where a stencil may straddle a change of active condition)."""
+    if steps is None:
+        near = {e.step + d for e in ref.events for d in (-1, 0, 1)}
+        steps = np.array([k for k in np.flatnonzero(ref.rate_exact) if k not in near], int)
+    steps = np.asarray(steps)
+    if len(steps) == 0:
+        return [0.0] * (halvings + 1)
     out = []
     for i in range(halvings + 1):
         fd = fd_omega(tl, ref, h / 2**i, order, steps)

@@ -506,3 +506,19 @@ def test_gimbal_csv_in_degrees_equals_radians(tmp_path):
         with pytest.raises(InputError) as exc:
             T.gimbal_sweep(n=bad_n)
         assert exc.value.field == "n"
+
+
+def test_acceleration_matches_differences_along_the_trajectory():
+    # central differences of the exact rate across samples (a different method and step):
+    # their error against domega_RN_N falls by about 4 when the sample step halves
+    errors = []
+    for n in (201, 401, 801):
+        tl = T.gimbal_sweep(n=n, seconds=200.0)
+        ref = T.analytic_timeline(tl)
+        dt = tl.t[1] - tl.t[0]
+        cd = (ref.omega_RN_N[2:] - ref.omega_RN_N[:-2]) / (2 * dt)
+        tt = tl.t[1:-1]
+        smooth = ((tt > 5) & (tt < 55)) | ((tt > 80) & (tt < 120)) | ((tt > 145) & (tt < 195))
+        errors.append(np.max(np.linalg.norm(cd[smooth] - ref.domega_RN_N[1:-1][smooth],
+                                            axis=1)))
+    assert 3.0 < errors[0] / errors[1] < 5.0 and 3.0 < errors[1] / errors[2] < 5.0, errors
