@@ -70,7 +70,14 @@ def _item(x: Any, i: int) -> Any:
     return a[i] if a.ndim else a
 
 
-def _solution(ref: Any, i: int, seconds: float) -> Solution:
+def _arc_lists(arcset: Any) -> list[list[tuple[float, float]]]:
+    """ArcSet.to_list for every scenario of a flat batch, reading the arrays once."""
+    lo, length, valid = (np.asarray(x).reshape(-1, np.shape(x)[-1]) for x in arcset.arcs())
+    return [sorted((float(a), float(a + b)) for a, b, v in zip(*row, strict=True) if v)
+            for row in zip(lo, length, valid, strict=True)]
+
+
+def _solution(ref: Any, i: int, seconds: float, spaces: list[Any]) -> Solution:
     if not bool(_item(ref.supported, i)):
         return Solution("unsupported", message="analytic does not cover this case",
                         seconds=seconds)
@@ -86,7 +93,7 @@ def _solution(ref: Any, i: int, seconds: float) -> Solution:
         RN=np.asarray(_item(ref.RN, i), dtype=float),
         alpha=None if ref.alpha is None else float(_item(ref.alpha, i)),
         psi=float(_item(ref.psi, i)),
-        spaces=[arcset.to_list(i) for arcset in ref.spaces],
+        spaces=[level[i] for level in spaces],
         seconds=seconds,
         extra=extra,
     )
@@ -111,8 +118,9 @@ class AnalyticSolver:
         start = time.perf_counter()
         BN = np.array([s.BN for s in batch])
         ref = analytic.reference(BN, _requirements(batch), array=_array(batch))
+        spaces = [_arc_lists(arcset) for arcset in ref.spaces]
         seconds = (time.perf_counter() - start) / len(batch)
-        return [_solution(ref, i, seconds) for i in range(len(batch))]
+        return [_solution(ref, i, seconds, spaces) for i in range(len(batch))]
 
     def _solve_one(self, scenario: Scenario) -> Solution:
         try:

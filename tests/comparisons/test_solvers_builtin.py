@@ -246,3 +246,13 @@ def test_random_spaces_agree_with_the_sampling_oracle(seed: int, order) -> None:
     sampled = SamplingSolver().solve([s])[0]
     v = verdict.judge_spaces(s, cand, sampled)
     assert v.outcome == "agree", v
+
+
+def test_analytic_spaces_are_analytics_own_lists() -> None:
+    from comparisons.solvers.analytic import _array, _requirements
+
+    batch = generators.random_scenarios(50, seed=4)
+    ref = analytic.reference(np.array([s.BN for s in batch]), _requirements(batch),
+                             array=_array(batch))
+    for i, sol in enumerate(AnalyticSolver().solve(batch)):
+        assert sol.spaces == [arcset.to_list(i) for arcset in ref.spaces]
