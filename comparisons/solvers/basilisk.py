@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from comparisons import frames
+from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
 from comparisons.solvers import Solution
 
@@ -137,6 +138,8 @@ class BasiliskSolver:
     name = "basilisk"
 
     def __init__(self, max_power_for_k: bool = False) -> None:
+        if not isinstance(max_power_for_k, bool):
+            raise InputError("max_power_for_k", f"expected true or false, got {max_power_for_k!r}")
         self.max_power_for_k = max_power_for_k
         try:
             from Basilisk.architecture import bskLogging, messaging
@@ -180,6 +183,9 @@ class BasiliskSolver:
 
     def solve(self, scenarios: list[Scenario]) -> list[Solution]:
         """One Solution per scenario, in order; unsupported ones say why in `message`."""
+        for i, s in enumerate(scenarios):
+            if not isinstance(s, Scenario):
+                raise InputError(f"scenarios[{i}]", f"expected a Scenario, got {type(s).__name__}")
         return [self._solve_one(s) for s in scenarios]
 
     def _solve_one(self, scenario: Scenario) -> Solution:

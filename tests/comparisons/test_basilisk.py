@@ -329,3 +329,14 @@ def test_max_power_for_k_passes_a_power_bound_as_maximum_power(solver):
         RN = relaxed.solve([bounded])[0].RN
         assert abs(a @ RN @ s) == pytest.approx(math.sin(best_incidence(h1, hR, a, s)), abs=1e-9)
         assert np.array_equal(RN, solver.solve([scenario(h1, hR, a, s, sigma)])[0].RN)
+
+
+def test_bad_input_names_the_field(solver):
+    from comparisons.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        BasiliskSolver(max_power_for_k="yes")
+    assert err.value.field == "max_power_for_k"
+    with pytest.raises(InputError) as err:
+        solver.solve([Scenario("x", (0.0, 0.0, 0.0), (ALIGN, POWER)), {"name": "y"}])
+    assert err.value.field == "scenarios[1]"
