@@ -5,7 +5,11 @@ A campaign directory holds
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
-- `reproducers/`: one scenario file per disagreement.
+- `reproducers/<solver>/`: one scenario file per disagreement.
+
+Rows of `<solver>/spaces` judge a candidate's solution spaces (arcs of psi, rad) against the
+sampling oracle; the other rows judge its attitude against the truth solver. Metrics are in
+radians (names end in `_rad`), timings in seconds.
 
 Re-running the same spec into the same directory skips the chunks already complete, drops a
 torn last line and any partial chunk, and never writes a row twice.
@@ -33,6 +37,12 @@ SPACES_SUFFIX = "/spaces"
 RESULTS = "results.jsonl"
 PERCENTILES = (50, 90, 99, 100)
 WORST_PER_SOLVER = 5
+
+
+def row_solvers(solvers: Sequence[str], spaces: Sequence[str]) -> tuple[str, ...]:
+    """The solver column of a scenario's rows: each candidate, then `<name>/spaces` for the
+    candidates whose solution spaces are judged."""
+    return tuple(solvers) + tuple(f"{name}{SPACES_SUFFIX}" for name in spaces)
 
 
 @dataclass(frozen=True)
@@ -66,7 +76,7 @@ class CampaignSpec:
     @property
     def row_solvers(self) -> tuple[str, ...]:
         """The solver column of the rows of each scenario."""
-        return self.solvers + tuple(f"{name}{SPACES_SUFFIX}" for name in self.spaces)
+        return row_solvers(self.solvers, self.spaces)
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form written to the manifest."""
@@ -118,7 +128,7 @@ class ChunkTask:
     @property
     def row_solvers(self) -> tuple[str, ...]:
         """The solver column of the rows of each scenario."""
-        return self.solvers + tuple(f"{name}{SPACES_SUFFIX}" for name in self.spaces)
+        return row_solvers(self.solvers, self.spaces)
 
 
 @dataclass
@@ -161,15 +171,19 @@ def map_chunks(
             yield task, fn(task)
     else:
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        try:
             futures = {pool.submit(fn, task): task for task in tasks}
             for future in as_completed(futures):
                 yield futures[future], future.result()
+        finally:  # on an error or an interrupt, do not run the chunks still queued
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def parse_dask(address: str) -> tuple[str, int | None]:
-    """Split `local:N` into ("local", N); any other string is a scheduler address."""
-    if address.startswith("local"):
+    """Split `local:N` into ("local", N) (`local` alone: 2 workers); any other string is a
+    scheduler address."""
+    if address == "local" or address.startswith("local:"):
         _, _, n = address.partition(":")
         try:
             workers = int(n) if n else 2
@@ -294,19 +308,22 @@ def clear_campaign(directory: Path) -> None:
 def check_manifest(directory: Path, spec: CampaignSpec) -> None:
     """Write the manifest, or refuse (InputError) if the directory holds another spec."""
     path = directory / MANIFEST
-    wanted = {"spec": spec.to_dict()}
+    wanted = spec.to_dict()
     if path.exists():
         try:
             found = json.loads(path.read_text())
         except json.JSONDecodeError:
             raise InputError("manifest", f"{path} is not valid JSON") from None
-        if found != wanted:
+        if not isinstance(found, dict) or found.get("spec") != wanted:
             raise InputError(
                 "spec",
                 f"{directory} holds a different campaign; use another --out or delete it",
             )
         return
-    path.write_text(json.dumps(wanted, indent=2, sort_keys=True) + "\n")
+    from datetime import UTC, datetime
+
+    manifest = {"spec": wanted, "created_utc": datetime.now(UTC).isoformat(timespec="seconds")}
+    path.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
 
 
 # --- chunks of scenarios ----------------------------------------------------------------------

@@ -141,6 +141,30 @@ def test_bad_dask_addresses(bad):
     assert err.value.field == "dask"
 
 
+@pytest.mark.parametrize(
+    ("address", "parsed"),
+    [
+        ("local:3", ("local", 3)),
+        ("local", ("local", 2)),
+        ("localhost:8786", ("localhost:8786", None)),
+        ("tcp://10.0.0.1:8786", ("tcp://10.0.0.1:8786", None)),
+    ],
+)
+def test_dask_addresses(address, parsed):
+    assert campaign.parse_dask(address) == parsed
+
+
+def failing(x: int) -> int:
+    if x == 0:
+        raise RuntimeError("boom")
+    return x
+
+
+def test_a_failing_chunk_stops_the_pool_and_raises():
+    with pytest.raises(RuntimeError, match="boom"):
+        list(campaign.map_chunks(failing, [0, 1, 2], workers=1))
+
+
 def test_percentile_matches_numpy():
     values = list(np.random.default_rng(3).normal(size=37))
     for p in (0, 13, 50, 90, 99, 100):
