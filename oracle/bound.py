@@ -33,8 +33,9 @@ RANK_TOL = 1e-6
 """Relative eigenvalue below which Z counts as rank one."""
 CLARABEL = {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11, "max_iter": 200}
 """Tight enough to resolve gaps of 1e-8."""
-MOMENT_DEGREE = 2
-"""Highest trigonometric moment in the plane relaxation (3 and up stall Clarabel sooner)."""
+MOMENT_DEGREES = (2, 3)
+"""Degrees of the plane's moment relaxations, tried in turn while a level is uncertified
+(higher is tighter; Clarabel stalls near 1e-8 on their rank-deficient optima)."""
 SCS = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 20000}
 
 _PROBLEMS: dict[tuple[int, int], tuple[cp.Problem, dict]] = {}
@@ -120,13 +121,12 @@ def _row_kind(row: Row) -> str:
     return ("lo" if np.isfinite(row.lb) else "") + ("hi" if np.isfinite(row.ub) else "")
 
 
-def _moment_problem(kinds: tuple[str, ...]) -> tuple[cp.Problem, dict]:
+def _moment_problem(d: int, kinds: tuple[str, ...]) -> tuple[cp.Problem, dict]:
     """The moment relaxation for held rows of the given kinds ("eq", "lo", "hi", "lohi", "");
     an equality row's localising matrix is zero, one-sided rows get one localising matrix."""
-    key = (-MOMENT_DEGREE, *kinds)
+    key = (-d, *kinds)
     if key in _PROBLEMS:
         return _PROBLEMS[key]
-    d = MOMENT_DEGREE
     moments = cp.Variable(2 * d)
     y = cp.hstack([np.ones(1), moments])
 
@@ -197,19 +197,18 @@ def relax_level(
     rows: list[Row],
     current: Row | None = None,
     T: np.ndarray | None = None,
-    moments: bool = False,
+    moments: int = 0,
 ) -> BoundResult:
     """Solve the relaxation of one level on the subspace spanned by the columns of V (4 x r).
 
     Same meaning of current, T and rows as `oracle.nlp.solve_level`. moments: on a plane
-    (r = 2) use the tighter trigonometric moment relaxation (`relax_plane`), whose conic solves
-    are less accurate (Clarabel stalls near 1e-8 on its rank-deficient optima), so it serves
-    as the second attempt. Never raises for a failed conic solve: value None and the status
-    say so.
+    (r = 2), a degree d > 0 uses the tighter trigonometric moment relaxation (`relax_plane`),
+    whose conic solves are less accurate, so it serves as a later attempt. Never raises for a
+    failed conic solve: value None and the status say so.
     """
     r = V.shape[1]
     if moments and r == 2:
-        return relax_plane(V, rows, current, T)
+        return relax_plane(V, rows, current, T, moments)
     prob, par = _problem(r, len(rows))
 
     def proj(M: np.ndarray) -> np.ndarray:
@@ -244,17 +243,18 @@ def relax_plane(
     rows: list[Row],
     current: Row | None = None,
     T: np.ndarray | None = None,
+    degree: int = 2,
 ) -> BoundResult:
     """The relaxation on a plane of quaternions q = V (cos(theta/2), sin(theta/2)).
 
     There every form is a0 + a1 cos(theta) + a2 sin(theta), so a level is a problem over
     probability measures on the circle, relaxed to their trigonometric moments y_m = E[z^m]
-    (z = exp(i theta), m <= MOMENT_DEGREE): the Toeplitz matrix of the moments is PSD, and so
+    (z = exp(i theta), m <= degree): the Toeplitz matrix of the moments is PSD, and so
     is the localising matrix E[f u u^H] (u = (1, z, ..)) of every held row f >= 0. Degree 1
     alone is the PSD-W relaxation (a disk); the localising matrices cut off the disk's points
     that mix separate arcs, so the bound stays tight when the held set is not connected.
     """
-    prob, par = _moment_problem(tuple(_row_kind(r) for r in rows))
+    prob, par = _moment_problem(degree, tuple(_row_kind(r) for r in rows))
     zero = np.zeros((4, 4))
     for name, M in (("T", T), ("Mc", None if current is None else current.M)):
         for p, a in zip(par[name], _plane_coefficients(V.T @ (M if M is not None else zero) @ V),
@@ -267,7 +267,7 @@ def relax_plane(
     status, solver, value = _solve(prob)
     if value is None:
         return BoundResult(None, status, solver, 0, None)
-    c1, s1 = float(par["y1"].value[0]), float(par["y1"].value[MOMENT_DEGREE])
+    c1, s1 = float(par["y1"].value[0]), float(par["y1"].value[degree])
     if np.hypot(c1, s1) < 1.0 - RANK_TOL:
         return BoundResult(value, status, solver, 2, None)
     half = 0.5 * np.arctan2(s1, c1)

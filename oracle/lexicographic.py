@@ -45,7 +45,7 @@ from oracle.attitude import (
     quaternion_from_dcm,
     super_fibonacci,
 )
-from oracle.bound import BoundResult, relax_level, restrict
+from oracle.bound import MOMENT_DEGREES, BoundResult, relax_level, restrict
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
 from oracle.problem import Problem, Requirement
@@ -153,8 +153,10 @@ class _Lexicographic:
         def certified(run: _Run) -> bool:
             return run.valid and bound is not None and run.value - bound <= self.cert_tol
 
-        if not certified(self.best(runs)) and self.V.shape[1] == 2:
-            tighter = relax_level(self.V, self.sdp_rows, current, T, moments=True)
+        for degree in MOMENT_DEGREES if self.V.shape[1] == 2 else ():
+            if certified(self.best(runs)):
+                break
+            tighter = relax_level(self.V, self.sdp_rows, current, T, moments=degree)
             if tighter.value is not None and (bound is None or tighter.value + offset > bound):
                 relaxed, bound = tighter, max(0.0, tighter.value + offset)
 
