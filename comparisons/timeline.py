@@ -1032,7 +1032,8 @@ class StepCheck:
 
     outcome: the verdict (comparisons.verdict OUTCOMES); distance_rad: attitude angle between
     the peer and the analytic reference; omega_error: |omega_peer - omega_exact| (rad/s) or
-    None; certified: the oracle's own evidence flag.
+    None; alpha_error: |array angle of the peer - the analytic one| wrapped to [0, pi] (rad)
+    or None; certified: the oracle's own evidence flag.
     """
 
     step: int
@@ -1042,6 +1043,7 @@ class StepCheck:
     reason: str = ""
     certified: bool | None = None
     omega_error: float | None = None
+    alpha_error: float | None = None
     seconds: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
@@ -1089,20 +1091,28 @@ def oracle_timeline(ref: TimelineReference, stride: int = 1, steps: Any = None,
 
 @dataclass
 class BasiliskRun:
-    """oneAxisSolarArrayPoint along the timeline: per step its sigma_RN, omega_RN_N and
-    domega_RN_N (its own finite differences across calls), and the comparison."""
+    """oneAxisSolarArrayPoint (and solarArrayReference) along the timeline: per step its
+    sigma_RN, omega_RN_N and domega_RN_N (its own finite differences across calls), the array
+    angle theta and thetaDot (rad, rad/s; None without an array), and the comparison."""
 
     sigma_RN: np.ndarray
     omega_RN_N: np.ndarray
     domega_RN_N: np.ndarray
     checks: list[StepCheck]
     reason: str = ""
+    theta: np.ndarray | None = None
+    theta_dot: np.ndarray | None = None
+
+
+def _wrapped(x: float) -> float:
+    return abs(math.remainder(x, 2.0 * math.pi))
 
 
 def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
-    """Drive Basilisk's oneAxisSolarArrayPoint through the timeline with real times
-    (UpdateState(t_ns), one Reset at the start, so its rates are finite differences across
-    calls): at step k its attitude input is RN[k-1] and the Sun RN[k-1] s_N(t_k). Each step is
+    """Drive Basilisk's oneAxisSolarArrayPoint (and, with an array, solarArrayReference on its
+    output) through the timeline with real times: one SelfInit and Reset, then UpdateState(t_ns)
+    per step, so its rates are finite differences across calls. At step k the attitude input
+    is RN[k-1], the Sun RN[k-1] s_N(t_k), the current array angle alpha[k-1]. Each step is
     judged against the analytic reference taken as the truth (the oracle checks that one) by
     comparisons.verdict (tie = equal violations, different attitude)."""
     from comparisons.solvers.basilisk import module_inputs, unsupported_reason
@@ -1114,7 +1124,7 @@ def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
     reason = unsupported_reason(tl.step_scenario(0, tl.base.BN))
     try:
         from Basilisk.architecture import messaging
-        from Basilisk.fswAlgorithms import oneAxisSolarArrayPoint
+        from Basilisk.fswAlgorithms import oneAxisSolarArrayPoint, solarArrayReference
     except ImportError as err:
         reason = f"Basilisk cannot be imported: {err}"
     if reason:
@@ -1125,10 +1135,23 @@ def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
     mod = oneAxisSolarArrayPoint.oneAxisSolarArrayPoint()
     mod.ModelTag = "xcheckTimeline"
     mod.attNavInMsg.subscribeTo(nav_msg)
+    arr = hinge = hinge_msg = None
+    if ref.alpha is not None:
+        hinge = messaging.HingedRigidBodyMsgPayload()
+        hinge_msg = messaging.HingedRigidBodyMsg().write(hinge)
+        arr = solarArrayReference.solarArrayReference()
+        arr.ModelTag = "xcheckTimelineArray"
+        arr.attitudeFrame, arr.pointingMode = 0, 0
+        arr.a1Hat_B = list(tl.base.power.body_B)
+        arr.a2Hat_B = list(tl.base.array.zero_B)
+        arr.attNavInMsg.subscribeTo(nav_msg)
+        arr.attRefInMsg.subscribeTo(mod.attRefOutMsg)
+        arr.hingedRigidBodyInMsg.subscribeTo(hinge_msg)
     sigma, omega, domega = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    theta, theta_dot = np.zeros(n), np.zeros(n)
     checks = []
     for k in range(n):
-        scn = tl.step_scenario(k, _prev(ref, k))
+        scn = tl.step_scenario(k, _prev(ref, k), _prev_alpha(ref, k))
         m = module_inputs(scn)
         mod.h1Hat_B, mod.hHat_N, mod.a1Hat_B = m.h1_B.tolist(), m.hR_N.tolist(), m.a1_B.tolist()
         mod.a2Hat_B, mod.h2Hat_B = m.a2_B.tolist(), [0.0, 0.0, 0.0]
@@ -1137,19 +1160,31 @@ def basilisk_timeline(ref: TimelineReference) -> BasiliskRun:
         nav.vehSunPntBdy = m.s_B.tolist()
         t_ns = int(np.rint(tl.t[k] * 1e9))
         nav_msg.write(nav, t_ns)
+        if arr is not None:
+            hinge.theta = _prev_alpha(ref, k)
+            hinge_msg.write(hinge, t_ns)
         if k == 0:
-            mod.SelfInit()
-            mod.Reset(0)
+            for module in (mod, arr) if arr is not None else (mod,):
+                module.SelfInit()
+                module.Reset(0)
         mod.UpdateState(t_ns)
         out = mod.attRefOutMsg.read()
         sigma[k], omega[k], domega[k] = out.sigma_RN, out.omega_RN_N, out.domega_RN_N
+        alpha_error = None
+        if arr is not None:
+            arr.UpdateState(t_ns)
+            hout = arr.hingedRigidBodyRefOutMsg.read()
+            theta[k], theta_dot[k] = hout.theta, hout.thetaDot
+            alpha_error = _wrapped(theta[k] - ref.alpha[k])
         RN = frames.mrp_to_dcm(sigma[k])
-        v = judge(scn, Solution("ok", RN=RN), _analytic_solution(ref, k, certified=True))
+        cand = Solution("ok", RN=RN, alpha=None if arr is None else float(theta[k]))
+        v = judge(scn, cand, _analytic_solution(ref, k, certified=True))
         checks.append(StepCheck(k, float(tl.t[k]), v.outcome,
                                 metrics.attitude_distance(RN, ref.RN[k]), v.reason,
                                 omega_error=float(np.linalg.norm(omega[k] - ref.omega_RN_N[k]))
-                                if k else None))
-    return BasiliskRun(sigma, omega, domega, checks)
+                                if k else None, alpha_error=alpha_error))
+    return BasiliskRun(sigma, omega, domega, checks, "", None if arr is None else theta,
+                       None if arr is None else theta_dot)
 
 
 # --------------------------------------------------------------------------------- results

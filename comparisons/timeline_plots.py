@@ -70,7 +70,12 @@ def plot_timeline(result: TimelineResult, path: str | Path) -> Path:
     axes[2].plot(t, ref.psi * deg, color="tab:brown")
     axes[2].set_ylabel("ψ unwrapped (deg)")
     if ref.alpha is not None:
-        axes[3].plot(t, ref.alpha * deg, color="tab:purple")
+        axes[3].plot(t, ref.alpha * deg, color="tab:purple", label="analytic (unwrapped)")
+        b = result.basilisk
+        if b is not None and b.theta is not None:
+            axes[3].plot(t, b.theta * deg, ".", ms=3, color="tab:orange",
+                         label="Basilisk solarArrayReference")
+        axes[3].legend(fontsize=7, loc="best")
     axes[3].set_ylabel("array angle α (deg)")
     ax = axes[4]
     w = np.linalg.norm(ref.omega_RN_N, axis=-1)
@@ -202,6 +207,10 @@ def markdown_section(result: TimelineResult, folder: str | Path) -> str:
                                                           sorted(counts.items()))
                      + f"; rate error (its backward difference, order 1) median "
                      f"{np.median(err):.3g}, largest {max(err):.3g} rad/s.")
+        if b.theta is not None:
+            da = [c.alpha_error for c in b.checks]
+            lines[-1] += (f" solarArrayReference angle error median {np.median(da):.3g}, "
+                          f"largest {max(da):.3g} rad.")
         bad = [c for c in b.checks if c.outcome not in ("agree", "tie")]
         if bad:
             lines += ["", markdown_table(["t (s)", "step", "outcome", "distance (rad)",

@@ -334,6 +334,8 @@ def test_basilisk_step_by_step_and_its_first_order_rates():
         assert not run.reason
         assert [c.outcome for c in run.checks] == ["agree"] * n
         assert max(c.distance_rad for c in run.checks) < 1e-9
+        # solarArrayReference's angle: Eq. (40) by arccos, accurate to about sqrt(eps)
+        assert max(c.alpha_error for c in run.checks) < 1e-7
         smooth = (tl.t > 0) & (tl.t <= 50.0)  # before the split at 66.7 s
         errors.append(np.max(np.linalg.norm(run.omega_RN_N[smooth]
                                             - ref.omega_RN_N[smooth], axis=1)))
