@@ -524,3 +524,16 @@ def test_acceleration_matches_differences_along_the_trajectory():
         errors.append(np.max(np.linalg.norm(cd[smooth] - ref.domega_RN_N[1:-1][smooth],
                                             axis=1)))
     assert 3.0 < errors[0] / errors[1] < 5.0 and 3.0 < errors[1] / errors[2] < 5.0, errors
+
+
+def test_rate_is_unbounded_like_an_inverse_square_root_after_the_split():
+    # near the plateau edge of Figure 2 the two roots of Eq. (17) separate like
+    # sqrt(t - t_split), so |omega_RN| ~ (t - t_split)^(-1/2)
+    tl = T.gimbal_sweep(n=4001, seconds=200.0)
+    ref = T.analytic_timeline(tl)
+    dt = tl.t - 200.0 / math.pi * math.acos(0.5)
+    after = (dt > 0.0) & (dt < 1.0) & ref.rate_exact
+    w = np.linalg.norm(ref.omega_RN_N, axis=1)
+    slope = np.polyfit(np.log(dt[after]), np.log(w[after]), 1)[0]
+    assert abs(slope + 0.5) < 0.03, slope
+    assert w[(dt > -1.0) & (dt < 0.0)].max() < 0.02  # bounded before: one smooth solution
