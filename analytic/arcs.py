@@ -135,7 +135,9 @@ class ArcSet:
 
     def to_list(self, i: int = 0) -> list[tuple[float, float]]:
         """Arcs [(lo, hi), ...] of scenario i (flat index; hi = lo + length may exceed pi)."""
-        lo, length, valid = (x.reshape(-1, x.shape[-1])[i] for x in self.arcs())
+        k = self.start.shape[-1]
+        one = ArcSet(*(x.reshape(-1, k)[i:i + 1] for x in (self.start, self.stop, self.valid)))
+        lo, length, valid = (x[0] for x in one.arcs())
         return sorted((float(a), float(a + b)) for a, b, v in zip(lo, length, valid, strict=True)
                       if v)
 

@@ -304,13 +304,12 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
     arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
                                      None if arr[2] is None else flat(arr[2]))
-    parts = []
-    for s in range(0, N, CHUNK):
-        sl = slice(s, min(s + CHUNK, N))
-        parts.append(_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl])
-                                      for r, u, v, lo, hi in reqs],
-                            ia, None if arrf is None else
-                            (arrf[0][sl], arrf[1][sl], None if arrf[2] is None else arrf[2][sl])))
+    def part(sl: slice) -> dict:
+        return _solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
+                      ia, None if arrf is None else
+                      tuple(None if x is None else x[sl] for x in arrf))
+
+    parts = [part(slice(s, s + CHUNK)) for s in range(0, N, CHUNK)]
 
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
         if key not in parts[0]:
