@@ -97,12 +97,14 @@ def build_parser() -> Parser:
         "run", help="the default campaign (random and edge cases) and its report",
         description="Run the default campaign: random scenarios plus the edge-case library, "
         "the analytic solver and Basilisk against the oracle, and the analytic solution "
-        "spaces against the sampling oracle; write results, summary, reproducers and a "
-        "Markdown report to runs/default/.",
+        "spaces against the sampling oracle; write results, summary, reproducers, the "
+        "paper's Figures 2, 4 and 5 and a Markdown report to runs/default/.",
     )
     run.add_argument("--random", type=count, default=None, metavar="N",
                      help="random scenarios (default: the default campaign's size)")
     run.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
+    run.add_argument("--no-figures", action="store_true",
+                     help="leave the paper's Figures 2, 4 and 5 out of the report")
     add_execution(run)
 
     solve = sub.add_parser(
@@ -202,11 +204,11 @@ def _campaign_exit(result: Any) -> int:
     return EXIT_DISAGREE if result.disagreements else EXIT_OK
 
 
-def _report(result: Any, spec: Any, directory: Path) -> Path:
+def _report(result: Any, spec: Any, directory: Path, pictures: Sequence[Path] = ()) -> Path:
     from comparisons import report
 
     path = report.write_report(directory, result.summary, result.records, spec.to_dict(),
-                               result.summary.get("reproducers", {}))
+                               result.summary.get("reproducers", {}), pictures)
     print(f"report: {path}")
     return path
 
@@ -222,7 +224,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
                                    progress=not args.quiet)
     _print_summary(result, directory)
-    _report(result, spec, directory)
+    pictures: list[Path] = []
+    if not args.no_figures:
+        from comparisons import figures
+
+        drawn = figures.make_figures(directory / "figures", grid=121, oracle_grid=7,
+                                     oracle_k=11, workers=args.workers)
+        pictures = [p.relative_to(directory) for p in drawn]
+    _report(result, spec, directory, pictures)
     return _campaign_exit(result)
 
 

@@ -108,6 +108,34 @@ def scatter_worst(rows: Sequence[dict[str, Any]], path: Path) -> bool:
     return True
 
 
+FIGURE_CAPTIONS = {
+    "figure2": "Paper Figure 2: best Sun incidence over (beta, delta) from the analytic "
+    "reference, from Eq. (23) and from the oracle, and their differences. Expect a central "
+    "plateau gamma = 0 and four corner regions up to 90 deg.",
+    "figure4": "Paper Figure 4: Psi against K at A = 0.777, B = -1.112, C = -0.826 "
+    "(Delta >= 0: two points at K = 0), the oracle's arc boundaries as crosses.",
+    "figure5": "Paper Figure 5: Psi against K at A = -0.863, B = -0.216, C = -0.483 "
+    "(Delta < 0: one point up to K1- = 0.454, the whole circle from K2- = 0.891).",
+}
+
+
+def figure_section(directory: Path, figures: Sequence[Path]) -> str:
+    """The figures with captions and, from figures.json beside them, the agreement numbers."""
+    import json
+
+    parts = ["## Figures"]
+    numbers_path = directory / figures[0].parent / "figures.json"
+    numbers = json.loads(numbers_path.read_text()) if numbers_path.exists() else {}
+    for f in figures:
+        parts.append(f"![{f.stem}]({f.as_posix()})\n\n{FIGURE_CAPTIONS.get(f.stem, '')}")
+        scalars = {k: v for k, v in numbers.get(f.stem, {}).items()
+                   if isinstance(v, int | float | dict) and not isinstance(v, bool)}
+        if scalars:
+            rows = [[k, json.dumps(v) if isinstance(v, dict) else v] for k, v in scalars.items()]
+            parts.append(markdown_table(["measured", "value"], rows))
+    return "\n\n".join(parts)
+
+
 def write_report(
     directory: Path,
     summary: dict[str, Any],
@@ -135,8 +163,7 @@ def write_report(
     parts = [head, verdict_section(summary), worst_section(summary, reproducers),
              percentile_section(summary)]
     if figures:
-        parts.append("## Figures\n\n" + "\n\n".join(f"![{f.stem}]({f.as_posix()})"
-                                                      for f in figures))
+        parts.append(figure_section(directory, figures))
     path = directory / REPORT
     path.write_text("\n\n".join(parts) + "\n")
     return path

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -105,3 +106,19 @@ def test_psi_plot_is_a_png(tmp_path):
                                       figures.FIGURE4_ABC, {"K-": 0.3}, "test",
                                       tmp_path / "psi.png")
     assert path.read_bytes().startswith(PNG)
+
+
+def test_report_embeds_figures_with_captions_and_numbers(tmp_path):
+    (tmp_path / "figures").mkdir()
+    K = np.linspace(0, 1, 3)
+    figures.plot_psi_against_K(K, [[(0.0, 0.1)]] * 3, K, [[0.0, 0.1]] * 3,
+                               figures.FIGURE5_ABC, {"K1-": 0.454}, "t",
+                               tmp_path / "figures" / "figure5.png")
+    (tmp_path / "figures" / "figures.json").write_text(
+        '{"figure5": {"max_hausdorff_rad": 1.5e-14, "K_oracle": [0, 0.5, 1]}}')
+    rows = rows_with(["agree"])
+    text = report.write_report(tmp_path, summarise(rows, SPEC, True), rows, SPEC.to_dict(),
+                               figures=[Path("figures/figure5.png")]).read_text()
+    assert "![figure5](figures/figure5.png)" in text
+    assert "K1- = 0.454" in text  # the caption
+    assert "| max_hausdorff_rad | 1.5e-14 |" in text and "K_oracle" not in text
