@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from conftest import prv_scipy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -75,3 +76,35 @@ def test_set_algebra_membership(a, b, x):
     assert bool(A.intersection(B).contains(pt)[0]) == (ta and tb)
     assert A.intersection(B).measure() <= min(A.measure(), B.measure()) + 1e-12
     assert A.union(B).measure() >= max(A.measure(), B.measure()) - 1e-12
+
+
+kinds = st.lists(st.sampled_from(["power", "keep_in", "keep_out"]), min_size=1, max_size=3)
+GRID = np.linspace(-np.pi, np.pi, 20000, endpoint=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(quat, vec, vec, kinds, st.lists(st.tuples(vec, vec, st.floats(0, 1)), min_size=3,
+                                       max_size=3))
+def test_reference_is_lexicographically_optimal_on_the_circle(q, h1, hR1, order, params):
+    BN = an.frames.quat_to_dcm(np.asarray(q, float))
+    reqs = [an.Align(_u(h1), _u(hR1))]
+    for kind, (u, v, x) in zip(order, params, strict=False):
+        if kind == "power":
+            reqs.append(an.Power(_u(u), _u(v), x))
+        elif kind == "keep_in":
+            reqs.append(an.KeepIn(_u(u), _u(v), x * np.pi))
+        else:
+            reqs.append(an.KeepOut(_u(u), _u(v), x * np.pi))
+    ref = an.reference(BN, reqs)
+    RN = prv_scipy(np.broadcast_to(_u(h1), (*GRID.shape, 3)), GRID) @ ref.DN
+    still = np.ones(GRID.size, bool)
+    for j, req in enumerate(reqs[1:], start=1):
+        c = np.einsum("i,mij,j->m", req.u_B, RN, req.v_N)
+        if req.kind == "power":
+            v = np.maximum(0, np.abs(c) - req.K)
+        elif req.kind == "keep_in":
+            v = np.maximum(0, np.cos(req.theta) - c)
+        else:
+            v = np.maximum(0, c - np.cos(req.theta))
+        assert not (still & (v < ref.violation[j] - 1e-6)).any()
+        still &= v <= ref.violation[j] + 1e-12
