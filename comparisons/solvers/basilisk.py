@@ -86,16 +86,17 @@ def unsupported_reason(scenario: Scenario, max_power_for_k: bool = False) -> str
             "optionally followed by one keep_in/keep_out cone about the Sun"
         )
     power = scenario.power
-    if power is None or (power.K > 0.0 and not max_power_for_k):
-        return f"power K = {power.K if power else None}: the module only maximises power (K = 0)"
+    if power is not None and power.K > 0.0 and not max_power_for_k:
+        return f"power K = {power.K:.3g} > 0: the module only maximises power (K = 0)"
     if len(order) == 3:
         keep = scenario.requirements[2]
         if keep.kind not in ("keep_in", "keep_out"):
             return f"third requirement {keep.kind}: only a keep_in/keep_out cone fits (a2Hat_B)"
         if _sun_sign(keep, np.asarray(power.inertial_N)) == 0:
+            off = frames.vector_angle(np.asarray(keep.inertial_N), np.asarray(power.inertial_N))
             return (
-                f"{keep.kind} axis {keep.inertial_N} is not +-s: a2Hat_B only keeps a body axis "
-                "close to the Sun"
+                f"{keep.kind} axis {math.degrees(min(off, math.pi - off)):.3g} deg from the Sun "
+                "line (not +-s): a2Hat_B only keeps a body axis close to the Sun"
             )
     if scenario.array is not None and scenario.array.sigma is not None:
         return "array.sigma: solarArrayReference has no Eq. (42) Sun-angle offset"

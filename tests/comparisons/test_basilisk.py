@@ -202,13 +202,13 @@ S_N = (1.0, 0.0, 0.0)
 ALIGN = Requirement("align", (0, 0, 1.0), (0.6, 0.8, 0))
 POWER = Requirement("power", (0, 1.0, 0), S_N)
 UNSUPPORTED = {
-    "K > 0": ((ALIGN, Requirement("power", (0, 1.0, 0), S_N, K=0.1)), None, "K = 0"),
+    "K > 0": ((ALIGN, Requirement("power", (0, 1.0, 0), S_N, K=0.1)), None, "K = 0.1 > 0"),
     "alignment only": ((ALIGN,), None, "priority order"),
     "power only": ((POWER,), None, "priority order"),
     "cone before power": ((ALIGN, keep(), POWER), None, "priority order"),
     "two cones": ((ALIGN, POWER, keep(), keep("keep_in")), None, "priority order"),
-    "non-Sun cone": ((ALIGN, POWER, keep(v=(0, 1.0, 0))), None, "not +-s"),
-    "cone 1e-6 off the Sun": ((ALIGN, POWER, keep(v=(1.0, 1e-6, 0))), None, "not +-s"),
+    "non-Sun cone": ((ALIGN, POWER, keep(v=(0, 1.0, 0))), None, "90 deg from the Sun line"),
+    "cone 1e-6 off the Sun": ((ALIGN, POWER, keep(v=(1.0, 1e-6, 0))), None, "5.73e-05 deg"),
     "second alignment": ((ALIGN, POWER, ALIGN), None, "third requirement align"),
     "array sigma": ((ALIGN, POWER), ArrayGeometry((0, 0, 1.0), 0.0, 0.3), "Eq. (42)"),
 }
