@@ -26,11 +26,12 @@ from comparisons.campaign import CampaignSpec, Source
 
 
 def timed_chunk(task: campaign.ChunkTask) -> list[dict[str, Any]]:
-    """evaluate_chunk, each row carrying the chunk's work seconds measured in the worker."""
-    start = time.perf_counter()
+    """evaluate_chunk, each row carrying the chunk's wall and CPU seconds in the worker (CPU
+    well below wall means the worker waited for a core: other load on the machine)."""
+    start, cpu = time.perf_counter(), time.process_time()
     rows = campaign.evaluate_chunk(task)
-    seconds = time.perf_counter() - start
-    return [{**r, "chunk_seconds": seconds} for r in rows]
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+    return [{**r, "chunk_seconds": seconds, "chunk_cpu_seconds": cpu} for r in rows]
 
 
 def spec(n: int, name: str = "bench") -> CampaignSpec:
@@ -40,7 +41,8 @@ def spec(n: int, name: str = "bench") -> CampaignSpec:
 
 def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, float]:
     """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
-    seconds and summed oracle seconds (per scenario, as the oracle adapter measured them)."""
+    seconds (wall and CPU, in the workers) and summed oracle seconds (per scenario, as the
+    oracle adapter measured them)."""
     sp = spec(n)
     scenarios = campaign.build_scenarios(sp)
     with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
@@ -51,7 +53,8 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
     if not complete or len(rows) != n:
         raise RuntimeError(f"campaign incomplete: {len(rows)} rows of {n}")
     work = sum({r["chunk"]: r["chunk_seconds"] for r in rows}.values())
-    return {"n": n, "wall_s": wall, "work_s": work,
+    cpu = sum({r["chunk"]: r["chunk_cpu_seconds"] for r in rows}.values())
+    return {"n": n, "wall_s": wall, "work_s": work, "work_cpu_s": cpu,
             "oracle_s": sum(r["truth_seconds"] for r in rows), "rows": rows}
 
 

@@ -22,7 +22,16 @@ import time
 
 import numpy as np
 from bench_basilisk import random_problems
-from common import best_of, edge_seconds, in_child, linear_fit, peak_rss_mb, self_seconds
+from common import (
+    best_of,
+    edge_seconds,
+    in_child,
+    linear_fit,
+    package_seconds,
+    peak_rss_mb,
+    self_seconds,
+    top_functions,
+)
 
 import analytic as an
 from analytic.alignment import align_frame
@@ -127,9 +136,10 @@ STAGES = {
 }
 
 
-def analytic_profile(n: int) -> dict[str, float]:
+def analytic_profile(n: int) -> tuple[dict[str, float], list[tuple[str, float]]]:
     """Seconds per stage of analytic.reference on n target-1 scenarios (cProfile, the edges
-    from `reference` and `_solve` to their callees, plus their own numpy work)."""
+    from `reference` and `_solve` to their callees, plus their own numpy work), and the
+    functions with the most own time."""
     BN, reqs = analytic_problem(tiled(basilisk_scenarios(DISTINCT), n))
     an.reference(BN, reqs)
     prof = cProfile.Profile()
@@ -145,7 +155,7 @@ def analytic_profile(n: int) -> dict[str, float]:
     out["other callees"] = sum(v for (_f, name), v in edges.items() if name not in named)
     out["own numpy lines of reference/_solve"] = self_seconds(stats, parents)
     out["total (profiled)"] = total
-    return out
+    return out, top_functions(stats, 12)
 
 
 # --- oracle -----------------------------------------------------------------------------------
@@ -185,51 +195,104 @@ def oracle_problems(k: int, m: int, seed: int = 0) -> list:
     return out
 
 
-def verdict_problems(m: int, seed: int = 0) -> list:
-    """The oracle problems of m campaign scenarios (align, power, keep-out: three levels)."""
+def verdict_scenarios(m: int, seed: int = 0) -> list:
+    """m campaign scenarios (comparisons.generators: align, power, keep-out: three levels)."""
     from comparisons.generators import random_scenarios
+
+    return random_scenarios(m, seed)
+
+
+def verdict_problems(scenarios: list) -> list:
+    """The oracle problems of these scenarios (through the harness's adapter)."""
     from comparisons.solvers.oracle import oracle_problem
 
-    return [oracle_problem(s) for s in random_scenarios(m, seed)]
+    return [oracle_problem(s) for s in scenarios]
 
 
-def bare_ipopt_seconds(problem: object, repeats: int) -> float:
-    """One IPOPT solve of the problem's second level (its power or cone violation with the
-    alignment held), from the aligned attitude nearest BN, on the already built solver."""
-    from oracle.solve import alignment_rows, effective_row
-
-    from oracle.attitude import aligned_quaternion
-    from oracle.nlp import solve_level
-
-    align, second = problem.requirements[:2]
-    q0 = aligned_quaternion(align.u_B, align.v_N, problem.BN)
-    rows, current = alignment_rows(align.u_B, align.v_N), effective_row(second)
-    solve_level(q0, rows, current)
-    return best_of(lambda: solve_level(q0, rows, current), repeats)
+_BARE: list = []
 
 
-def verdict_seconds(problems: list, repeats: int) -> dict:
-    """Best seconds of oracle.solve per problem, the bare IPOPT seconds of the same NLP, the
-    IPOPT runs spent and whether the verdict is certified."""
+def _cosine(q: object, u: object, v: object) -> object:
+    """u . C(q) v for the scalar-first quaternion q, C = (q0^2 - |e|^2) I + 2 e e^T - 2 q0 [e~]
+    (symbolic, CasADi)."""
+    import casadi as ca
+
+    q0, e = q[0], q[1:]
+    return ((q0**2 - ca.dot(e, e)) * ca.dot(u, v) + 2 * ca.dot(u, e) * ca.dot(e, v)
+            - 2 * q0 * ca.dot(u, ca.cross(e, v)))
+
+
+def _bare_solver() -> object:
+    """IPOPT on the second level of a problem, written here from scratch: x = (q, s), minimise
+    s with q.q = 1, the alignment u1 . C v1 = 1 in its regular form (p1 . C v1 = p2 . C v1 = 0,
+    u1 . C v1 >= 0, p1, p2 perpendicular to u1) and lo - s <= u2 . C v2 <= hi + s, s >= 0."""
+    import casadi as ca
+
+    if not _BARE:
+        x, p = ca.SX.sym("x", 5), ca.SX.sym("p", 18)
+        q, s = x[:4], x[4]
+        p1, p2, u1, v1, u2, v2 = (p[3 * i:3 * i + 3] for i in range(6))
+        c2 = _cosine(q, u2, v2)
+        g = ca.vertcat(ca.dot(q, q), _cosine(q, p1, v1), _cosine(q, p2, v1), _cosine(q, u1, v1),
+                       c2 + s, c2 - s)
+        opts = {"print_time": False, "error_on_fail": False,
+                "ipopt": {"print_level": 0, "sb": "yes", "tol": 1e-12, "acceptable_tol": 1e-9,
+                          "max_iter": 300,
+                          "bound_relax_factor": 0.0}}
+        _BARE.append(ca.nlpsol("bare_level", "ipopt", {"x": x, "p": p, "f": s, "g": g}, opts))
+    return _BARE[0]
+
+
+def bare_ipopt_seconds(scenario: object, repeats: int) -> tuple[float, bool]:
+    """(best seconds, success) of one bare IPOPT solve of the scenario's second level (power
+    or cone violation with the alignment held) from the aligned attitude nearest BN (Eq. 7,
+    from analytic), s started at the violation there plus 1e-3, on a solver built once."""
+    r1, r2 = scenario.requirements[:2]
+    u1, v1, u2, v2 = (np.asarray(x, dtype=float) for x in (r1.body_B, r1.inertial_N, r2.body_B,
+                                                           r2.inertial_N))
+    p1 = np.cross(u1, np.eye(3)[int(np.argmin(np.abs(u1)))])
+    p1 /= np.linalg.norm(p1)
+    lo, hi = {"power": (-r2.K, r2.K), "keep_in": (np.cos(r2.theta), np.inf),
+              "keep_out": (-np.inf, np.cos(r2.theta))}[r2.kind]
+    DN = align_frame(scenario.BN, u1, v1)
+    c0 = u2 @ DN @ v2
+    args = {"x0": np.append(an.frames.dcm_to_quat(DN), max(lo - c0, c0 - hi, 0.0) + 1e-3),
+            "p": np.concatenate([p1, np.cross(u1, p1), u1, v1, u2, v2]),
+            "lbx": [-np.inf] * 4 + [0.0], "ubx": [np.inf] * 5,
+            "lbg": [1.0, 0.0, 0.0, 0.0, lo, -np.inf], "ubg": [1.0, 0.0, 0.0, np.inf, np.inf, hi]}
+    solver = _bare_solver()
+    solver(**args)
+    success = bool(solver.stats()["success"])
+    return best_of(lambda: solver(**args), repeats), success
+
+
+def verdict_seconds(scenarios: list, repeats: int) -> dict:
+    """Per scenario: best seconds of oracle.solve, of the bare IPOPT solve of the same NLP
+    (and whether it succeeded), the oracle's IPOPT runs and certificate. `unit_s`, the unit
+    of target 4, is the median successful bare solve (a failed one runs to IPOPT's iteration
+    limit, which says nothing of the cost of a solve)."""
     import oracle
 
+    problems = verdict_problems(scenarios)
     oracle.solve(problems[0])  # builds the CasADi solvers and cvxpy problems of this process
     out = []
-    for p in problems:
+    for sc, p in zip(scenarios, problems, strict=True):
         solution = oracle.solve(p)
+        bare, success = bare_ipopt_seconds(sc, max(3, repeats))
         out.append({"verdict_s": best_of(lambda p=p: oracle.solve(p), repeats),
-                    "bare_s": bare_ipopt_seconds(p, max(3, repeats)),
+                    "bare_s": bare, "bare_success": success,
                     "solves": solution.solves, "certified": bool(solution.certified)})
-    return {"problems": out, "verdict_s": sum(r["verdict_s"] for r in out),
-            "bare_s": sum(r["bare_s"] for r in out)}
+    return {"problems": out, "verdict_s": float(np.mean([r["verdict_s"] for r in out])),
+            "unit_s": float(np.median([r["bare_s"] for r in out if r["bare_success"]]
+                                      or [r["bare_s"] for r in out]))}
 
 
-def requirement_growth(counts: list[int], m: int) -> list[dict]:
-    """Mean seconds of oracle.solve on m problems of k requirements, k in counts, and the mean
-    IPOPT runs, with one bare IPOPT solve of the same run as the unit."""
+def requirement_growth(counts: list[int], m: int, unit_s: float) -> list[dict]:
+    """Mean seconds of oracle.solve on m problems of k requirements, k in counts, the mean
+    IPOPT runs and certified fraction; unit_s (a bare IPOPT solve of this run) is kept with
+    each row."""
     import oracle
 
-    unit = bare_ipopt_seconds(verdict_problems(1)[0], 5)
     rows = []
     for k in counts:
         problems = oracle_problems(k, m)
@@ -237,15 +300,18 @@ def requirement_growth(counts: list[int], m: int) -> list[dict]:
         start = time.perf_counter()
         solutions = [oracle.solve(p) for p in problems]
         seconds = (time.perf_counter() - start) / m
-        rows.append({"k": k, "seconds": seconds, "bare_s": unit,
+        rows.append({"k": k, "seconds": seconds, "bare_s": unit_s,
                      "solves": float(np.mean([s.solves for s in solutions])),
                      "certified": float(np.mean([s.certified for s in solutions]))})
     return rows
 
 
 def oracle_profile(problems: list) -> dict[str, float]:
-    """Where the time of oracle.solve goes on these problems (warm process): IPOPT (the CasADi
-    solver calls), cvxpy (canonicalisation and the conic solvers' own time) and Python glue."""
+    """Where the time of oracle.solve goes on these problems (warm process), per verdict:
+    IPOPT (calls from oracle/ into CasADi), cvxpy (calls from oracle/ into cvxpy:
+    canonicalisation, parameter updates, result inversion, and the conic solvers' own
+    `solve_via_data`), Python glue (the rest); the IPOPT runs (the oracle's count) and the
+    calls from oracle/ into CasADi and cvxpy."""
     import oracle
 
     oracle.solve(problems[0])
@@ -254,19 +320,19 @@ def oracle_profile(problems: list) -> dict[str, float]:
     solutions = [prof.runcall(oracle.solve, p) for p in problems]
     total = time.perf_counter() - start
     stats = pstats.Stats(prof).stats
-    ipopt = edge_seconds(stats, [("nlp.py", "solve_level")]).get(("casadi.py", "__call__"), 0.0)
-    cvxpy = edge_seconds(stats, [("bound.py", "_solve")]).get(("problem.py", "solve"), 0.0)
+    home = os.path.dirname(oracle.__file__) + os.sep
+    n_casadi, ipopt = package_seconds(stats, f"{os.sep}casadi{os.sep}", home)
+    n_cvxpy, cvxpy = package_seconds(stats, f"{os.sep}cvxpy{os.sep}", home)
     conic = sum(v[3] for (f, _l, name), v in stats.items()
                 if name == "solve_via_data" and "conic_solvers" in f)
-    relaxations = sum(v[1] for (f, _l, name), v in stats.items()
-                      if name == "_solve" and f.endswith(os.path.join("oracle", "bound.py")))
     m = len(problems)
     return {"verdicts": m, "seconds_per_verdict": total / m,
             "ipopt_s": ipopt / m, "cvxpy_s": cvxpy / m, "conic_solver_s": conic / m,
-            "cvxpy_canonicalisation_s": (cvxpy - conic) / m,
+            "cvxpy_overhead_s": (cvxpy - conic) / m,
             "glue_s": (total - ipopt - cvxpy) / m,
             "ipopt_solves": float(np.mean([s.solves for s in solutions])),
-            "relaxations": relaxations / m}
+            "casadi_calls": n_casadi / m, "cvxpy_calls": n_cvxpy / m,
+            "top": top_functions(stats, 12)}
 
 
 def main(argv: list[str]) -> int:
@@ -277,12 +343,16 @@ def main(argv: list[str]) -> int:
         print(f"n = {r['n']:>10,}  {r['seconds']:9.4f} s  {r['n'] / r['seconds']:12,.0f} /s  "
               f"peak RSS {r['peak_rss_mb']:8.1f} MB")
     print(f"fit: {growth['fixed_s'] * 1e3:.3f} ms + {growth['per_scenario_s'] * 1e6:.3f} us/n")
-    for stage, s in analytic_profile(20_000 if quick else 200_000).items():
+    stages, top = analytic_profile(20_000 if quick else 200_000)
+    for stage, s in [*stages.items(), *top]:
         print(f"{stage:60s} {s:8.4f} s")
-    for r in requirement_growth([1, 2, 3, 4, 5, 6], 2 if quick else 6):
+    verdicts = verdict_seconds(verdict_scenarios(3 if quick else 10), 1 if quick else 3)
+    print(f"verdict {verdicts['verdict_s'] * 1e3:.1f} ms = "
+          f"{verdicts['verdict_s'] / verdicts['unit_s']:.1f} median bare IPOPT solves")
+    for r in requirement_growth([1, 2, 3, 4, 5, 6], 2 if quick else 6, verdicts["unit_s"]):
         print(f"k = {r['k']}  {r['seconds']:.3f} s = {r['seconds'] / r['bare_s']:.1f} bare "
               f"IPOPT solves; {r['solves']:.1f} IPOPT runs, certified {r['certified']:.0%}")
-    print(oracle_profile(verdict_problems(3 if quick else 10)))
+    print(oracle_profile(verdict_problems(verdict_scenarios(3 if quick else 10))))
     return 0 if math.isfinite(growth["per_scenario_s"]) else 1
 
 

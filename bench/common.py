@@ -79,6 +79,27 @@ def edge_seconds(stats: dict, parents: Iterable[tuple[str, str]]
     return out
 
 
+def package_seconds(stats: dict, inside: str, caller: str) -> tuple[int, float]:
+    """(calls, seconds) of the calls from code whose file path contains `caller` (e.g. the
+    oracle package's folder) into code whose file path contains `inside` (e.g. "/casadi/"):
+    the time spent in a library on behalf of that code."""
+    calls, seconds = 0, 0.0
+    for (file, _line, _name), (*_, callers) in stats.items():
+        if inside not in file:
+            continue
+        for (pfile, _pl, _pn), edge in callers.items():
+            if caller in pfile and inside not in pfile:
+                calls, seconds = calls + edge[1], seconds + edge[3]
+    return calls, seconds
+
+
+def top_functions(stats: dict, k: int) -> list[tuple[str, float]]:
+    """The k functions with the most own time: ("file:function", seconds)."""
+    own = sorted(((v[2], f"{Path(f).name}:{name}") for (f, _l, name), v in stats.items()),
+                 reverse=True)
+    return [(name, seconds) for seconds, name in own[:k]]
+
+
 def self_seconds(stats: dict, functions: Iterable[tuple[str, str]]) -> float:
     """Own time (excluding callees) of (file name, function name) `functions`: the numpy work
     written inline there."""

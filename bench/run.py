@@ -63,21 +63,23 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
 
 def oracle_rows(size: dict, out: dict) -> list[Row]:
     """Targets 3 (oracle growth) and 4 (verdict against bare IPOPT solves)."""
-    growth = bench_scaling.requirement_growth([1, 2, 3, 4, 5, 6], size["growth_m"])
-    verdicts = bench_scaling.verdict_seconds(bench_scaling.verdict_problems(size["verdicts"]),
+    verdicts = bench_scaling.verdict_seconds(bench_scaling.verdict_scenarios(size["verdicts"]),
                                              size["repeats"] + 1)
+    growth = bench_scaling.requirement_growth([1, 2, 3, 4, 5, 6], size["growth_m"],
+                                              verdicts["unit_s"])
     out.update(oracle_growth=growth, verdicts=verdicts)
     rows = [Row(f"3. oracle, {g['k']} requirement(s) ({g['solves']:.1f} IPOPT runs)",
-                g["seconds"] * 1e3, "ms", g["bare_s"] * 1e3, "ms bare IPOPT",
+                g["seconds"] * 1e3, "ms", g["bare_s"] * 1e3, "ms median bare IPOPT",
                 g["seconds"] / g["bare_s"]) for g in growth]
     probs = verdicts["problems"]
     m = len(probs)
     certified = sum(p["certified"] for p in probs)
+    failed = sum(not p["bare_success"] for p in probs)
     rows.append(Row(f"4. 3-level verdict, mean of {m} ({certified} certified, "
                     f"{sum(p['solves'] for p in probs) / m:.1f} IPOPT runs)",
-                    verdicts["verdict_s"] / m * 1e3, "ms", verdicts["bare_s"] / m * 1e3,
-                    "ms bare IPOPT", verdicts["verdict_s"] / verdicts["bare_s"],
-                    TARGETS["verdict_bare"], "<="))
+                    verdicts["verdict_s"] * 1e3, "ms", verdicts["unit_s"] * 1e3,
+                    f"ms median bare IPOPT ({failed} of {m} bare runs failed)",
+                    verdicts["verdict_s"] / verdicts["unit_s"], TARGETS["verdict_bare"], "<="))
     return rows
 
 
@@ -112,19 +114,25 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
 
 def profiles(size: dict, out: dict) -> str:
     """The analytic batch by stage and the oracle verdict by component, as text."""
-    stages = bench_scaling.analytic_profile(size["profile_batch"])
-    verdict = bench_scaling.oracle_profile(bench_scaling.verdict_problems(size["verdicts"]))
-    out.update(analytic_profile=stages, oracle_profile=verdict)
+    stages, top = bench_scaling.analytic_profile(size["profile_batch"])
+    verdict = bench_scaling.oracle_profile(
+        bench_scaling.verdict_problems(bench_scaling.verdict_scenarios(size["verdicts"])))
+    out.update(analytic_profile=stages, analytic_top=top, oracle_profile=verdict)
     total = stages["total (profiled)"]
     lines = [f"analytic.reference on {size['profile_batch']:,} scenarios (cProfile):"]
     lines += [f"  {k:62s} {v:8.4f} s {v / total:6.1%}" for k, v in stages.items()]
+    lines.append("  functions with the most own time:")
+    lines += [f"    {k:60s} {v:8.4f} s {v / total:6.1%}" for k, v in top]
     per = verdict["seconds_per_verdict"]
     lines.append(f"oracle.solve, mean of {verdict['verdicts']} three-level verdicts (cProfile):")
-    for key in ("seconds_per_verdict", "ipopt_s", "cvxpy_s", "cvxpy_canonicalisation_s",
+    for key in ("seconds_per_verdict", "ipopt_s", "cvxpy_s", "cvxpy_overhead_s",
                 "conic_solver_s", "glue_s"):
         lines.append(f"  {key:62s} {verdict[key] * 1e3:8.2f} ms {verdict[key] / per:6.1%}")
-    lines.append(f"  {'IPOPT runs / conic relaxations per verdict':62s} "
-                 f"{verdict['ipopt_solves']:.1f} / {verdict['relaxations']:.1f}")
+    lines.append(f"  {'IPOPT runs (oracle count) / calls into CasADi / into cvxpy':62s} "
+                 f"{verdict['ipopt_solves']:.1f} / {verdict['casadi_calls']:.1f} / "
+                 f"{verdict['cvxpy_calls']:.1f}")
+    lines.append("  functions with the most own time:")
+    lines += [f"    {k:60s} {v * 1e3 / verdict['verdicts']:8.2f} ms" for k, v in verdict["top"]]
     return "\n".join(lines)
 
 
