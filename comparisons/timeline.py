@@ -36,8 +36,9 @@ inside an arc, the continuity policy itself (omega . h1 = 0: the minimal rotatio
 tangency (split, merge) that system is singular (the rate is unbounded, square-root
 behaviour); there the rate is the order-4 finite difference and `rate_exact` is False.
 Finite differences (`fd_omega`) re-solve the analytic reference at t + j h with BN = RN[k]
-(so the same branch) and use the central stencils of order 2 (j = +-1) or 4 (j = +-1, +-2) on
-the DCM. The acceleration `domega_RN_N` is the order-4 central difference of the exact rate.
+and the same active condition (`locked_reference`: same branch, same arc end) and use the
+central stencils of order 2 (j = +-1) or 4 (j = +-1, +-2) on the DCM. The acceleration
+`domega_RN_N` is the order-4 central difference of the exact rate.
 """
 
 from __future__ import annotations
@@ -89,6 +90,8 @@ STENCILS = {2: ((-1, -0.5), (1, 0.5)),
 
 _KIND_CLASS = {"align": analytic.Align, "power": analytic.Power, "keep_in": analytic.KeepIn,
                "keep_out": analytic.KeepOut}
+SUN_ALONG_AXIS_FLAG = 1
+"""analytic's array flag for the Sun along the drive axis (alpha undefined, held)."""
 ACTIVE_END_TOL = 1e-8
 """psi (rad) of the chosen attitude within this of an arc end: that end fixes it."""
 ACTIVE = ("free", "boundary", "extremum")
@@ -834,7 +837,7 @@ def _array_policy(ref2: Any, alpha0: float) -> np.ndarray:
     out = np.empty(len(centre))
     prev = alpha0
     for k in range(len(centre)):
-        if ref2.array_flag[k] == 1:
+        if ref2.array_flag[k] == SUN_ALONG_AXIS_FLAG:
             out[k] = prev
         else:
             cands = np.array([centre[k] + eps[k], centre[k] - eps[k]])

@@ -401,6 +401,9 @@ def test_sun_across_the_drive_axis_holds_then_flips_the_array():
     tl = T.sampled_timeline("along", _base(reqs, array=ArrayGeometry((1.0, 0.0, 0.0), 0.5)),
                             t, s_N=s)
     ref = T.analytic_timeline(tl)
+    from analytic.array import ArrayFlag
+
+    assert T.SUN_ALONG_AXIS_FLAG == ArrayFlag.SUN_ALONG_AXIS
     assert np.all(np.isfinite(ref.alpha)) and ref.alpha[10] == ref.alpha[9]
     flips = [e for e in ref.events if e.kind == "array_jump"]
     assert [e.step for e in flips] == [11] and abs(flips[0].value - math.pi) < 1e-9
