@@ -299,7 +299,7 @@ def test_array_angle_is_the_signed_eq39_40_angle_nearest_the_current_one(
     b_R = unit(s_R - (a @ s_R) * a)  # Eq. (39)
     alpha = math.atan2(np.cross(b, b_R) @ a, b @ b_R)  # Eq. (40) with the sign about a
     wrapped = math.remainder(sol.alpha - alpha, 2 * math.pi)
-    assert abs(wrapped) < 1e-9
+    assert abs(wrapped) < 3e-8  # the module's arccos flattens angles within 1.5e-8 of 0 or pi (B12)
     assert abs(sol.alpha - current) <= math.pi + 1e-9
     normal = math.cos(sol.alpha) * b + math.sin(sol.alpha) * np.cross(a, b)
     assert normal @ s_R == pytest.approx(math.sqrt(1.0 - (a @ s_R) ** 2), abs=1e-9)
