@@ -91,12 +91,6 @@ class ArcSet:
         return self.start.shape[:-1]
 
     @classmethod
-    def from_intervals(cls, start: np.ndarray, stop: np.ndarray, valid: np.ndarray) -> ArcSet:
-        """From intervals (..., k) with -pi <= start <= stop <= pi where valid."""
-        start, stop, valid = np.broadcast_arrays(start, stop, np.asarray(valid, bool))
-        return _normalise(start, stop, valid)
-
-    @classmethod
     def from_arcs(cls, lo: np.ndarray, length: np.ndarray, valid: np.ndarray) -> ArcSet:
         """From arcs [lo, lo + length] (..., j), any lo (rad), length clipped to [0, 2 pi]."""
         return _normalise(*_cut(lo, length, valid))

@@ -78,8 +78,12 @@ def test_alg1_a_zero_loses_the_root_at_pi():
     BN, reqs, _ = load("alg1-a-zero-lost-root")
     A, B, C = coefficients(BN, reqs, 1)
     assert (A, B, C) == (0.0, 2.0, 0.0)
-    (psi_printed,) = published.optimal_pra(A, B, C)
+    candidates = published.optimal_pra(A, B, C)
+    assert len(candidates) == 1  # the root at psi = pi is lost
     h1 = unit(reqs[0].u_B)
+    # Section 3's choice among the candidates, g = h2 . RN (-s) >= cos(pi - theta)
+    g = [-unit(reqs[2].u_B) @ prv_scipy(h1, p) @ unit(reqs[2].v_N) for p in candidates]
+    psi_printed = published.section3_choice(candidates, g, -math.cos(reqs[2].theta))
     c_keep = unit(reqs[2].u_B) @ prv_scipy(h1, psi_printed) @ unit(reqs[2].v_N)
     assert c_keep == pytest.approx(1.0)  # printed: panel faces the Sun, keep-out violated
     ref = an.reference(BN, reqs)
