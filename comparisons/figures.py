@@ -129,20 +129,22 @@ def plot_psi_against_K(
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
     width = 1.05 * (K[1] - K[0]) if len(K) > 1 else 0.01
-    for k, arc_list in zip(K, arcs, strict=True):
-        for lo, hi in arc_segments(arc_list):
-            if hi - lo < 1e-3:
-                ax.plot([k], [lo], ".", color="tab:green", ms=2)
-            else:
-                ax.bar(k, hi - lo, bottom=lo, width=width, color="tab:green", alpha=0.5,
-                       linewidth=0)
+    pieces = [(k, lo, hi) for k, arc_list in zip(K, arcs, strict=True)
+              for lo, hi in arc_segments(arc_list)]
+    bars = [(k, lo, hi) for k, lo, hi in pieces if hi - lo >= 1e-3]
+    dots = [(k, lo) for k, lo, hi in pieces if hi - lo < 1e-3]
+    if bars:
+        k, lo, hi = (np.array(x) for x in zip(*bars, strict=True))
+        ax.bar(k, hi - lo, bottom=lo, width=width, color="tab:green", alpha=0.5, linewidth=0)
+    if dots:
+        ax.plot(*zip(*dots, strict=True), ".", color="tab:green", ms=2)
     xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
     ys = [math.remainder(p, 2 * math.pi) for b in boundaries_oracle for p in b]
     ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)")
     for j, (name, value) in enumerate(critical.items()):
         if 0.0 <= value <= 1.0:
             ax.axvline(value, color="tab:red", ls="--", lw=1)
-            ax.text(value, math.pi * (1.03 + 0.07 * j), f"{name} = {value:.3f}",
+            ax.text(value, math.pi * (1.03 + 0.07 * j), f"{name} = {value:.4f}",
                     color="tab:red", ha="right", fontsize=8)
     handles, _ = ax.get_legend_handles_labels()
     handles.append(Patch(color="tab:green", alpha=0.5, label="analytic Psi (power_space)"))
