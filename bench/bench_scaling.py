@@ -24,12 +24,10 @@ import numpy as np
 from bench_basilisk import random_problems
 from common import (
     best_of,
-    edge_seconds,
     in_child,
     linear_fit,
     package_seconds,
     peak_rss_mb,
-    self_seconds,
     top_functions,
 )
 
@@ -112,13 +110,25 @@ def child_spaces(n: int, repeats: int) -> dict[str, float]:
     return {"n": n, "seconds": seconds, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
 
 
+def _available_mb() -> float:
+    with open("/proc/meminfo") as fh:
+        info = dict(line.split(":", 1) for line in fh)
+    return int(info["MemAvailable"].split()[0]) / 1024.0
+
+
 def batch_growth(sizes: list[int]) -> dict:
-    """analytic.reference seconds against batch size (one child per size) and the line fit
-    seconds = fixed + per_scenario * n."""
-    runs = [in_child("bench_scaling", "child_reference", n, 3 if n <= 100_000 else 1)
-            for n in sizes]
+    """analytic.reference seconds against batch size (one child per size, ascending) and the
+    line fit seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
+    linearly from the previous one, exceeds half the memory available now is skipped (the
+    machine is shared) and listed in `skipped`."""
+    runs, skipped = [], []
+    for n in sorted(sizes):
+        if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.5 * _available_mb():
+            skipped.append(n)
+            continue
+        runs.append(in_child("bench_scaling", "child_reference", n, 3 if n <= 100_000 else 1))
     fixed, per = linear_fit([r["n"] for r in runs], [r["seconds"] for r in runs])
-    return {"runs": runs, "fixed_s": fixed, "per_scenario_s": per}
+    return {"runs": runs, "skipped": skipped, "fixed_s": fixed, "per_scenario_s": per}
 
 
 STAGES = {
@@ -137,9 +147,13 @@ STAGES = {
 
 
 def analytic_profile(n: int) -> tuple[dict[str, float], list[tuple[str, float]]]:
-    """Seconds per stage of analytic.reference on n target-1 scenarios (cProfile, the edges
-    from `reference` and `_solve` to their callees, plus their own numpy work), and the
-    functions with the most own time."""
+    """Seconds per stage of analytic.reference on n target-1 scenarios, and the functions with
+    the most own time (cProfile).
+
+    The functions of analytic/reference.py that are not stages themselves (reference, _solve,
+    the chunk loop) are orchestrators: each call they make is counted, by its cumulative time,
+    in the stage of the callee (STAGES, by name; "other callees" otherwise), and their own
+    time (numpy written inline) in a row of its own. Nothing is counted twice."""
     BN, reqs = analytic_problem(tiled(basilisk_scenarios(DISTINCT), n))
     an.reference(BN, reqs)
     prof = cProfile.Profile()
@@ -147,13 +161,16 @@ def analytic_profile(n: int) -> tuple[dict[str, float], list[tuple[str, float]]]
     prof.runcall(an.reference, BN, reqs)
     total = time.perf_counter() - start
     stats = pstats.Stats(prof).stats
-    parents = (("reference.py", "reference"), ("reference.py", "_solve"))
-    edges = {k: v for k, v in edge_seconds(stats, parents).items() if k[1] != "_solve"}
-    out = {stage: sum(v for (_f, name), v in edges.items() if name in names)
-           for stage, names in STAGES.items()}
-    named = {name for names in STAGES.values() for name in names}
-    out["other callees"] = sum(v for (_f, name), v in edges.items() if name not in named)
-    out["own numpy lines of reference/_solve"] = self_seconds(stats, parents)
+    stage_of = {name: stage for stage, names in STAGES.items() for name in names}
+    here = os.path.join("analytic", "reference.py")
+    out = dict.fromkeys([*STAGES, "other callees", "own numpy lines of reference.py"], 0.0)
+    for (file, _line, name), (_cc, _nc, own, _ct, callers) in stats.items():
+        if file.endswith(here) and name not in stage_of:
+            out["own numpy lines of reference.py"] += own
+            continue
+        for (pfile, _pl, pname), edge in callers.items():
+            if pfile.endswith(here) and pname not in stage_of:
+                out[stage_of.get(name, "other callees")] += edge[3]
     out["total (profiled)"] = total
     return out, top_functions(stats, 12)
 

@@ -25,7 +25,7 @@ from common import Row, in_child, table
 FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
         "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 2}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
-         "verdicts": 4, "campaign": 64, "profile_batch": 50_000, "repeats": 1}
+         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 1}
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
@@ -52,7 +52,9 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
             TARGETS["peak_mb"], "<=", "value"),
         Row(f"2. spaces (Alg. 2, 3, intersection, Eq. 38), {n:,}", n / spaces["seconds"], "/s",
             None, "", None, TARGETS["spaces_rate"], ">=", "value"),
-        Row(f"3. batch {min(per_n):,}..{n_max:,}: fixed overhead (line fit)",
+        Row(f"3. batch {min(per_n):,}..{n_max:,}"
+            + (f" ({', '.join(f'{k:,}' for k in growth['skipped'])} skipped: memory)"
+               if growth["skipped"] else "") + ": fixed overhead (line fit)",
             growth["fixed_s"] * 1e3, "ms"),
         Row("3. per-scenario cost (line fit)", growth["per_scenario_s"] * 1e6, "us"),
         Row(f"3. linearity: cost per scenario at {n_max:,} / at 100,000", per_n[n_max] * 1e6,
@@ -96,11 +98,16 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     out.update(campaign={k: {x: y for x, y in r.items() if x != "rows"}
                          for k, r in (("one", one), ("two", two), ("dask", dask))},
                runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
+    def share(r: dict) -> str:
+        return f"workers had {r['work_cpu_s'] / r['work_s']:.0%} of a core"
+
     return [
-        Row(f"5. campaign {n} scenarios, 2 local workers", two["wall_s"], "s", one["wall_s"],
-            "s 1 worker", one["wall_s"] / two["wall_s"], TARGETS["workers"], ">="),
-        Row(f"5. campaign {n} scenarios, Dask local:2", dask["wall_s"], "s", one["wall_s"],
-            "s 1 worker", one["wall_s"] / dask["wall_s"], TARGETS["workers"], ">="),
+        Row(f"5. campaign {n} scenarios, 2 local workers ({share(two)}; 1 worker: {share(one)})",
+            two["wall_s"], "s", one["wall_s"], "s 1 worker", one["wall_s"] / two["wall_s"],
+            TARGETS["workers"], ">="),
+        Row(f"5. campaign {n} scenarios, Dask local:2 ({share(dask)})", dask["wall_s"], "s",
+            one["wall_s"], "s 1 worker", one["wall_s"] / dask["wall_s"], TARGETS["workers"],
+            ">="),
         Row("5. runner overhead per scenario (chunks, pickling, files)", runner * 1e6, "us",
             oracle_per * 1e3, "ms oracle/scenario", runner / oracle_per, TARGETS["runner"],
             "<="),
