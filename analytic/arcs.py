@@ -135,6 +135,15 @@ class ArcSet:
         return sorted((float(a), float(a + b)) for a, b, v in zip(lo, length, valid, strict=True)
                       if v)
 
+    def is_circle(self) -> bool:
+        """Whether every scenario's set is the whole circle (as built by `circle`)."""
+        return bool(np.all(self.valid[..., 0]) and np.all(self.start[..., 0] == -PI)
+                    and np.all(self.stop[..., 0] == PI))
+
+    def compact(self) -> ArcSet:
+        """The same sets with invalid intervals dropped and the capacity trimmed."""
+        return _compact(self.start, self.stop, self.valid)
+
     def is_empty(self) -> np.ndarray:
         """Mask (...) of scenarios whose set is empty."""
         return ~self.valid.any(axis=-1)

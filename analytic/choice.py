@@ -50,7 +50,8 @@ def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.nda
     conflicting scenarios are solved as a subset).
     """
     flat = 2.0 * r <= VIOLATION_TIE
-    T = S.intersection(band(m, r, psi0, lo, hi, raw=True))
+    B = band(m, r, psi0, lo, hi, raw=True)
+    T = B.compact() if S.is_circle() else S.intersection(B)
     empty = T.is_empty()
     conflict = np.where(flat, violation(m, lo, hi) > VIOLATION_TIE, empty)
     T = T.where(~flat, S)
