@@ -26,23 +26,24 @@ class Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_INPUT)
 
 
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
+def _int_at_least(text: str, low: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    if value < low:
+        raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {value}")
     return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    return _int_at_least(text, 1)
 
 
 def count(text: str) -> int:
     """argparse type: an integer >= 0."""
-    value = int(text) if text.lstrip("-").isdigit() else -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
+    return _int_at_least(text, 0)
 
 
 def add_execution(p: argparse.ArgumentParser, resumable: bool = True) -> None:
@@ -240,7 +241,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     import json
 
     from comparisons import scenario
-    from comparisons.campaign import solve_safely
+    from comparisons.campaign import sanitise, solve_safely
 
     sc = scenario.load(args.file) if args.file is not None else scenario.default_scenario()
     (solution,) = solve_safely("analytic", [sc])
@@ -248,7 +249,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         sys.stderr.write(f"xcheck solve: {sc.name}: analytic solver {solution.status}: "
                          f"{solution.message}\n")
         return EXIT_INPUT if solution.status == "unsupported" else EXIT_DISAGREE
-    data = describe(sc, solution)
+    data = sanitise(describe(sc, solution))
     print(json.dumps(data, indent=2) if args.json else format_reference(data))
     return EXIT_OK
 
@@ -418,6 +419,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         sys.stderr.write(f"xcheck {args.command}: error: {exc}\n")
         return EXIT_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write(f"xcheck {args.command}: interrupted (a campaign resumes when the same "
+                         "command runs again)\n")
+        return 130
 
 
 if __name__ == "__main__":
