@@ -122,3 +122,56 @@ def test_report_embeds_figures_with_captions_and_numbers(tmp_path):
     assert "![figure5](figures/figure5.png)" in text
     assert "K1- = 0.454" in text  # the caption
     assert "| max_hausdorff_rad | 1.5e-14 |" in text and "K_oracle" not in text
+
+
+# --- priority experiments (the tables and plots of comparisons.experiment) ----------------------
+
+
+def test_reorder_permutes_and_labels_follow():
+    from comparisons import experiment, generators
+
+    sc = generators.random_scenarios(1, seed=4, order=("align", "keep_out", "power", "keep_out"))[0]
+    assert experiment.requirement_labels(sc) == ["align", "keep_out", "power", "keep_out#2"]
+    orders = experiment.all_orders(sc)
+    assert len(orders) == 24 and orders[0] == (0, 1, 2, 3)
+    moved = experiment.reorder(sc, (2, 0, 3, 1))
+    assert moved.requirements == tuple(sc.requirements[i] for i in (2, 0, 3, 1))
+    assert experiment.order_label(experiment.requirement_labels(sc), (2, 0, 3, 1)) == (
+        "power > align > keep_out#2 > keep_out")
+
+
+def test_experiment_input_errors():
+    from comparisons import experiment, generators
+    from comparisons.errors import InputError
+
+    sc = generators.random_scenarios(1, seed=4)[0]
+    with pytest.raises(InputError) as err:
+        experiment.reorder(sc, (0, 0, 1))
+    assert err.value.field == "order"
+    other = generators.random_scenarios(1, seed=4, order=("align", "power"))[0]
+    with pytest.raises(InputError) as err:
+        experiment.run_experiment([sc, other], workers=0)
+    assert err.value.field == "scenarios"
+    with pytest.raises(InputError):
+        experiment.run_experiment([], workers=0)
+
+
+def test_experiment_table_counts_what_holds():
+    from comparisons import experiment
+
+    result = {
+        "labels": ["align", "keep_out"],
+        "solver": "x",
+        "orders": [{"order": [0, 1], "label": "align > keep_out", "rows": [
+            {"scenario": "a", "status": "ok", "holds": [True, False], "margins": [0.0, -0.2],
+             "incidence_rad": None, "alignment_rad": 0.0},
+            {"scenario": "b", "status": "ok", "holds": [True, True], "margins": [0.0, 0.4],
+             "incidence_rad": None, "alignment_rad": 0.0},
+            {"scenario": "c", "status": "failed"},
+        ]}],
+    }
+    (line,) = experiment.tabulate(result)
+    assert line["solved"] == 2 and line["scenarios"] == 3
+    assert line["holds:align"] == 1.0 and line["holds:keep_out"] == 0.5
+    assert line["keep_margin_rad.p50"] == pytest.approx(0.1)
+    assert math.isnan(line["incidence_rad.p50"])
