@@ -115,6 +115,11 @@ def run_experiment(
     }
 
 
+def _keep_margin(row: dict[str, Any], keep: Sequence[int]) -> float | None:
+    """The smallest margin (rad) over the keep-in/out requirements of a solved row."""
+    return min(row["margins"][i] for i in keep) if keep else None
+
+
 def _spread(values: Sequence[float | None]) -> dict[str, float]:
     finite = [v for v in values if v is not None and math.isfinite(v)]
     if not finite:
@@ -138,8 +143,7 @@ def tabulate(result: dict[str, Any]) -> list[dict[str, Any]]:
             )
         for name, values in (
             ("incidence_rad", [r["incidence_rad"] for r in solved]),
-            ("keep_margin_rad", [min(r["margins"][i] for i in keep) for r in solved]
-             if keep else []),
+            ("keep_margin_rad", [_keep_margin(r, keep) for r in solved]),
             ("alignment_rad", [r["alignment_rad"] for r in solved]),
         ):
             for p, v in _spread(values).items():
@@ -169,7 +173,7 @@ def plot(result: dict[str, Any], path: Path) -> Path:
     keep = [i for i, lab in enumerate(labels) if lab.startswith("keep")]
     series = {
         "Sun incidence (deg)": lambda r: r["incidence_rad"],
-        "worst keep margin (deg)": lambda r: min(r["margins"][i] for i in keep) if keep else None,
+        "worst keep margin (deg)": lambda r: _keep_margin(r, keep),
         "alignment error (deg)": lambda r: r["alignment_rad"],
     }
     for ax, (title, get) in zip(axes[1:], series.items(), strict=True):
