@@ -7,7 +7,8 @@ Speed: for N seeded align-power-keep_out problems, times `oracle.solve` (every l
 convex bound, multistart where uncertified, the tie-break) and, as the baseline measured in
 the same run, one bare IPOPT solve of the same NLP: the keep-out level with the alignment and
 the power requirement held, from the current attitude. Prints both and their ratio (issue 3
-target: at most 6), overall and per problem (median, 90th percentile).
+target: at most 6), overall and per problem (median, 90th percentile); each time is the best
+of three runs, to damp the noise of a shared machine.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ def speed(n: int) -> None:
     solve(problems[0])  # build the cached IPOPT and conic problems first
     bare_solve(problems[0])
     bare = np.array([timed(bare_solve, p, 3) for p in problems])
-    verdict = np.array([timed(solve, p, 1) for p in problems])
+    verdict = np.array([timed(solve, p, 3) for p in problems])
     certified = sum(solve(p).certified for p in problems[: min(n, 50)])
     ratio = verdict / bare
     print(f"{n} align-power-keep_out problems")

@@ -24,9 +24,9 @@ rotation of [BN] that aligns, by quaternion composition) and the relaxation is r
 its plane of quaternions. After the last requirement the tie-break level maximises
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
-Multistart: the warm starts (the previous level's optima, or q_BN) first, then the attitude
-recovered from a rank-one relaxation, and the deterministic super-Fibonacci set only when the
-bound certifies none of them.
+Multistart, one IPOPT run at a time until the bound certifies the best: the warm starts (the
+previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, then the
+deterministic super-Fibonacci set and q_BN. An uncertified level has run them all.
 """
 
 from __future__ import annotations
@@ -146,24 +146,28 @@ class _Lexicographic:
                  current: Row | None, T: np.ndarray | None, offset: float) -> Level:
         """A level: warm starts, bound, multistart if uncertified. Relaxed value + offset is
         the bound in the level's units."""
-        runs = self.runs(warm, value, current, T)
+        runs = self.runs(warm[:1], value, current, T)
         relaxed = relax_level(self.V, self.sdp_rows, current, T)
         bound = None if relaxed.value is None else max(0.0, relaxed.value + offset)
 
         def certified(run: _Run) -> bool:
             return run.valid and bound is not None and run.value - bound <= self.cert_tol
 
+        def until_certified(starts: list[np.ndarray]) -> None:
+            for q0 in starts:
+                if certified(self.best(runs)):
+                    return
+                runs.extend(self.runs([q0], value, current, T))
+
+        until_certified(warm[1:])
         for degree in MOMENT_DEGREES if self.V.shape[1] == 2 else ():
             if certified(self.best(runs)):
                 break
             tighter = relax_level(self.V, self.sdp_rows, current, T, moments=degree)
             if tighter.value is not None and (bound is None or tighter.value + offset > bound):
                 relaxed, bound = tighter, max(0.0, tighter.value + offset)
-
-        if not certified(self.best(runs)) and relaxed.q is not None:
-            runs += self.runs([relaxed.q], value, current, T)
-        if not certified(self.best(runs)):
-            runs += self.runs([*self.multistart, self.q_BN], value, current, T)
+        until_certified(([relaxed.q] if relaxed.q is not None else [])
+                        + [*self.multistart, self.q_BN])
         top = self.best(runs)
         level = Level(index, kind, top.value, status=top.result.status,
                       iterations=top.result.iterations, solves=len(runs), residual=top.residual,
@@ -270,7 +274,7 @@ def solve(
         if lex.pin is not None:
             tie = lex.pinned(None, "tie_break", slew)
         else:
-            tie = lex.optimise(None, "tie_break", [*warm, lex.q_BN], slew, None,
+            tie = lex.optimise(None, "tie_break", warm, slew, None,
                                np.outer(lex.q_BN, lex.q_BN), 1.0)
         q_final = tie.optima[0][1] if tie.optima else q_final
     q_final = q_final / np.linalg.norm(q_final)
