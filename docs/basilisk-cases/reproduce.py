@@ -6,6 +6,7 @@ a dense sampling of the circle of aligned attitudes (the truth, independent of B
     .venv/bin/python docs/basilisk-cases/reproduce.py --state
     .venv/bin/python docs/basilisk-cases/reproduce.py --degenerate
     .venv/bin/python docs/basilisk-cases/reproduce.py --power-bound 500
+    .venv/bin/python docs/basilisk-cases/reproduce.py --aligned 2000
 
 The truth for (align, power with K = 0[, one cone]): the zeros of a . RN(psi) s on
 RN(psi) = PRV(h1, psi) R0 by sampling and bisection (or the minimiser of |a . RN s| when there
@@ -323,6 +324,31 @@ def power_bound(n: int, solver: BasiliskSolver, seed: int = 2) -> None:
     )
 
 
+def already_aligned(n: int, solver: BasiliskSolver, seed: int = 5) -> None:
+    """B13: random geometry with the current attitude already putting h1 on hR (optionally a
+    small offset): the module's alignment angle error and the incidence error it causes."""
+    rng = np.random.default_rng(seed)
+    for offset in (0.0, 1e-12, 1e-9, 1e-8, 1e-7, 1e-6, 1e-4):
+        align_err, inc_err, over = 0.0, 0.0, 0
+        for i in range(n):
+            sigma = rng.uniform(-0.6, 0.6, 3)
+            h1, a, s, w = (v / np.linalg.norm(v) for v in rng.normal(size=(4, 3)))
+            hR = frames.mrp_to_dcm(sigma).T @ h1
+            hR = hR + offset * np.cross(hR, w) / np.linalg.norm(np.cross(hR, w))
+            reqs = (Requirement("align", h1, hR), Requirement("power", a, s))
+            sc = Scenario(f"a{i}", tuple(sigma), reqs)
+            RN = solver.solve([sc])[0].RN
+            hR = np.asarray(sc.requirements[0].inertial_N)
+            align_err = max(align_err, frames.vector_angle(h1, RN @ hR))
+            e = abs(abs(a @ RN @ s) - math.sin(best_incidence(h1, hR, a, s)))
+            inc_err = max(inc_err, e)
+            over += e > 1e-8
+        print(
+            f"offset {offset:.0e} rad: worst alignment {align_err:.2e} rad, worst incidence "
+            f"error {inc_err:.2e} (|a.s| - sin gamma*), above 1e-8 in {over} of {n}"
+        )
+
+
 def main(argv: list[str]) -> int:
     solver = BasiliskSolver(max_power_for_k=True)  # identical to the default for K = 0
     if "--campaign" in argv:
@@ -330,6 +356,9 @@ def main(argv: list[str]) -> int:
         return 0
     if "--power-bound" in argv:
         power_bound(int(argv[argv.index("--power-bound") + 1]), solver)
+        return 0
+    if "--aligned" in argv:
+        already_aligned(int(argv[argv.index("--aligned") + 1]), solver)
         return 0
     if "--degenerate" in argv:
         degenerate(solver)

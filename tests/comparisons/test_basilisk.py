@@ -117,13 +117,21 @@ def test_basilisk_mrp_convention_is_the_harness_one(sigma):
     )
 
 
+FLATTENED = 5e-8
+"""The module loses rotations below about 1.5e-8 rad (docs/basilisk.md, B13; up to 3.3e-8 rad
+measured): the tolerance of the property tests over adversarial (hypothesis) geometry.
+Seeded generic geometry is held to 1e-12."""
+
+
 @settings(max_examples=80, deadline=None)
 @given(unit_vectors, unit_vectors, unit_vectors, unit_vectors, mrps)
 def test_alignment_first_is_aligned_with_best_incidence(solver, h1, hR, a, s, sigma):
     sol = solver.solve([scenario(h1, hR, a, s, sigma)])[0]
     assert sol.status == "ok"
-    assert 1.0 - h1 @ sol.RN @ hR <= 1e-12
-    assert abs(a @ sol.RN @ s) == pytest.approx(math.sin(best_incidence(h1, hR, a, s)), abs=1e-9)
+    assert angle(h1, sol.RN @ hR) <= FLATTENED
+    assert abs(a @ sol.RN @ s) == pytest.approx(
+        math.sin(best_incidence(h1, hR, a, s)), abs=FLATTENED
+    )
 
 
 def power_first_alignment_error(h1_B, hR_N, a_B, s_N) -> float:
@@ -136,14 +144,42 @@ def power_first_alignment_error(h1_B, hR_N, a_B, s_N) -> float:
 @settings(max_examples=60, deadline=None)
 @given(unit_vectors, unit_vectors, unit_vectors, unit_vectors, mrps)
 def test_power_first_holds_power_and_aligns_as_close_as_possible(solver, h1, hR, a, s, sigma):
-    # h1 parallel to a together with hR parallel to s loses digits (docs/basilisk.md, B6).
+    # h1 parallel to a together with hR parallel to s loses more digits (docs/basilisk.md, B5).
     assume(min(abs(math.sin(angle(h1, a))), abs(math.sin(angle(hR, s)))) > 1e-3)
     sol = solver.solve([scenario(h1, hR, a, s, sigma, order=("power", "align"))])[0]
     assert sol.status == "ok" and sol.extra["alignmentPriority"] == 1
     assert abs(a @ sol.RN @ s) <= 1e-12
     assert angle(h1, sol.RN @ hR) == pytest.approx(
-        power_first_alignment_error(h1, hR, a, s), abs=1e-9
+        power_first_alignment_error(h1, hR, a, s), abs=FLATTENED
     )
+
+
+def test_generic_geometry_is_exact_to_1e_12(solver):
+    rng = np.random.default_rng(17)
+    for _ in range(200):
+        h1, hR, a, s, sigma = random_geometry(rng)
+        RN = solver.solve([scenario(h1, hR, a, s, sigma)])[0].RN
+        assert angle(h1, RN @ hR) <= 1e-12
+        assert abs(a @ RN @ s) == pytest.approx(math.sin(best_incidence(h1, hR, a, s)), abs=1e-12)
+        RP = solver.solve([scenario(h1, hR, a, s, sigma, order=("power", "align"))])[0].RN
+        assert abs(a @ RP @ s) <= 1e-12
+        assert angle(h1, RP @ hR) == pytest.approx(
+            power_first_alignment_error(h1, hR, a, s), abs=1e-12
+        )
+
+
+def test_already_aligned_current_attitude_stays_within_1e_7(solver):
+    # B13: h1 already on hR in the current attitude; the reference alignment is off by up to
+    # 3.3e-8 rad (not 1e-16), still inside the harness's alignment tolerance of 1e-7 rad.
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        h1, hR, a, s, sigma = random_geometry(rng)
+        hR = frames.mrp_to_dcm(sigma).T @ h1
+        sc = scenario(h1, hR, a, s, sigma)
+        hR = np.asarray(sc.requirements[0].inertial_N)
+        RN = solver.solve([sc])[0].RN
+        assert angle(h1, RN @ hR) < 1e-7
+        assert abs(abs(a @ RN @ s) - math.sin(best_incidence(h1, hR, a, s))) < 1e-7
 
 
 def test_power_first_doubly_parallel_geometry_stays_within_1e_7(solver):
