@@ -119,11 +119,11 @@ def _available_mb() -> float:
 def batch_growth(sizes: list[int]) -> dict:
     """analytic.reference seconds against batch size (one child per size, ascending) and the
     line fit seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
-    linearly from the previous one, exceeds half the memory available now is skipped (the
+    linearly from the previous one, exceeds 60 % of the memory available now is skipped (the
     machine is shared) and listed in `skipped`."""
     runs, skipped = [], []
     for n in sorted(sizes):
-        if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.5 * _available_mb():
+        if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.6 * _available_mb():
             skipped.append(n)
             continue
         runs.append(in_child("bench_scaling", "child_reference", n, 3 if n <= 100_000 else 1))
@@ -284,24 +284,31 @@ def bare_ipopt_seconds(scenario: object, repeats: int) -> tuple[float, bool]:
 
 
 def verdict_seconds(scenarios: list, repeats: int) -> dict:
-    """Per scenario: best seconds of oracle.solve, of the bare IPOPT solve of the same NLP
-    (and whether it succeeded), the oracle's IPOPT runs and certificate. `unit_s`, the unit
-    of target 4, is the median successful bare solve (a failed one runs to IPOPT's iteration
-    limit, which says nothing of the cost of a solve)."""
+    """Per scenario, best of `repeats`: oracle.solve, the oracle team's bare IPOPT solve of
+    the same NLP (bench_oracle.bare_solve: the keep-out level with the alignment and power
+    held, from the current attitude) and this module's bare solve of the second level from
+    the aligned attitude (with its success); the oracle's IPOPT runs and certificate.
+    Summary: mean verdict, mean team bare solve (the unit of target 4) and the median
+    successful second-level solve."""
+    from bench_oracle import bare_solve
+
     import oracle
 
     problems = verdict_problems(scenarios)
     oracle.solve(problems[0])  # builds the CasADi solvers and cvxpy problems of this process
+    bare_solve(problems[0])
     out = []
     for sc, p in zip(scenarios, problems, strict=True):
         solution = oracle.solve(p)
-        bare, success = bare_ipopt_seconds(sc, max(3, repeats))
+        level, success = bare_ipopt_seconds(sc, max(3, repeats))
         out.append({"verdict_s": best_of(lambda p=p: oracle.solve(p), repeats),
-                    "bare_s": bare, "bare_success": success,
+                    "bare_s": best_of(lambda p=p: bare_solve(p), max(3, repeats)),
+                    "level_s": level, "level_success": success,
                     "solves": solution.solves, "certified": bool(solution.certified)})
+    ok = [r["level_s"] for r in out if r["level_success"]]
     return {"problems": out, "verdict_s": float(np.mean([r["verdict_s"] for r in out])),
-            "unit_s": float(np.median([r["bare_s"] for r in out if r["bare_success"]]
-                                      or [r["bare_s"] for r in out]))}
+            "unit_s": float(np.mean([r["bare_s"] for r in out])),
+            "level_s": float(np.median(ok)) if ok else float("nan")}
 
 
 def requirement_growth(counts: list[int], m: int, unit_s: float) -> list[dict]:
@@ -365,7 +372,7 @@ def main(argv: list[str]) -> int:
         print(f"{stage:60s} {s:8.4f} s")
     verdicts = verdict_seconds(verdict_scenarios(3 if quick else 10), 1 if quick else 3)
     print(f"verdict {verdicts['verdict_s'] * 1e3:.1f} ms = "
-          f"{verdicts['verdict_s'] / verdicts['unit_s']:.1f} median bare IPOPT solves")
+          f"{verdicts['verdict_s'] / verdicts['unit_s']:.1f} bare IPOPT solves")
     for r in requirement_growth([1, 2, 3, 4, 5, 6], 2 if quick else 6, verdicts["unit_s"]):
         print(f"k = {r['k']}  {r['seconds']:.3f} s = {r['seconds'] / r['bare_s']:.1f} bare "
               f"IPOPT solves; {r['solves']:.1f} IPOPT runs, certified {r['certified']:.0%}")

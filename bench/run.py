@@ -7,8 +7,8 @@ measured in the same run, printed as a table; exit status 1 when a target is mis
 only; --json also writes every measurement to PATH. After the table come the profiles: the
 analytic batch by stage and one oracle verdict split into IPOPT, cvxpy and Python glue.
 Baselines: Basilisk's oneAxisSolarArrayPoint per call on the same scenarios (target 1), one
-bare IPOPT solve of the same NLP (targets 3 and 4), the 1-worker campaign (target 5) and the
-oracle's own time per scenario (runner overhead).
+bare IPOPT solve of the same NLP (bench_oracle.bare_solve; targets 3 and 4), the 1-worker
+campaign (target 5) and the oracle's own time per scenario (runner overhead).
 """
 
 from __future__ import annotations
@@ -71,17 +71,21 @@ def oracle_rows(size: dict, out: dict) -> list[Row]:
                                               verdicts["unit_s"])
     out.update(oracle_growth=growth, verdicts=verdicts)
     rows = [Row(f"3. oracle, {g['k']} requirement(s) ({g['solves']:.1f} IPOPT runs)",
-                g["seconds"] * 1e3, "ms", g["bare_s"] * 1e3, "ms median bare IPOPT",
+                g["seconds"] * 1e3, "ms", g["bare_s"] * 1e3, "ms bare IPOPT (mean)",
                 g["seconds"] / g["bare_s"]) for g in growth]
     probs = verdicts["problems"]
     m = len(probs)
     certified = sum(p["certified"] for p in probs)
-    failed = sum(not p["bare_success"] for p in probs)
+    failed = sum(not p["level_success"] for p in probs)
     rows.append(Row(f"4. 3-level verdict, mean of {m} ({certified} certified, "
                     f"{sum(p['solves'] for p in probs) / m:.1f} IPOPT runs)",
                     verdicts["verdict_s"] * 1e3, "ms", verdicts["unit_s"] * 1e3,
-                    f"ms median bare IPOPT ({failed} of {m} bare runs failed)",
-                    verdicts["verdict_s"] / verdicts["unit_s"], TARGETS["verdict_bare"], "<="))
+                    "ms bare IPOPT (mean)", verdicts["verdict_s"] / verdicts["unit_s"],
+                    TARGETS["verdict_bare"], "<="))
+    rows.append(Row(f"4. bare IPOPT, level 2 from the aligned attitude ({failed} of {m} "
+                    "failed; median of the others)", verdicts["level_s"] * 1e3, "ms",
+                    verdicts["unit_s"] * 1e3, "ms bare IPOPT (mean)",
+                    verdicts["level_s"] / verdicts["unit_s"]))
     return rows
 
 
