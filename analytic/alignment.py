@@ -14,10 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from analytic.frames import prv_to_dcm
-
-
-def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.einsum("...i,...i->...", x, y)
+from analytic.vectors import cross, dot, norm, tmatvec
 
 
 def safe_unit(v: np.ndarray, fallback: Callable[[], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -26,7 +23,7 @@ def safe_unit(v: np.ndarray, fallback: Callable[[], np.ndarray]) -> tuple[np.nda
     scale = np.max(np.abs(v), axis=-1, keepdims=True)
     zero = scale[..., 0] == 0.0
     w = v / np.where(scale == 0.0, 1.0, scale)
-    w = w / np.sqrt(np.maximum(_dot(w, w), 1e-300))[..., None]
+    w = w / np.sqrt(np.maximum(dot(w, w), 1e-300))[..., None]
     return (np.where(zero[..., None], fallback(), w) if zero.any() else w), zero
 
 
@@ -34,13 +31,13 @@ def perpendicular(u: np.ndarray) -> np.ndarray:
     """A unit vector perpendicular to the unit vector u (..., 3), continuous almost everywhere."""
     k = np.argmin(np.abs(u), axis=-1)
     axis = np.eye(3)[k]
-    w = np.cross(u, axis)
-    return w / np.linalg.norm(w, axis=-1, keepdims=True)
+    w = cross(u, axis)
+    return w / norm(w)[..., None]
 
 
 def vector_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Angle (rad, [0, pi]) between unit vectors x and y, accurate at every angle."""
-    return np.arctan2(np.linalg.norm(np.cross(x, y), axis=-1), _dot(x, y))
+    return np.arctan2(norm(cross(x, y)), dot(x, y))
 
 
 def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
@@ -49,11 +46,11 @@ def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarr
     `h1_B` body unit vector, `hR1_N` inertial unit vector. When h1 and hR1 are exactly
     anti-parallel the axis is any perpendicular (`perpendicular(h1_N)`).
     """
-    h1_N = np.einsum("...ji,...j->...i", BN, h1_B)
-    cross = np.cross(h1_N, hR1_N)
-    phi = np.arctan2(np.linalg.norm(cross, axis=-1), _dot(h1_N, hR1_N))
-    e_N, _ = safe_unit(cross, lambda: perpendicular(h1_N))
-    e_N, _ = safe_unit(e_N - _dot(e_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
+    h1_N = tmatvec(BN, h1_B)
+    n_N = cross(h1_N, hR1_N)
+    phi = np.arctan2(norm(n_N), dot(h1_N, hR1_N))
+    e_N, _ = safe_unit(n_N, lambda: perpendicular(h1_N))
+    e_N, _ = safe_unit(e_N - dot(e_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
     return BN @ prv_to_dcm(e_N, phi)
 
 
@@ -64,4 +61,4 @@ def aligned_attitude(DN: np.ndarray, h1_B: np.ndarray, psi: np.ndarray) -> np.nd
 
 def alignment_error(RN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
     """Angle (rad) between h1 carried to N by RN and hR1_N, by atan2 (accurate near 0 and pi)."""
-    return vector_angle(np.einsum("...ji,...j->...i", RN, h1_B), hR1_N)
+    return vector_angle(tmatvec(RN, h1_B), hR1_N)

@@ -11,6 +11,7 @@ from enum import IntEnum
 import numpy as np
 
 from analytic.arcs import wrap
+from analytic.vectors import cross, dot, norm
 
 PARALLEL_TOL = 1e-12
 """|s x a| below this (unit vectors) means the Sun lies along the drive axis: b_R undefined."""
@@ -27,9 +28,6 @@ class ArrayFlag(IntEnum):
     best angle (epsilon = 0) is returned."""
 
 
-def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.einsum("...i,...i->...", x, y)
-
 
 def array_reference(
     a_B: np.ndarray, b_B: np.ndarray, s_R: np.ndarray, alpha_current: np.ndarray,
@@ -42,11 +40,11 @@ def array_reference(
     the array, Eqs. (42, 43): alpha +- epsilon, cos(sigma) = cos(gamma) cos(epsilon), taking
     the branch nearer `alpha_current` (wrapped). a_B, b_B unit and perpendicular.
     """
-    s_perp = s_R - _dot(a_B, s_R)[..., None] * a_B
-    cos_gamma = np.linalg.norm(s_perp, axis=-1)
+    s_perp = s_R - dot(a_B, s_R)[..., None] * a_B
+    cos_gamma = norm(s_perp)
     along = cos_gamma <= PARALLEL_TOL
     b_R = s_perp / np.where(along, 1.0, cos_gamma)[..., None]
-    alpha = np.arctan2(_dot(a_B, np.cross(b_B, b_R)), _dot(b_B, b_R))
+    alpha = np.arctan2(dot(a_B, cross(b_B, b_R)), dot(b_B, b_R))
     flag = np.where(along, ArrayFlag.SUN_ALONG_AXIS, ArrayFlag.OK).astype(np.int8)
     eps = np.zeros_like(alpha)
     if sigma is not None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from analytic.arcs import PI, ArcSet, band
+from analytic.vectors import dot, matvec
 
 VIOLATION_TIE = 1e-12
 """Violations (cosine) within this of each other are equal: near-minimisers are all kept, and a
@@ -91,7 +92,7 @@ def nearest_psi(h1_B: np.ndarray, DN: np.ndarray, BN: np.ndarray) -> np.ndarray:
     trace(PRV(h, psi) M) = h.Mh + (tr M - h.Mh) cos(psi) - w sin(psi), w = tr([h~] M).
     """
     M = DN @ np.swapaxes(BN, -1, -2)
-    hMh = np.einsum("...i,...ij,...j->...", h1_B, M, h1_B)
+    hMh = dot(h1_B, matvec(M, h1_B))
     tr = np.trace(M, axis1=-2, axis2=-1)
     w = (h1_B[..., 0] * (M[..., 1, 2] - M[..., 2, 1]) + h1_B[..., 1] * (M[..., 2, 0] - M[..., 0, 2])
          + h1_B[..., 2] * (M[..., 0, 1] - M[..., 1, 0]))

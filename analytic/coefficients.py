@@ -12,37 +12,35 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.einsum("...i,...i->...", x, y)
+from analytic.vectors import cross, dot, matvec
 
 
 def circle_coefficients(
     u_B: np.ndarray, v_N: np.ndarray, h1_B: np.ndarray, DN: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(m, p, q) of `u_B . RN(psi) v_N = m + p cos(psi) + q sin(psi)` (general Eq. 1 form)."""
-    v_D = np.einsum("...ij,...j->...i", DN, v_N)
-    uh = _dot(u_B, h1_B)
-    vh = _dot(v_D, h1_B)
+    v_D = matvec(DN, v_N)
+    uh = dot(u_B, h1_B)
+    vh = dot(v_D, h1_B)
     m = uh * vh
-    return m, _dot(u_B, v_D) - m, _dot(h1_B, np.cross(u_B, v_D))
+    return m, dot(u_B, v_D) - m, dot(h1_B, cross(u_B, v_D))
 
 
 def power_coefficients(
     a_B: np.ndarray, s_D: np.ndarray, e_B: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A, B, C of paper Eq. (13): drive axis a_B, Sun s_D in frame D, rotation axis e_B = h1_B."""
-    se, ae = _dot(s_D, e_B), _dot(a_B, e_B)
-    sa = _dot(s_D, a_B)
-    return 2.0 * se * ae - sa, 2.0 * _dot(a_B, np.cross(s_D, e_B)), sa
+    se, ae = dot(s_D, e_B), dot(a_B, e_B)
+    sa = dot(s_D, a_B)
+    return 2.0 * se * ae - sa, 2.0 * dot(a_B, cross(s_D, e_B)), sa
 
 
 def keepout_coefficients(
     h2_B: np.ndarray, s_D: np.ndarray, e_B: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """D, E, F of paper Eq. (21): panel normal h2_B kept off the Sun s_D (cone axis -s)."""
-    sh = _dot(s_D, h2_B)
-    return sh - 2.0 * _dot(s_D, e_B) * _dot(h2_B, e_B), 2.0 * _dot(h2_B, np.cross(e_B, s_D)), -sh
+    sh = dot(s_D, h2_B)
+    return sh - 2.0 * dot(s_D, e_B) * dot(h2_B, e_B), 2.0 * dot(h2_B, cross(e_B, s_D)), -sh
 
 
 def quadratic_form(

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic.vectors import dot
+
 
 def tilde(v: np.ndarray) -> np.ndarray:
     """Cross-product matrix [v~] (..., 3, 3) with [v~] w = v x w."""
@@ -30,7 +32,7 @@ def quat_to_dcm(q: np.ndarray) -> np.ndarray:
     q0, v = q[..., 0], q[..., 1:]
     eye = np.broadcast_to(np.eye(3), (*q.shape[:-1], 3, 3))
     return (
-        (q0**2 - np.einsum("...i,...i->...", v, v))[..., None, None] * eye
+        (q0**2 - dot(v, v))[..., None, None] * eye
         + 2.0 * v[..., :, None] * v[..., None, :]
         - 2.0 * q0[..., None, None] * tilde(v)
     )
@@ -66,7 +68,7 @@ def quat_to_mrp(q: np.ndarray) -> np.ndarray:
 def mrp_to_quat(sigma: np.ndarray) -> np.ndarray:
     """Scalar-first quaternion (..., 4) of the MRP sigma (..., 3)."""
     sigma = np.asarray(sigma, dtype=np.float64)
-    s2 = np.einsum("...i,...i->...", sigma, sigma)[..., None]
+    s2 = dot(sigma, sigma)[..., None]
     return np.concatenate([(1.0 - s2) / (1.0 + s2), 2.0 * sigma / (1.0 + s2)], axis=-1)
 
 
@@ -106,7 +108,7 @@ def prv_to_dcm(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
 def crp_to_dcm(q: np.ndarray) -> np.ndarray:
     """DCM (..., 3, 3) of the classical Rodrigues parameters q = tan(phi/2) e (paper Eq. 10)."""
     q = np.asarray(q, dtype=np.float64)
-    qq = np.einsum("...i,...i->...", q, q)[..., None, None]
+    qq = dot(q, q)[..., None, None]
     eye = np.broadcast_to(np.eye(3), (*q.shape[:-1], 3, 3))
     return ((1.0 - qq) * eye + 2.0 * q[..., :, None] * q[..., None, :] - 2.0 * tilde(q)) / (
         1.0 + qq

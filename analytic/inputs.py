@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from analytic.errors import InputError
+from analytic.vectors import cross, dot
 
 ORTHONORMAL_TOL = 1e-9
 """Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
@@ -26,14 +27,15 @@ def unit_vectors(v: object, field: str) -> np.ndarray:
     a = as_float(v, field)
     if a.ndim == 0 or a.shape[-1] != 3:
         raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
-    n2 = np.einsum("...i,...i->...", a, a)
+    with np.errstate(over="ignore", under="ignore"):
+        n2 = dot(a, a)
     if np.all((n2 > 1e-290) & (n2 < 1e290)):  # no overflow or underflow in |a|^2
         return a / np.sqrt(n2)[..., None]
     scale = np.max(np.abs(a), axis=-1, keepdims=True)
     if np.any(scale == 0.0):
         raise InputError(field, "zero vector has no direction")
     a = a / scale
-    return a / np.sqrt(np.einsum("...i,...i->...", a, a))[..., None]
+    return a / np.sqrt(dot(a, a))[..., None]
 
 
 def angles(x: object, field: str, low: float, high: float) -> np.ndarray:
@@ -52,6 +54,6 @@ def dcm(BN: object, field: str = "BN") -> np.ndarray:
     err = np.abs(a @ np.swapaxes(a, -1, -2) - np.eye(3))
     if np.any(err > ORTHONORMAL_TOL):
         raise InputError(field, f"not orthonormal (|BN BN^T - I| up to {err.max():.3g})")
-    if np.any(np.einsum("...i,...i->...", a[..., 0, :], np.cross(a[..., 1, :], a[..., 2, :])) < 0):
+    if np.any(dot(a[..., 0, :], cross(a[..., 1, :], a[..., 2, :])) < 0):
         raise InputError(field, "not a rotation (determinant -1)")
     return a

@@ -14,6 +14,7 @@ from analytic.arcs import PI, ArcSet, wrap
 from analytic.choice import solution_space
 from analytic.coefficients import sinusoid
 from analytic.inputs import angles, as_float
+from analytic.vectors import cross, dot, norm
 
 
 def _abc(A: object, B: object, C: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -62,8 +63,8 @@ def power_space(A: object, B: object, C: object, K: object) -> ArcSet:
 
 def incidence(a: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Sun incidence gamma = arcsin|a . s| (rad) on an array with drive axis a (unit vectors)."""
-    return np.arctan2(np.abs(np.einsum("...i,...i->...", a, s)),
-                      np.linalg.norm(np.cross(a, s), axis=-1))
+    return np.arctan2(np.abs(dot(a, s)),
+                      norm(cross(a, s)))
 
 
 def beta_delta(a_B: np.ndarray, h1_B: np.ndarray, s_N: np.ndarray,

@@ -33,6 +33,7 @@ from analytic.coefficients import circle_coefficients
 from analytic.errors import InputError
 from analytic.inputs import angles, as_float, dcm, unit_vectors
 from analytic.power import incidence
+from analytic.vectors import cross, dot, matvec
 
 HOLD_TOL = 1e-12
 """A requirement holds when its violation (cosine) is at most this."""
@@ -195,9 +196,9 @@ def _shape_case(m: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) ->
 
 def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np.ndarray:
     """RN turned by gamma - arcsin(K) about sign(a.s) a x s: the least tilt that holds power."""
-    s_R = np.einsum("...ij,...j->...i", RN, s_N)
-    sa = np.einsum("...i,...i->...", a_B, s_R)
-    n, _ = safe_unit(np.where(sa[..., None] < 0, -1.0, 1.0) * np.cross(a_B, s_R),
+    s_R = matvec(RN, s_N)
+    sa = dot(a_B, s_R)
+    n, _ = safe_unit(np.where(sa[..., None] < 0, -1.0, 1.0) * cross(a_B, s_R),
                      lambda: perpendicular(a_B))
     phi = np.maximum(incidence(a_B, s_R) - np.arcsin(K), 0.0)
     return frames.prv_to_dcm(n, -phi) @ RN
@@ -229,7 +230,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
         align_case = np.where(relaxed, Case.ALIGN_RELAXED, Case.ALIGNED).astype(np.int8)
     cases.insert(ia, align_case)
     conflicts.insert(ia, np.zeros(N, bool))
-    cos = np.stack([np.einsum("ni,nij,nj->n", u, RN, v) for _, u, v, _, _ in reqs], -1)
+    cos = np.stack([dot(u, matvec(RN, v)) for _, u, v, _, _ in reqs], -1)
     lo = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs], -1)
     hi = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs], -1)
     out = dict(RN=RN, DN=DN, psi=psi, spaces=spaces, cosine=cos,
@@ -238,7 +239,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
                alignment_error=alignment_error(RN, h1_B, hR1_N))
     ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), None)
     if ip is not None:
-        s_R = np.einsum("nij,nj->ni", RN, reqs[ip][2])
+        s_R = matvec(RN, reqs[ip][2])
         out["gamma"] = incidence(reqs[ip][1], s_R)
         if array is not None:
             b_B, alpha_current, sigma = array
@@ -250,7 +251,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
 def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
     b = unit_vectors(array.b_B, "array.b_B")
     a, b = np.broadcast_arrays(a_B, b)
-    ab = np.einsum("...i,...i->...", a, b)
+    ab = dot(a, b)
     if np.any(np.abs(ab) > PERPENDICULAR_TOL):
         raise InputError("array.b_B", f"not perpendicular to the drive axis (|a . b| up to "
                          f"{np.abs(ab).max():.3g} > {PERPENDICULAR_TOL:g})")

@@ -1,6 +1,6 @@
 """Benchmark of analytic.reference on random scenarios: scenarios per second and peak memory.
 
-Run: .venv/bin/python bench/bench_analytic.py [N]   (default N = 1,000,000)
+Run: .venv/bin/python bench/bench_analytic.py [N] [--profile]   (default N = 1,000,000)
 Prints rates, ratios to the targets (reference 5e6/s, spaces 2e6/s) and to a baseline measured
 in the same run (numpy's batched 3x3 matmul over N, a floor for any per-scenario work), and the
 peak traced memory. Nothing is asserted.
@@ -8,6 +8,8 @@ peak traced memory. Nothing is asserted.
 
 from __future__ import annotations
 
+import cProfile
+import pstats
 import sys
 import time
 import tracemalloc
@@ -73,5 +75,17 @@ def main(n: int) -> None:
           f"= {n / t_sp / TARGET_SPACES:.3f} x target 2e6/s; peak {peak_sp:,.0f} MB")
 
 
+def profile(n: int) -> None:
+    """Where the time of analytic.reference goes: the 15 most expensive functions (own time)."""
+    BN, reqs, array = scenarios(n)
+    prof = cProfile.Profile()
+    prof.runcall(an.reference, BN, reqs, array)
+    pstats.Stats(prof).sort_stats("tottime").print_stats(15)
+
+
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000)
+    args = [a for a in sys.argv[1:] if a != "--profile"]
+    size = int(args[0]) if args else 1_000_000
+    main(size)
+    if "--profile" in sys.argv:
+        profile(size)
