@@ -7,6 +7,7 @@ were found, 2 for bad input or usage (one line on stderr, no traceback).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -174,6 +175,11 @@ def build_parser() -> Parser:
     exp.add_argument("--scenario", action="append", type=Path, default=[], metavar="FILE",
                      help="use these scenario files instead of random ones; repeatable")
     exp.add_argument("--solver", default="oracle", help="solver of every order (oracle)")
+    exp.add_argument(
+        "--order", action="append", default=None, metavar="KINDS",
+        help="a priority order as comma-separated requirement labels of the scenarios, e.g. "
+        "power,align,keep_out; repeatable (default: every permutation)",
+    )
     add_execution(exp, resumable=False)
 
     reg = sub.add_parser(
@@ -294,7 +300,9 @@ def format_reference(d: dict[str, Any]) -> str:
 
     lines = [f"scenario  {d['scenario']}  (priority: {' > '.join(d['order'])})"]
     if d["case"] is not None:
-        lines.append(f"case      {d['case']}")
+        case = d["case"]
+        lines.append("branches  " + (" > ".join(map(str, case)) if isinstance(case, list)
+                                     else str(case)))
     lines.append("RN        " + "\n          ".join(vec(row) for row in d["RN"]))
     lines += [f"sigma_RN  {vec(d['sigma_RN'])}", f"q_RN      {vec(d['q_RN'])}  (scalar first)",
               f"psi       {deg(d['psi_rad'])}", f"alpha     {deg(d['alpha_rad'])}",
@@ -375,7 +383,11 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         scenarios = [scenario.load(p) for p in args.scenario]
     else:
         scenarios = generators.random_scenarios(args.random, seed=args.seed)
-    result = experiment.run_experiment(scenarios, args.solver, workers=args.workers,
+    orders = None
+    if args.order and scenarios:
+        labels = experiment.requirement_labels(scenarios[0])
+        orders = [experiment.parse_order(text, labels) for text in args.order]
+    result = experiment.run_experiment(scenarios, args.solver, orders, workers=args.workers,
                                        dask=args.dask)
     paths = experiment.write_outputs(result, _out(args, args.name))
     print(paths["md"].read_text().split("\n\n")[1])
@@ -419,6 +431,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         sys.stderr.write(f"xcheck {args.command}: error: {exc}\n")
         return EXIT_INPUT
+    except BrokenPipeError:  # the reader (`| head`) left: silence the flush at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_DISAGREE
     except KeyboardInterrupt:
         sys.stderr.write(f"xcheck {args.command}: interrupted (a campaign resumes when the same "
                          "command runs again)\n")

@@ -49,6 +49,14 @@ def reorder(scenario: Scenario, order: Sequence[int]) -> Scenario:
                    name=f"{scenario.name}-order-{''.join(map(str, order))}")
 
 
+def parse_order(text: str, labels: Sequence[str]) -> tuple[int, ...]:
+    """`power,align,keep_out` (labels as requirement_labels gives them) to requirement indices."""
+    names = [x.strip() for x in text.split(",")]
+    if sorted(names) != sorted(labels):
+        raise InputError("order", f"{text!r} must name each of {list(labels)} once")
+    return tuple(list(labels).index(n) for n in names)
+
+
 def order_label(labels: Sequence[str], order: Sequence[int]) -> str:
     """`align > power > keep_out` for an order of requirement indices."""
     return " > ".join(labels[i] for i in order)

@@ -136,8 +136,9 @@ def test_reorder_permutes_and_labels_follow():
     assert len(orders) == 24 and orders[0] == (0, 1, 2, 3)
     moved = experiment.reorder(sc, (2, 0, 3, 1))
     assert moved.requirements == tuple(sc.requirements[i] for i in (2, 0, 3, 1))
-    assert experiment.order_label(experiment.requirement_labels(sc), (2, 0, 3, 1)) == (
-        "power > align > keep_out#2 > keep_out")
+    labels = experiment.requirement_labels(sc)
+    assert experiment.order_label(labels, (2, 0, 3, 1)) == "power > align > keep_out#2 > keep_out"
+    assert experiment.parse_order("power, align,keep_out#2,keep_out", labels) == (2, 0, 3, 1)
 
 
 def test_experiment_input_errors():
@@ -148,6 +149,10 @@ def test_experiment_input_errors():
     with pytest.raises(InputError) as err:
         experiment.reorder(sc, (0, 0, 1))
     assert err.value.field == "order"
+    for text in ("align,power", "align,power,keep_in", "align,align,power,keep_out"):
+        with pytest.raises(InputError) as err:
+            experiment.parse_order(text, experiment.requirement_labels(sc))
+        assert err.value.field == "order"
     other = generators.random_scenarios(1, seed=4, order=("align", "power"))[0]
     with pytest.raises(InputError) as err:
         experiment.run_experiment([sc, other], workers=0)
