@@ -233,6 +233,9 @@ def test_a_wrong_solver_exits_1_with_reproducers_that_reproduce(tmp_path, capsys
         (truth,) = registry.get("oracle").solve([sc])
         v = verdict.judge(sc, stay([sc])[0], truth)
         assert v.outcome == "worse" and v.level == 0  # the alignment is lost
+    replay = ["campaign", "--name", "replay", "--scenario", str(files[0]), "--solver",
+              "test_cli:stay", "--workers", "0", "--quiet", "--out", str(tmp_path / "replay")]
+    assert cli.main(replay) == 1
 
 
 # --- figures, experiments, run ------------------------------------------------------------------
