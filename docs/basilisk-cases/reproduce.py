@@ -7,6 +7,7 @@ a dense sampling of the circle of aligned attitudes (the truth, independent of B
     .venv/bin/python docs/basilisk-cases/reproduce.py --degenerate
     .venv/bin/python docs/basilisk-cases/reproduce.py --power-bound 500
     .venv/bin/python docs/basilisk-cases/reproduce.py --aligned 2000
+    .venv/bin/python docs/basilisk-cases/reproduce.py --explore
 
 The truth for (align, power with K = 0[, one cone]): the zeros of a . RN(psi) s on
 RN(psi) = PRV(h1, psi) R0 by sampling and bisection (or the minimiser of |a . RN s| when there
@@ -349,6 +350,100 @@ def already_aligned(n: int, solver: BasiliskSolver, seed: int = 5) -> None:
         )
 
 
+def _array_theta(solver: BasiliskSolver, a_B, b_B, s_R, current: float) -> float:
+    """solarArrayReference alone: identity attitudes, the Sun s_R, current angle (rad)."""
+    from Basilisk.architecture import messaging
+
+    nav = messaging.NavAttMsgPayload()
+    nav.vehSunPntBdy = list(s_R)
+    ref = messaging.AttRefMsgPayload()
+    hinge = messaging.HingedRigidBodyMsgPayload()
+    hinge.theta = current
+    msgs = [
+        messaging.NavAttMsg().write(nav),
+        messaging.AttRefMsg().write(ref),
+        messaging.HingedRigidBodyMsg().write(hinge),
+    ]
+    arr = solver.array
+    arr.attNavInMsg.subscribeTo(msgs[0])
+    arr.attRefInMsg.subscribeTo(msgs[1])
+    arr.hingedRigidBodyInMsg.subscribeTo(msgs[2])
+    arr.a1Hat_B, arr.a2Hat_B = list(a_B), list(b_B)
+    arr.Reset(0)
+    arr.UpdateState(0)
+    return arr.hingedRigidBodyRefOutMsg.read().theta
+
+
+def explore(seed: int = 0) -> None:
+    """The figures marked "explored" in docs/basilisk.md: a2Hat_B with a unique optimum, the
+    independence from the current attitude (B1), the B3 to B3b jump, the heading messages,
+    the array angle at the drive axis (B7) and near 0 and pi (B12)."""
+    solver = BasiliskSolver()  # its array module is rewired below: a fresh solver
+    rng = np.random.default_rng(seed)
+    unit = lambda v: v / np.linalg.norm(v)  # noqa: E731
+    att = solver.attitude
+    moved, n = 0.0, 0
+    while n < 200:
+        h1, hR, a, s, a2 = (unit(v) for v in rng.normal(size=(5, 3)))
+        sc = Scenario(
+            "u",
+            tuple(rng.uniform(-0.6, 0.6, 3)),
+            (Requirement("align", h1, hR), Requirement("power", a, s)),
+        )
+        if len(power_psi(h1, aligned_R0(h1, hR), a, s)[0]) != 1:
+            continue
+        n += 1
+        plain = solver.solve([sc])[0].extra["sigma_RN"]
+        att.a2Hat_B = a2.tolist()
+        att.Reset(0)
+        att.UpdateState(0)
+        moved = max(
+            moved, float(np.max(np.abs(np.subtract(att.attRefOutMsg.read().sigma_RN, plain))))
+        )
+    print(f"a2Hat_B with a unique max-power attitude, {n} scenarios: max |d sigma_RN| {moved}")
+    b1 = loads_toml((HERE / "b1-tie-without-cone.toml").read_text())
+    answers = {
+        tuple(
+            np.round(
+                solver.solve([dataclasses.replace(b1, sigma_BN=tuple(x))])[0].extra["sigma_RN"], 12
+            )
+        )
+        for x in rng.uniform(-0.6, 0.6, (8, 3))
+    }
+    print(f"B1 with 8 random current attitudes: {len(answers)} distinct Basilisk answer(s)")
+    b3 = loads_toml((HERE / "b3-conjunction.toml").read_text())
+    R3 = solver.solve([b3])[0].RN
+    hs = np.asarray(b3.requirements[1].inertial_N)
+    for off in (1e-12, 1e-9, 1e-6, 1e-3):
+        s_N = unit(hs + off * unit(np.cross(hs, [1.0, -1.0, 0.3])))
+        power = dataclasses.replace(b3.requirements[1], inertial_N=tuple(s_N))
+        R = solver.solve([dataclasses.replace(b3, requirements=(b3.requirements[0], power))])[0]
+        jump = math.degrees(metrics.attitude_distance(R.RN, R3))
+        print(f"B3 with the Sun {off:.0e} rad off: {jump:.4f} deg from Basilisk's B3 answer")
+    a, b = np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    for s_R in ([0.0, 1.0, 0.0], [0.0, -1.0, 0.0]):
+        print(
+            f"B7 Sun exactly on the drive axis {s_R}: theta {_array_theta(solver, a, b, s_R, 0.7)}"
+            " (current 0.7)"
+        )
+    for off in (1e-14, 1e-12, 1e-10, 1e-8):
+        s_R = unit(a + off * np.array([0.3, 0.0, 1.0]))
+        exact = math.atan2(np.cross(b, s_R) @ a, b @ s_R)
+        print(
+            f"B7 Sun {off:.0e} off the axis: theta - exact "
+            f"{_array_theta(solver, a, b, s_R, 0.7) - exact:.2e} rad"
+        )
+    for base in (0.0, math.pi):
+        for e in (1e-9, 1e-8, 1e-7, 1e-6, 1e-4):
+            alpha = base + e
+            b_R = math.cos(alpha) * b + math.sin(alpha) * np.cross(a, b)
+            theta = _array_theta(solver, a, b, unit(b_R + 0.3 * a), base)
+            print(
+                f"B12 alpha = {base:.4f} + {e:.0e}: |theta - alpha| "
+                f"{abs(math.remainder(theta - alpha, 2 * math.pi)):.2e} rad"
+            )
+
+
 def main(argv: list[str]) -> int:
     solver = BasiliskSolver(max_power_for_k=True)  # identical to the default for K = 0
     if "--campaign" in argv:
@@ -356,6 +451,9 @@ def main(argv: list[str]) -> int:
         return 0
     if "--power-bound" in argv:
         power_bound(int(argv[argv.index("--power-bound") + 1]), solver)
+        return 0
+    if "--explore" in argv:
+        explore()
         return 0
     if "--aligned" in argv:
         already_aligned(int(argv[argv.index("--aligned") + 1]), solver)
