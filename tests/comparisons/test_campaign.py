@@ -188,3 +188,36 @@ def test_summary_counts_and_worst_cases(tmp_path):
     lines = (tmp_path / "summary.csv").read_text().splitlines()
     assert lines[0].startswith("solver,rows,disagreements,agree,worse")
     assert lines[1].startswith(f"a,11,{n_bad},{11 - n_bad},{n_bad}")
+
+
+def test_every_source_kind_builds_its_scenarios(tmp_path):
+    from comparisons import edge_cases, scenario
+
+    path = tmp_path / "one.toml"
+    scenario.dump(scenario.default_scenario(), path)
+    spec = CampaignSpec("all", (
+        Source("random", {"n": 3, "seed": 4}),
+        Source("edge_cases", {"stride": 10}),
+        Source("figure2", {"n_beta": 3, "n_delta": 4}),
+        Source("k_sweep", {"A": 0.777, "B": -1.112, "C": -0.826, "n": 5}),
+        Source("files", {"paths": [str(path)]}),
+    ), ("analytic",))
+    built = campaign.build_scenarios(spec)
+    n_edge = len(edge_cases.library()[::10])
+    assert len(built) == 3 + n_edge + 12 + 5 + 1
+    sweep = built[3 + n_edge + 12 : 3 + n_edge + 12 + 5]
+    assert [s.power.K for s in sweep] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0])
+    assert built[-1] == scenario.default_scenario()
+    ids = campaign.scenario_ids(built)
+    assert len(set(ids)) == len(ids)
+
+
+@pytest.mark.parametrize(
+    ("source", "field"),
+    [(Source("nonsense"), "sources[0].kind"), (Source("random", {"seed": 1}), "sources[0]"),
+     (Source("files", {"paths": []}), "sources")],
+)
+def test_bad_sources_name_the_field(source, field):
+    with pytest.raises(InputError) as err:
+        campaign.build_scenarios(CampaignSpec("bad", (source,), ("analytic",)))
+    assert err.value.field == field
