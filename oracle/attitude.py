@@ -121,17 +121,21 @@ def super_fibonacci(n: int) -> np.ndarray:
 def shortest_arc(w_B: np.ndarray, u_B: np.ndarray) -> np.ndarray:
     """Quaternion q_XB of the smallest rotation with C(q_XB) w_B = u_B (unit vectors).
 
-    Half-angle form (1 + w.u, -(w x u)) normalised; antiparallel vectors turn by pi about the
-    axis perpendicular to w that is best conditioned.
+    Within 90 degrees, the half-angle form (1 + w.u, -(w x u)) normalised. Beyond, where that
+    form cancels, a half turn about the same axis (made exactly perpendicular to w) takes w to
+    -w exactly and the half-angle form finishes from -w: the alignment stays exact to rounding
+    even for nearly antiparallel vectors.
     """
     d = float(w_B @ u_B)
-    q = np.concatenate([[1.0 + d], -np.cross(w_B, u_B)])
-    if q[0] < 1e-8:
+    if d >= 0.0:
+        q = np.concatenate([[1.0 + d], -np.cross(w_B, u_B)])
+        return q / np.linalg.norm(q)
+    axis = np.cross(w_B, u_B)
+    if np.linalg.norm(axis) < 1e-12:
         axis = np.cross(w_B, np.eye(3)[int(np.argmin(np.abs(w_B)))])
-        axis /= np.linalg.norm(axis)
-        # pi turn: the half-angle form is 0/0 here; any perpendicular axis works.
-        q = np.concatenate([[0.0], axis])
-    return q / np.linalg.norm(q)
+    axis = axis - (axis @ w_B) * w_B
+    flip = np.concatenate([[0.0], axis / np.linalg.norm(axis)])
+    return compose(shortest_arc(-w_B, u_B), flip)
 
 
 def aligned_quaternion(u_B: np.ndarray, v_N: np.ndarray, BN: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ level at its optimum. Holding rules (why: exactness and IPOPT's constraint quali
   the NLP's attitude (an interior-point conic solver returns the relative interior of the
   optimal face, so rank one means a unique minimiser), every later level is *pinned*: evaluated
   at that attitude, which is then the exact lexicographic solution, and inherits its
-  certificate.
+  certificate. Two exact alignments of independent axes pin the same way.
 - The relaxation holds the NLP's values (plus hold_tol), never its own optima: the NLP's values
   are attained, hence no smaller than the true ones, so the relaxed set contains the true
   lexicographic set and each bound stays a valid lower bound.
@@ -190,6 +190,9 @@ class _Lexicographic:
                 # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
                 sign = 1.0 if req.lo >= 1.0 else -1.0
                 self.V = restrict(self.V, sign * req.form())
+                if self.V.shape[1] == 1 and self.pin is None:
+                    # Two independent alignments leave one attitude (and IPOPT no freedom).
+                    self.pin = (self.q, level.certified)
             else:
                 self.sdp_rows.append(effective_row(req))
             return

@@ -131,3 +131,12 @@ def test_attitude_distance_is_exact_near_zero_and_sign_blind():
     turn = np.array([np.cos(5e-11), np.sin(5e-11), 0.0, 0.0])
     assert abs(attitude_distance(q, compose(turn, q)) - 1e-10) < 1e-16
     assert attitude_distance(q, -q) == 0.0
+
+
+def test_nearly_antiparallel_alignment_is_exact():
+    u = np.array([0.0, 0.0, 1.0])
+    for eps in (1e-7, 1e-10, 1e-14, 0.0):
+        w = unit([0.0, eps, -1.0])
+        BN = dcm_from_quaternion(unit([0.0, 0.0, 1.0, eps]))
+        q = aligned_quaternion(u, BN.T @ w, BN)
+        assert np.allclose(dcm_from_quaternion(q) @ (BN.T @ w), u, atol=1e-15)

@@ -191,3 +191,21 @@ def test_works_in_a_fresh_process():
     with ctx.Pool(1) as pool:
         q = np.array(pool.map(_solve_in_child, [0])[0])
     assert near(dcm_from_quaternion(q), prv(Z, np.pi / 2))
+
+
+def test_two_compatible_alignments_fix_the_attitude():
+    # z on z and x on y: RN is the quarter turn about z; later levels are evaluated there.
+    reqs = [ALIGN_Z, R.align(X, Y), R.keep_out(Y, X, 0.2)]
+    sol = oracle.solve(Problem(reqs, np.eye(3)))
+    check_evidence(sol)
+    assert near(sol.RN, prv(Z, np.pi / 2))
+    assert np.allclose(sol.RN @ Y, X, atol=1e-10)
+    assert sol.levels[2].status == "pinned" and sol.levels[2].value <= 1e-10
+
+
+def test_incompatible_second_alignment_is_minimised():
+    # x on z while z is on z: x . RN z = 0 on every aligned attitude, violation exactly 1.
+    sol = oracle.solve(Problem([ALIGN_Z, R.align(X, Z)], prv(Z, 0.4)))
+    check_evidence(sol)
+    assert abs(sol.levels[1].value - 1.0) < 1e-10
+    assert near(sol.RN, prv(Z, 0.4))
