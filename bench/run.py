@@ -103,7 +103,10 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
                          for k, r in (("one", one), ("two", two), ("dask", dask))},
                runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
     def share(r: dict) -> str:
-        return f"workers had {r['work_cpu_s'] / r['work_s']:.0%} of a core"
+        """Cores the machine gave the workers (CPU s in chunks / wall s) and CPU per scenario:
+        with other load on the machine, the speedup cannot exceed the ratio of the former."""
+        return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
+                f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario")
 
     return [
         Row(f"5. campaign {n} scenarios, 2 local workers ({share(two)}; 1 worker: {share(one)})",
