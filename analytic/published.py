@@ -118,3 +118,15 @@ def power_space(A: float, B: float, C: float, K: float) -> list[tuple[float, flo
     if dm < 0:
         return None
     return [(-math.pi, psi(1, dm, 2 * (A - K))), (psi(-1, dm, 2 * (A - K)), math.pi)]
+
+
+def dn_eq7(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
+    """Eq. (7): [DN] from e = h1 x hR1 / |h1 x hR1| and phi = arccos(h1 . hR1) (N frame)."""
+    h1_N = BN.T @ h1_B
+    c = np.cross(h1_N, hR1_N)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        e = c / np.linalg.norm(c)
+    phi = np.arccos(np.clip(h1_N @ hR1_N, -1.0, 1.0))
+    cp, sp = np.cos(phi), np.sin(phi)
+    ex = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    return BN @ (cp * np.eye(3) + (1 - cp) * np.outer(e, e) - sp * ex)

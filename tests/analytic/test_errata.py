@@ -12,6 +12,7 @@ from conftest import prv_scipy
 
 import analytic as an
 from analytic import published
+from analytic.alignment import alignment_error
 from analytic.array import ArrayFlag
 from analytic.coefficients import circle_coefficients, quadratic_form
 
@@ -184,3 +185,15 @@ def test_alg2_extracted_branches(name, expect):
     else:
         assert printed is None and truth.all()
         assert Psi.measure() == pytest.approx(2 * np.pi)
+
+
+@pytest.mark.parametrize("name,printed_min", [("eq7-near-parallel", 1e-9),
+                                              ("eq7-near-antiparallel", 1e-4)])
+def test_eq7_loses_the_alignment_near_parallel_and_antiparallel(name, printed_min):
+    BN, reqs, _ = load(name)
+    h1, hR1 = unit(reqs[0].u_B), unit(reqs[0].v_N)
+    DN = published.dn_eq7(BN, h1, hR1)
+    assert alignment_error(DN, h1, hR1) > printed_min
+    assert an.reference(BN, reqs).alignment_error <= 1e-15
+    # exactly anti-parallel the printed axis is 0/0
+    assert np.isnan(published.dn_eq7(np.eye(3), h1, -h1)).all()
