@@ -47,7 +47,9 @@ def speed(n: int) -> None:
     bare_solve(problems[0])
     bare = np.array([timed(bare_solve, p, 3) for p in problems])
     verdict = np.array([timed(solve, p, 3) for p in problems])
-    certified = sum(solve(p).certified for p in problems[: min(n, 50)])
+    sols = [solve(p) for p in problems]
+    full = np.array([s.certified and (s.tie_break is None or s.tie_break.certified)
+                     for s in sols])
     ratio = verdict / bare
     print(f"{n} align-power-keep_out problems")
     print(f"  bare IPOPT solve       {1e3 * bare.mean():8.3f} ms (mean)")
@@ -55,7 +57,10 @@ def speed(n: int) -> None:
     print(f"  ratio of means         {verdict.mean() / bare.mean():8.2f}  (target <= 6)")
     print(f"  per-problem ratio      median {np.median(ratio):.2f}, "
           f"90th percentile {np.percentile(ratio, 90):.2f}")
-    print(f"  certified (first 50)   {certified}/{min(n, 50)}")
+    print(f"  fully certified        {full.sum()}/{n} (every level and the tie-break)")
+    print(f"  ratio of means, fully certified only  "
+          f"{verdict[full].mean() / bare[full].mean():.2f}")
+    print(f"  IPOPT runs per verdict {np.mean([s.solves for s in sols]):.2f} (mean)")
 
 
 def full_acceptance() -> None:

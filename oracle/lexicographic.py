@@ -25,9 +25,9 @@ its plane of quaternions. After the last requirement the tie-break level maximis
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
 Multistart, one IPOPT run at a time until the bound certifies the best: the warm starts (the
-previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, then
-(with an alignment held) attitudes evenly spread on its circle, the deterministic
-super-Fibonacci set and q_BN. An uncertified level has run them all.
+previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, then the
+deterministic super-Fibonacci set and q_BN, or, with an alignment held, as many attitudes
+evenly spread on its circle. An uncertified level has run them all.
 """
 
 from __future__ import annotations
@@ -168,7 +168,7 @@ class _Lexicographic:
             if tighter.value is not None and (bound is None or tighter.value + offset > bound):
                 relaxed, bound = tighter, max(0.0, tighter.value + offset)
         until_certified(([relaxed.q] if relaxed.q is not None else [])
-                        + self.plane_starts() + [*self.multistart, self.q_BN])
+                        + self.global_starts())
         top = self.best(runs)
         level = Level(index, kind, top.value, status=top.result.status,
                       iterations=top.result.iterations, solves=len(runs), residual=top.residual,
@@ -178,13 +178,15 @@ class _Lexicographic:
         self.relaxed, self.q = relaxed, top.q
         return level
 
-    def plane_starts(self) -> list[np.ndarray]:
-        """With an exact alignment held, len(multistart) aligned attitudes evenly spread on
-        its circle (the super-Fibonacci set covers SO(3), not the circle)."""
+    def global_starts(self) -> list[np.ndarray]:
+        """The multistart set and q_BN; with an exact alignment held, q_BN and as many aligned
+        attitudes evenly spread on its circle instead (the super-Fibonacci set covers SO(3),
+        while every attitude left lies on that circle)."""
         if self.V.shape[1] != 2:
-            return []
-        half = np.pi * np.arange(len(self.multistart)) / max(len(self.multistart), 1)
-        return [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
+            return [*self.multistart, self.q_BN]
+        n = len(self.multistart)
+        half = np.pi * np.arange(n) / max(n, 1)
+        return [self.q_BN] + [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
 
     def pinned(self, index: int | None, kind: str, value) -> Level:
         q, cert = self.pin
