@@ -79,13 +79,18 @@ def _rss_mb() -> float:
 
 def child_reference(n: int, repeats: int) -> dict[str, float]:
     """(run in a child) analytic.reference on n scenarios: best seconds of `repeats`, RSS (MB)
-    before the call and peak RSS of the process, the reference DCM and MRP included."""
+    before the call and peak RSS of the process, the reference DCM and MRP included; and, as
+    a floor, the best seconds of one numpy elementwise pass over the batch (x * y into an
+    existing array of n float64)."""
     sc = basilisk_scenarios(DISTINCT)
     an.reference(*analytic_problem(tiled(sc, 1000)))
     BN, reqs = analytic_problem(tiled(sc, n))
     before = _rss_mb()
     seconds = best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats)
-    return {"n": n, "seconds": seconds, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
+    x, y, z = (np.asarray(BN[:, 0, i]) * 1.0 for i in range(3))
+    one_pass = best_of(lambda: np.multiply(x, y, out=z), 5)
+    return {"n": n, "seconds": seconds, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb(),
+            "pass_s": one_pass}
 
 
 def child_spaces(n: int, repeats: int) -> dict[str, float]:

@@ -47,6 +47,8 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
             bsk * 1e6, "us Basilisk/call", bsk / per, TARGETS["speedup_basilisk"], ">="),
         Row("1. analytic reference rate (one process)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
+        Row("1. analytic reference in numpy elementwise passes over the batch",
+            ref["seconds"] / ref["pass_s"], "passes", ref["pass_s"] * 1e3, "ms one pass"),
         Row("1. peak RSS of the child process (inputs included)", ref["peak_rss_mb"], "MB",
             ref["rss_before_mb"], "MB before the call", ref["peak_rss_mb"] / ref["rss_before_mb"],
             TARGETS["peak_mb"], "<=", "value"),
