@@ -1,4 +1,4 @@
-"""The `xcheck` command: run, solve, campaign, figures, experiment, regress.
+"""The `xcheck` command: run, solve, campaign, figures, experiment, regress, timeline.
 
 Exit codes: 0 when every verdict agrees (or the command has no verdicts), 1 when disagreements
 were found, 2 for bad input or usage (one line on stderr, no traceback).
@@ -191,6 +191,10 @@ def build_parser() -> Parser:
                      help="rewrite the baseline with the current verdicts (deliberately)")
     reg.add_argument("--baseline", type=Path, default=None, help="baseline folder")
     add_execution(reg, resumable=False)
+
+    from comparisons import timeline
+
+    timeline.add_parser(sub)
     return root
 
 
@@ -415,8 +419,16 @@ def cmd_regress(args: argparse.Namespace) -> int:
     return EXIT_DISAGREE if changes else EXIT_OK
 
 
+def cmd_timeline(args: argparse.Namespace) -> int:
+    """A timeline campaign (comparisons.timeline.run)."""
+    from comparisons import timeline
+
+    return timeline.run(args)
+
+
 COMMANDS = {"run": cmd_run, "solve": cmd_solve, "campaign": cmd_campaign,
-            "figures": cmd_figures, "experiment": cmd_experiment, "regress": cmd_regress}
+            "figures": cmd_figures, "experiment": cmd_experiment, "regress": cmd_regress,
+            "timeline": cmd_timeline}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -8,17 +8,18 @@ import json
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from comparisons import campaign, cli, frames, scenario, verdict
+from comparisons import campaign, cli, frames, scenario, timeline, verdict
 from comparisons.solvers import Solution, registry
 
 ROOT = Path(__file__).resolve().parents[2]
 XCHECK = [sys.executable, "-m", "comparisons.cli"]
-COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress")
+COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress", "timeline")
 
 
 def xcheck(*argv: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -301,3 +302,56 @@ def test_fresh_restarts_instead_of_resuming(tmp_path, capsys):
     assert cli.main([*SMALL, "--out", str(precious), "--fresh"]) == 2
     assert (precious / "notes.txt").exists()
     assert "not a campaign folder" in capsys.readouterr().err
+
+
+def short_sweep(folder: Path) -> Path:
+    """The built-in gimbal sweep cut to 5 steps (the oracle checks steps 0, 2 and 4)."""
+    text = (ROOT / "comparisons" / "data" / "timelines" / "gimbal-sweep.toml").read_text()
+    path = folder / "short.toml"
+    path.write_text(text.replace("n = 201", "n = 5"))
+    return path
+
+
+def test_timeline_of_a_file_exits_0_and_writes_its_outputs(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["timeline", str(short_sweep(tmp_path)), "--out", str(out), "--oracle-stride", "2",
+            "--no-basilisk"]
+    assert cli.main(argv) == 0
+    assert "## Timeline gimbal-sweep" in capsys.readouterr().out
+    rows = list(csv.DictReader((out / "timeline.csv").open()))
+    assert len(rows) == 5
+    assert (out / "timeline-gimbal-sweep.png").read_bytes().startswith(b"\x89PNG")
+    assert (out / "timeline.md").read_text().startswith("## Timeline gimbal-sweep")
+
+
+def test_timeline_exits_1_when_the_oracle_finds_a_step_worse(tmp_path, monkeypatch):
+    real = timeline.oracle_timeline
+
+    def one_worse(ref, stride, **options):
+        checks = real(ref, stride, **options)
+        return [replace(checks[0], outcome="worse"), *checks[1:]]
+
+    monkeypatch.setattr(timeline, "oracle_timeline", one_worse)
+    argv = ["timeline", str(short_sweep(tmp_path)), "--out", str(tmp_path / "out"),
+            "--oracle-stride", "4", "--no-basilisk"]
+    assert cli.main(argv) == 1
+
+
+@pytest.mark.parametrize("argv", [
+    ["timeline", "no-such-timeline.toml"],
+    ["timeline", "notes.txt"],
+    ["timeline", "gimbal-sweep", "--oracle-stride", "-1"],
+    ["timeline", "gimbal-sweep", "--oracle-stride", "x"],
+])
+def test_timeline_bad_input_exits_2_with_one_line(argv, capsys):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "error" in err[0] and "Traceback" not in err[0]
+
+
+def test_timeline_broken_file_exits_2_in_a_subprocess(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = \"x\"\n[timeline\n")
+    done = xcheck("timeline", str(bad), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1 and "TOML" in done.stderr
