@@ -39,13 +39,12 @@ def aligned_start(h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
     return triad(h1_B) @ triad(hR1_N).T
 
 
-def circle_cosines(u_B, v_N, h1_B, hR1_N, n: int = 200_001) -> np.ndarray:
-    """u_B . RN v_N at n attitudes evenly spread over the circle of aligned attitudes."""
+def circle_cosines(u_B, v_N, h1_B, hR1_N, psi: np.ndarray) -> np.ndarray:
+    """u_B . RN v_N at the aligned attitudes RN = PRV(h1_B, psi) R0 (R0 any aligned one)."""
     h = np.asarray(h1_B, float) / np.linalg.norm(h1_B)
     R0 = aligned_start(h, np.asarray(hR1_N, float))
     w = R0 @ (np.asarray(v_N, float) / np.linalg.norm(v_N))
     u = np.asarray(u_B, float) / np.linalg.norm(u_B)
-    psi = np.linspace(-np.pi, np.pi, n)
     # PRV(h, psi) w = cos w + (1 - cos) (h.w) h - sin (h x w); dotted with u:
     return (np.cos(psi) * (u @ w) + (1 - np.cos(psi)) * (h @ w) * (u @ h)
             - np.sin(psi) * (u @ np.cross(h, w)))
