@@ -49,7 +49,8 @@ def row_solvers(solvers: Sequence[str], spaces: Sequence[str]) -> tuple[str, ...
 class Source:
     """Where a campaign's scenarios come from.
 
-    kind: `random` (options n, seed), `edge_cases` (option stride: every stride-th case of
+    kind: `random` (options n, seed, family: `general` or `section3`, see
+    generators.random_scenarios), `edge_cases` (option stride: every stride-th case of
     the library, default 1), `figure2` (options n_beta, n_delta), `k_sweep` (options A, B,
     C, n: K evenly over [0, 1]) or `files` (option paths).
     """
@@ -406,17 +407,23 @@ def execute(
     return sort_rows(rows), len(done) == len(tasks)
 
 
-DEFAULT_RANDOM = 40
+DEFAULT_RANDOM = 24
+DEFAULT_SECTION3 = 16
 
 
-def default_spec(n_random: int | None = None, seed: int = 0) -> CampaignSpec:
-    """The campaign of `xcheck run`: random scenarios and the edge-case library, the analytic
-    solver and Basilisk against the oracle, and the analytic solution spaces against the
-    sampling oracle (sized to finish in under two minutes on 2 cores)."""
+def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | None = None
+                 ) -> CampaignSpec:
+    """The campaign of `xcheck run`: random scenarios of the general and the section3 family
+    (the one Basilisk expresses) and the edge-case library; the analytic solver and Basilisk
+    against the oracle, and the analytic solution spaces against the sampling oracle (sized
+    to finish in under two minutes on 2 cores)."""
     n = DEFAULT_RANDOM if n_random is None else n_random
-    sources = (Source("random", {"n": n, "seed": seed}), Source("edge_cases"))
-    return CampaignSpec("default", sources if n else sources[1:], ("analytic", "basilisk"),
-                        spaces=("analytic",))
+    n3 = DEFAULT_SECTION3 if n_section3 is None else n_section3
+    sources = [Source("random", {"n": n, "seed": seed}) if n else None,
+               Source("random", {"n": n3, "seed": seed, "family": "section3"}) if n3 else None,
+               Source("edge_cases")]
+    return CampaignSpec("default", tuple(s for s in sources if s is not None),
+                        ("analytic", "basilisk"), spaces=("analytic",))
 
 
 # --- scenarios, solvers, verdicts -------------------------------------------------------------
@@ -444,7 +451,8 @@ def build_scenarios(spec: CampaignSpec) -> list[Any]:
         o = src.options
         try:
             if src.kind == "random":
-                out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)))
+                out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)),
+                                                   family=str(o.get("family", "general")))
             elif src.kind == "edge_cases":
                 out += edge_cases.library()[:: int(o.get("stride", 1))]
             elif src.kind == "figure2":

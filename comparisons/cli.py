@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from comparisons.campaign import DEFAULT_RANDOM, DEFAULT_SECTION3
 from comparisons.errors import InputError
 
 EXIT_OK, EXIT_DISAGREE, EXIT_INPUT = 0, 1, 2
@@ -47,6 +48,11 @@ def count(text: str) -> int:
     return _int_at_least(text, 0)
 
 
+SECTION3_HELP = ("N random scenarios of the paper's Section 3 problem, which Basilisk's modules "
+                 "express: align and maximum power (K = 0) in either order, optionally one "
+                 "keep-in or keep-out cone about the Sun line")
+
+
 def add_execution(p: argparse.ArgumentParser, resumable: bool = True) -> None:
     """Options shared by every command that runs chunks (--fresh where a re-run resumes)."""
     g = p.add_argument_group("execution")
@@ -70,6 +76,8 @@ def add_sources(p: argparse.ArgumentParser) -> None:
     """Options that choose a campaign's scenarios."""
     g = p.add_argument_group("scenarios (combine freely)")
     g.add_argument("--random", type=count, default=0, metavar="N", help="N random scenarios")
+    g.add_argument("--section3", type=count, default=0, metavar="N",
+                   help=SECTION3_HELP)
     g.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
     g.add_argument("--edge-cases", action="store_true", help="the whole edge-case library")
     g.add_argument(
@@ -103,7 +111,10 @@ def build_parser() -> Parser:
         "paper's Figures 2, 4 and 5 and a Markdown report to runs/default/.",
     )
     run.add_argument("--random", type=count, default=None, metavar="N",
-                     help="random scenarios (default: the default campaign's size)")
+                     help="random scenarios of the general family (default: "
+                     f"{DEFAULT_RANDOM})")
+    run.add_argument("--section3", type=count, default=None, metavar="N",
+                     help=f"{SECTION3_HELP} (default: {DEFAULT_SECTION3})")
     run.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
     run.add_argument("--no-figures", action="store_true",
                      help="leave the paper's Figures 2, 4 and 5 out of the report")
@@ -228,7 +239,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """The default campaign and its report."""
     from comparisons import campaign
 
-    spec = campaign.default_spec(args.random, args.seed)
+    spec = campaign.default_spec(args.random, args.seed, args.section3)
     directory = _out(args, spec.name)
     if args.fresh:
         campaign.clear_campaign(directory)
@@ -331,6 +342,9 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
     sources = []
     if args.random:
         sources.append(Source("random", {"n": args.random, "seed": args.seed}))
+    if args.section3:
+        sources.append(Source("random", {"n": args.section3, "seed": args.seed,
+                                         "family": "section3"}))
     if args.edge_cases:
         sources.append(Source("edge_cases"))
     if args.figure2:
@@ -345,8 +359,8 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
     if args.scenario:
         sources.append(Source("files", {"paths": [str(p.resolve()) for p in args.scenario]}))
     if not sources:
-        raise InputError("scenarios", "choose some: --random N, --edge-cases, --figure2 N, "
-                         "--k-sweep A B C N or --scenario FILE")
+        raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
+                         "--figure2 N, --k-sweep A B C N or --scenario FILE")
     return tuple(sources)
 
 

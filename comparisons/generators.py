@@ -153,33 +153,89 @@ def _random_requirement(kind: str, rng: np.random.Generator) -> Requirement:
     return Requirement("align", u, v)
 
 
-def random_scenarios(n: int, seed: int, order: Sequence[str] = ("align", "power", "keep_out"),
-                     array: bool = True) -> list[Scenario]:
-    """n random scenarios of the given priority order, reproducible from seed.
+DEFAULT_ORDER = ("align", "power", "keep_out")
+"""Priority order of the general random family."""
 
-    Directions uniform on the sphere, current attitude uniform on SO(3), K uniform on [0, 1],
-    theta uniform on [0, pi]; with `array` and exactly one power requirement, a random zero
-    direction b perpendicular to the drive axis and a random current angle. Scenario i
-    depends on (seed, i) only, so a longer list extends a shorter one.
-    """
-    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-        raise InputError("n", f"expected a non-negative integer, got {n!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise InputError("seed", f"expected a non-negative integer, got {seed!r}")
+SECTION3_ORDERS: tuple[tuple[str, ...], ...] = tuple(
+    first + third for first in (("align", "power"), ("power", "align"))
+    for third in ((), ("keep_out",), ("keep_in",))
+)
+"""Priority orders of the paper's Section 3 problem (and of Basilisk's oneAxisSolarArrayPoint):
+alignment and maximum power in either order, optionally one cone about the Sun line."""
+
+FAMILIES = ("general", "section3")
+
+
+def _check_count(value: object, where: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise InputError(where, f"expected a non-negative integer, got {value!r}")
+
+
+def _family_order(family: str, order: Sequence[str] | None) -> tuple[str, ...] | None:
+    """The fixed priority order of a family (None: section3 draws one per scenario)."""
+    if family not in FAMILIES:
+        raise InputError("family", f"expected one of {FAMILIES}, got {family!r}")
+    if order is None:
+        return DEFAULT_ORDER if family == "general" else None
     order = tuple(order)
     if not order or any(k not in KINDS for k in order):
         raise InputError("order", f"expected a non-empty sequence of {KINDS}, got {order!r}")
+    if family == "section3" and order not in SECTION3_ORDERS:
+        raise InputError("order", f"the section3 family has the orders {SECTION3_ORDERS}, "
+                         f"got {order!r}")
+    return order
+
+
+def _section3_requirements(order: tuple[str, ...], rng: np.random.Generator
+                           ) -> tuple[Requirement, ...]:
+    """Align h1 with hR1, maximum power (K = 0) on the drive axis, and a cone of a random body
+    axis about +s or -s (the Sun line of the power requirement) with theta uniform on [0, pi]."""
+    align = Requirement("align", _unit(rng), _unit(rng), name="h1")
+    power = Requirement("power", _unit(rng), _unit(rng), K=0.0, name="array")
+    by_kind = {"align": align, "power": power}
+    if len(order) == 3:
+        sign = 1.0 if rng.uniform() < 0.5 else -1.0
+        axis = tuple(sign * x for x in power.inertial_N)
+        by_kind[order[2]] = Requirement(order[2], _unit(rng), axis,  # type: ignore[arg-type]
+                                        theta=float(rng.uniform(0.0, math.pi)), name="cone")
+    return tuple(by_kind[k] for k in order)
+
+
+def random_scenarios(n: int, seed: int, order: Sequence[str] | None = None,
+                     array: bool = True, family: str = "general") -> list[Scenario]:
+    """n random scenarios, reproducible from seed.
+
+    family `general` (default order DEFAULT_ORDER): directions uniform on the sphere, K
+    uniform on [0, 1], theta uniform on [0, pi]. family `section3`, the paper's Section 3
+    problem that Basilisk's modules express: K = 0 and the cone (if any) about +-s, the
+    order drawn per scenario from SECTION3_ORDERS unless `order` names one of them.
+    Both: the current attitude uniform on SO(3); with `array` and exactly one power
+    requirement, a random zero direction b perpendicular to the drive axis and a random
+    current angle (rad). Scenario i depends on (seed, i) only, so a longer list extends a
+    shorter one.
+    """
+    _check_count(n, "n")
+    _check_count(seed, "seed")
+    fixed = _family_order(family, order)
+    prefix = "random" if family == "general" else family
     out = []
     for i in range(n):
-        rng = np.random.default_rng([seed, i])
+        rng = np.random.default_rng([seed, i] if family == "general" else [seed, i, 3])
         q = rng.normal(size=4)
         sigma = frames.quat_to_mrp(q / np.linalg.norm(q))
-        reqs = tuple(_random_requirement(kind, rng) for kind in order)
+        if family == "general":
+            reqs = tuple(_random_requirement(kind, rng) for kind in fixed)  # type: ignore[union-attr]
+        else:
+            drawn = SECTION3_ORDERS[int(rng.integers(len(SECTION3_ORDERS)))]
+            reqs = _section3_requirements(fixed or drawn, rng)
+        kinds = [r.kind for r in reqs]
         geometry = None
-        if array and order.count("power") == 1:
+        if array and kinds.count("power") == 1:
             a = np.asarray(next(r for r in reqs if r.kind == "power").body_B)
             b = np.cross(a, _unit(rng))
             geometry = ArrayGeometry(_tuple(b - (b @ a) * a), float(rng.uniform(-math.pi, math.pi)))
-        out.append(Scenario(f"random-{seed}-{i:05d}", tuple(float(x) for x in sigma), reqs,
-                            array=geometry, notes=f"random_scenarios(seed={seed}) #{i}"))
+        note = f"random_scenarios(seed={seed}" + ("" if family == "general"
+                                                  else f", family={family!r}") + f") #{i}"
+        out.append(Scenario(f"{prefix}-{seed}-{i:05d}", tuple(float(x) for x in sigma), reqs,
+                            array=geometry, notes=note))
     return out

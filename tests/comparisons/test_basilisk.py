@@ -376,3 +376,18 @@ def test_bad_input_names_the_field(solver):
     with pytest.raises(InputError) as err:
         solver.solve([Scenario("x", (0.0, 0.0, 0.0), (ALIGN, POWER)), {"name": "y"}])
     assert err.value.field == "scenarios[1]"
+
+
+def test_section3_family_is_expressible_and_the_module_never_loses_to_the_oracle(solver):
+    """The section3 random family is the problem oneAxisSolarArrayPoint solves: every scenario
+    is supported, and against the certified oracle the module agrees or ties (equal
+    violations at every level, another optimal attitude)."""
+    from comparisons import generators, verdict
+    from comparisons.solvers.oracle import OracleSolver
+
+    scenarios = generators.random_scenarios(10, seed=11, family="section3")
+    mine, truth = solver.solve(scenarios), OracleSolver().solve(scenarios)
+    outcomes = [verdict.judge(s, m, t).outcome
+                for s, m, t in zip(scenarios, mine, truth, strict=True)]
+    assert all(m.status == "ok" for m in mine)
+    assert set(outcomes) <= {"agree", "tie"}, outcomes

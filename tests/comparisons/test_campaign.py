@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from comparisons import campaign
+from comparisons import campaign, generators
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
@@ -201,10 +201,13 @@ def test_every_source_kind_builds_its_scenarios(tmp_path):
         Source("figure2", {"n_beta": 3, "n_delta": 4}),
         Source("k_sweep", {"A": 0.777, "B": -1.112, "C": -0.826, "n": 5}),
         Source("files", {"paths": [str(path)]}),
+        Source("random", {"n": 2, "seed": 4, "family": "section3"}),
     ), ("analytic",))
     built = campaign.build_scenarios(spec)
     n_edge = len(edge_cases.library()[::10])
-    assert len(built) == 3 + n_edge + 12 + 5 + 1
+    assert len(built) == 3 + n_edge + 12 + 5 + 1 + 2
+    assert built[-2:] == generators.random_scenarios(2, 4, family="section3")
+    built = built[:-2]
     sweep = built[3 + n_edge + 12 : 3 + n_edge + 12 + 5]
     assert [s.power.K for s in sweep] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0])
     assert built[-1] == scenario.default_scenario()
@@ -215,7 +218,8 @@ def test_every_source_kind_builds_its_scenarios(tmp_path):
 @pytest.mark.parametrize(
     ("source", "field"),
     [(Source("nonsense"), "sources[0].kind"), (Source("random", {"seed": 1}), "sources[0]"),
-     (Source("files", {"paths": []}), "sources")],
+     (Source("files", {"paths": []}), "sources"),
+     (Source("random", {"n": 2, "family": "nonsense"}), "family")],
 )
 def test_bad_sources_name_the_field(source, field):
     with pytest.raises(InputError) as err:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 
 import numpy as np
@@ -57,11 +59,54 @@ def test_random_scenarios_follow_the_order_and_ranges() -> None:
     ({"n": -1, "seed": 0}, "n"), ({"n": 2, "seed": -3}, "seed"), ({"n": 2.5, "seed": 0}, "n"),
     ({"n": 2, "seed": 0, "order": ("align", "spin")}, "order"),
     ({"n": 2, "seed": 0, "order": ()}, "order"),
+    ({"n": 2, "seed": 0, "family": "section4"}, "family"),
+    ({"n": 2, "seed": 0, "family": "section3", "order": ("align", "keep_out")}, "order"),
+    ({"n": 2, "seed": 0, "family": "section3", "order": ("align", "power", "power")}, "order"),
 ])
 def test_random_scenarios_bad_arguments(kwargs, field) -> None:
     with pytest.raises(InputError) as info:
         generators.random_scenarios(**kwargs)
     assert info.value.field == field
+
+
+def _digest(scenarios) -> str:
+    text = json.dumps([scenario.to_dict(s) for s in scenarios], sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def test_general_family_is_unchanged_by_the_section3_family() -> None:
+    """Digests of the general family as generated before the section3 family was added (the
+    regression baseline's random scenarios are seed 2026); a changed stream breaks them."""
+    assert _digest(generators.random_scenarios(20, 2026)) == (
+        "21fa03e1a0711ffba5476e946fb5391d2a9e986b2adef7c5b4aad2e593118ed0")
+    assert _digest(generators.random_scenarios(20, 0, order=("align", "keep_in", "power"),
+                                               array=False)) == (
+        "6ce6881f905f8453834573fa4ba4b91c18c9aa03106c7913537fa361b9136235")
+    assert generators.random_scenarios(5, 3) == generators.random_scenarios(5, 3,
+                                                                            family="general")
+
+
+def test_section3_family_is_the_papers_section3_problem() -> None:
+    out = generators.random_scenarios(300, seed=4, family="section3")
+    assert out[:10] == generators.random_scenarios(10, seed=4, family="section3")
+    assert out != generators.random_scenarios(300, seed=5, family="section3")
+    assert {s.order for s in out} == set(generators.SECTION3_ORDERS)
+    assert len({s.name for s in out} | {s.name for s in generators.random_scenarios(300, 4)}) == 600
+    signs = []
+    for s in out:
+        power = s.power
+        assert power is not None and power.K == 0.0
+        assert s.array is not None and s.array.sigma is None
+        assert abs(np.dot(s.array.zero_B, power.body_B)) < 1e-12
+        if len(s.order) == 3:
+            cone = s.requirements[2]
+            assert 0.0 <= cone.theta <= math.pi
+            cosine = float(np.dot(cone.inertial_N, power.inertial_N))
+            assert abs(abs(cosine) - 1.0) < 1e-15  # the Sun line itself
+            signs.append(math.copysign(1.0, cosine))
+    assert 0.3 < np.mean(np.array(signs) > 0) < 0.7  # both +s and -s
+    fixed = generators.random_scenarios(20, seed=4, order=("power", "align"), family="section3")
+    assert {s.order for s in fixed} == {("power", "align")}
 
 
 def test_smallest_rotation_aligns_and_is_smallest() -> None:
