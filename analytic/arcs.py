@@ -1,9 +1,9 @@
 """Solution spaces on the circle of aligned attitudes: batched unions of closed arcs of psi.
 
 An `ArcSet` holds, per scenario, up to k disjoint closed intervals of psi cut at +-pi
-(`start <= stop` in [-pi, pi], sorted, valid ones first); an arc through +-pi is stored as two
-intervals and reported as one. Public views follow docs/architecture.md: arcs `[lo, lo + length]`
-with `lo` in [-pi, pi) and `length` in [0, 2 pi]. All angles in radians.
+(`start <= stop` in [-pi, pi], valid ones first, in no particular order); an arc through
++-pi is stored as two intervals and reported as one. Public views follow docs/architecture.md:
+arcs `[lo, lo + length]` with `lo` in [-pi, pi) and `length` in [0, 2 pi]. Angles in radians.
 """
 
 from __future__ import annotations
@@ -110,17 +110,17 @@ class ArcSet:
 
     def arcs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(lo, length, valid) (..., k): sorted arcs, lo in [-pi, pi), the one through pi joined."""
-        self = _normalise(self.start, self.stop, self.valid)
-        n = self.valid.sum(axis=-1)
+        s = _normalise(self.start, self.stop, self.valid)
+        n = s.valid.sum(axis=-1)
         idx_last = np.maximum(n - 1, 0)[..., None]
-        last_stop = np.take_along_axis(self.stop, idx_last, -1)[..., 0]
-        last_start = np.take_along_axis(self.start, idx_last, -1)[..., 0]
-        join = (n >= 2) & (self.start[..., 0] == -PI) & (last_stop == PI)
-        lo = self.start.copy()
-        length = self.stop - self.start
-        valid = self.valid.copy()
+        last_stop = np.take_along_axis(s.stop, idx_last, -1)[..., 0]
+        last_start = np.take_along_axis(s.start, idx_last, -1)[..., 0]
+        join = (n >= 2) & (s.start[..., 0] == -PI) & (last_stop == PI)
+        lo = s.start.copy()
+        length = s.stop - s.start
+        valid = s.valid.copy()
         lo[..., 0] = np.where(join, last_start, lo[..., 0])
-        length[..., 0] = np.where(join, PI - last_start + self.stop[..., 0] + PI, length[..., 0])
+        length[..., 0] = np.where(join, PI - last_start + s.stop[..., 0] + PI, length[..., 0])
         np.put_along_axis(valid, idx_last, ~join[..., None] & np.take_along_axis(
             valid, idx_last, -1), -1)
         full = (length[..., 0] >= TWO_PI) & valid[..., 0]
