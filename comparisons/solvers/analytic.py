@@ -59,44 +59,40 @@ def _array(batch: list[Scenario]) -> Any:
     return analytic.ArrayGeometry(b, angle, sigma)
 
 
-def _case_names(ref: Any, i: int) -> list[str]:
-    """Per requirement, the name of the branch it fell into (analytic.CASE_NAMES)."""
-    codes = np.asarray(ref.case).reshape(-1, len(ref.kinds))[i]
-    return [analytic.CASE_NAMES.get(int(c), str(int(c))) for c in codes]
-
-
-def _item(x: Any, i: int) -> Any:
-    a = np.asarray(x)
-    return a[i] if a.ndim else a
-
-
 def _arc_lists(arcset: Any) -> list[list[tuple[float, float]]]:
-    """ArcSet.to_list for every scenario of a flat batch, reading the arrays once."""
-    lo, length, valid = (np.asarray(x).reshape(-1, np.shape(x)[-1]) for x in arcset.arcs())
-    return [sorted((float(a), float(a + b)) for a, b, v in zip(*row, strict=True) if v)
+    """ArcSet.to_list for every scenario of a flat batch, reading the arrays once (to_list(i)
+    per scenario reads all of them each time: quadratic in the batch)."""
+    lo, length, valid = (np.asarray(x).reshape(-1, np.shape(x)[-1]).tolist()
+                         for x in arcset.arcs())
+    return [sorted((a, a + b) for a, b, v in zip(*row, strict=True) if v)
             for row in zip(lo, length, valid, strict=True)]
 
 
-def _solution(ref: Any, i: int, seconds: float, spaces: list[Any]) -> Solution:
-    if not bool(_item(ref.supported, i)):
-        return Solution("unsupported", message="analytic does not cover this case",
-                        seconds=seconds)
-    extra: dict[str, Any] = {
-        "case": _case_names(ref, i),
-        "DN": np.asarray(_item(ref.DN, i)).tolist(),
-        "conflict": np.asarray(_item(ref.conflict, i)).tolist(),
-    }
-    if ref.gamma is not None:
-        extra["gamma"] = float(_item(ref.gamma, i))
-    return Solution(
-        "ok",
-        RN=np.asarray(_item(ref.RN, i), dtype=float),
-        alpha=None if ref.alpha is None else float(_item(ref.alpha, i)),
-        psi=float(_item(ref.psi, i)),
-        spaces=[level[i] for level in spaces],
-        seconds=seconds,
-        extra=extra,
-    )
+def _solutions(ref: Any, n: int, seconds: float) -> list[Solution]:
+    """One Solution per scenario of a flat batch of n, each field of `ref` read once."""
+    spaces = [_arc_lists(arcset) for arcset in ref.spaces]
+    cases = [[analytic.CASE_NAMES.get(c, str(c)) for c in row]
+             for row in np.asarray(ref.case).reshape(n, -1).tolist()]
+    DN = np.asarray(ref.DN).reshape(n, 3, 3).tolist()
+    conflict = np.asarray(ref.conflict).reshape(n, -1).tolist()
+    RN = np.asarray(ref.RN, dtype=float).reshape(n, 3, 3)
+    psi = np.asarray(ref.psi, dtype=float).reshape(n).tolist()
+    supported = np.asarray(ref.supported).reshape(n).tolist()
+    alpha = [None] * n if ref.alpha is None else np.asarray(ref.alpha).reshape(n).tolist()
+    gamma = [None] * n if ref.gamma is None else np.asarray(ref.gamma).reshape(n).tolist()
+    out = []
+    for i in range(n):
+        if not supported[i]:
+            out.append(Solution("unsupported", message="analytic does not cover this case",
+                                seconds=seconds))
+            continue
+        extra: dict[str, Any] = {"case": cases[i], "DN": DN[i], "conflict": conflict[i]}
+        if gamma[i] is not None:
+            extra["gamma"] = gamma[i]
+        out.append(Solution("ok", RN=RN[i], alpha=alpha[i], psi=psi[i],
+                            spaces=[level[i] for level in spaces], seconds=seconds,
+                            extra=extra))
+    return out
 
 
 def _converted(err: analytic.InputError) -> InputError:
@@ -118,9 +114,7 @@ class AnalyticSolver:
         start = time.perf_counter()
         BN = np.array([s.BN for s in batch])
         ref = analytic.reference(BN, _requirements(batch), array=_array(batch))
-        spaces = [_arc_lists(arcset) for arcset in ref.spaces]
-        seconds = (time.perf_counter() - start) / len(batch)
-        return [_solution(ref, i, seconds, spaces) for i in range(len(batch))]
+        return _solutions(ref, len(batch), (time.perf_counter() - start) / len(batch))
 
     def _solve_one(self, scenario: Scenario) -> Solution:
         try:

@@ -256,3 +256,25 @@ def test_analytic_spaces_are_analytics_own_lists() -> None:
                              array=_array(batch))
     for i, sol in enumerate(AnalyticSolver().solve(batch)):
         assert sol.spaces == [arcset.to_list(i) for arcset in ref.spaces]
+
+
+@pytest.mark.parametrize("n", [5, 40])
+def test_analytic_adapter_reads_each_batched_output_once_per_group(n, monkeypatch) -> None:
+    """The adapter's cost per scenario must not grow with the batch (it once called
+    ArcSet.to_list(i) per scenario, each reading every scenario's arcs: quadratic). Counted,
+    not timed: one analytic.reference per group and one ArcSet.arcs per level, for 5 as
+    for 40 scenarios, and no to_list."""
+    calls = {"reference": 0, "arcs": 0, "to_list": 0}
+
+    def counted(name, fn):
+        def wrapper(*args, **kwargs):
+            calls[name] += 1
+            return fn(*args, **kwargs)
+        return wrapper
+
+    monkeypatch.setattr(analytic, "reference", counted("reference", analytic.reference))
+    monkeypatch.setattr(analytic.ArcSet, "arcs", counted("arcs", analytic.ArcSet.arcs))
+    monkeypatch.setattr(analytic.ArcSet, "to_list", counted("to_list", analytic.ArcSet.to_list))
+    solutions = AnalyticSolver().solve(generators.random_scenarios(n, seed=6))
+    assert calls == {"reference": 1, "arcs": 2, "to_list": 0}
+    assert all(len(s.spaces) == 2 for s in solutions if s.status == "ok")
