@@ -25,8 +25,8 @@ its plane of quaternions. After the last requirement the tie-break level maximis
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
 Multistart, one IPOPT run at a time until the bound certifies the best: the warm starts (the
-previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, then the
-deterministic super-Fibonacci set and q_BN, or, with an alignment held, as many attitudes
+previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, the
+deterministic super-Fibonacci set and q_BN, then, with an alignment held, as many attitudes
 evenly spread on its circle. An uncertified level has run them all.
 """
 
@@ -179,14 +179,14 @@ class _Lexicographic:
         return level
 
     def global_starts(self) -> list[np.ndarray]:
-        """The multistart set and q_BN; with an exact alignment held, q_BN and as many aligned
-        attitudes evenly spread on its circle instead (the super-Fibonacci set covers SO(3),
-        while every attitude left lies on that circle)."""
-        if self.V.shape[1] != 2:
-            return [*self.multistart, self.q_BN]
-        n = len(self.multistart)
-        half = np.pi * np.arange(n) / max(n, 1)
-        return [self.q_BN] + [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
+        """The super-Fibonacci set and q_BN, then, with an exact alignment held, as many aligned
+        attitudes evenly spread on its circle (every attitude left lies on it; IPOPT started
+        exactly on the circle occasionally stalls, hence the off-circle set first)."""
+        starts = [*self.multistart, self.q_BN]
+        if self.V.shape[1] == 2:
+            half = np.pi * np.arange(len(self.multistart)) / max(len(self.multistart), 1)
+            starts += [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
+        return starts
 
     def pinned(self, index: int | None, kind: str, value) -> Level:
         q, cert = self.pin

@@ -21,7 +21,8 @@ def check(fig: acceptance.Figures) -> None:
     assert fig.silently_wrong == 0, fig.failures
     assert fig.disagree == 0, fig.failures          # IPOPT and sampling agree to 1e-10
     assert fig.worst_alignment <= 1e-10
-    assert fig.certified_fraction >= 0.99, fig.failures
+    # The 99.5 % of levels, with at least one flagged level allowed in a small subset.
+    assert fig.levels - fig.certified <= max(1, int(0.005 * fig.levels)), fig.failures
 
 
 @pytest.mark.parametrize("family", sorted(SUBSET))
