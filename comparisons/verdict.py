@@ -258,6 +258,41 @@ def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs,
     return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in ends), default=math.inf)
 
 
+TIE_SAMPLES = 65
+"""Points per arc (ends included) at which `_optimal_within` evaluates a level's violation."""
+
+
+def _arc_points(arcs: metrics.Arcs) -> np.ndarray:
+    """TIE_SAMPLES evenly spaced psi (rad) on each arc, ends included (one point if closed)."""
+    pts = [np.linspace(lo, hi, TIE_SAMPLES if hi > lo else 1) for lo, hi in arcs]
+    return np.concatenate(pts) if pts else np.empty(0)
+
+
+def _violation_on_circle(r: Any, mpq: tuple[float, float, float], psi: np.ndarray
+                         ) -> np.ndarray:
+    """Violation of requirement r at psi (rad) from its cosine m + p cos + q sin (cosine
+    units; 1 - c for an alignment)."""
+    m, p, q = mpq
+    c = m + p * np.cos(psi) + q * np.sin(psi)
+    if r.kind == "align":
+        return 1.0 - c
+    lo, hi = r.bounds
+    return np.maximum(0.0, np.maximum(lo - c, c - hi))
+
+
+def _optimal_within(scenario: Scenario, sinusoids: list[tuple[float, float, float]],
+                    sets: tuple[metrics.Arcs, metrics.Arcs], level: int) -> float:
+    """The largest excess, over levels 1..level, of a violation at a point of either arc set
+    (the two sets of one level, same psi) over that level's best value on both: every point
+    of both sets is equally optimal within the violation tolerance when this is below it."""
+    psi = np.concatenate([_arc_points(a) for a in sets])
+    excess = 0.0
+    for j in range(1, level + 1):
+        v = _violation_on_circle(scenario.requirements[j], sinusoids[j - 1], psi)
+        excess = max(excess, float(v.max() - v.min()))
+    return excess
+
+
 def judge_spaces(
     scenario: Scenario,
     candidate: Solution,
@@ -274,6 +309,10 @@ def judge_spaces(
     from `oracle.extrema` for requirement i), and the verdict says so; without extrema such
     a level is judged by its arcs with the tolerance widened by 2 sqrt(2 violation / r), r
     the amplitude of its cosine. Extrema given for a well-conditioned level are checked too.
+    Arcs that differ are still equally optimal, a `tie` (`details["ties"]` names the levels),
+    when at every point of both sets each level's violation so far is within the violation
+    tolerance of its best value there (e.g. a minimiser level whose two candidate points
+    differ by rounding: keep-h1-parallel-1e-12).
     """
     name = scenario.name
     tol = scenario.tolerances
@@ -305,11 +344,14 @@ def judge_spaces(
                        f"sampling oracle has {len(sampled.spaces)}")
     above_c: metrics.Arcs = []
     above_s: metrics.Arcs = []
+    sinusoids: list[tuple[float, float, float]] = []
+    ties: list[int] = []
     for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=True)):
         i = k + 1
         r = scenario.requirements[i]
         mapped = [(lo + phi, hi + phi) for lo, hi in arcs_s]
         mpq = sinusoid(np.asarray(r.body_B), DN @ np.asarray(r.inertial_N), h1)
+        sinusoids.append(mpq)
         slope = min(_slope_min(mpq, arcs_c, above_c),
                     _slope_min(_shift(mpq, phi), arcs_s, above_s))
         above_c, above_s = arcs_c, arcs_s
@@ -337,11 +379,17 @@ def judge_spaces(
             loose = 2.0 * math.sqrt(2.0 * tol.violation / max(amplitude, 1e-300))
             d["judged_by"] = "arcs (loose, near tangency)" if d["ill_conditioned"] else "arcs"
             limit = space_tol + (loose if d["ill_conditioned"] else 0.0)
-            bad = d["hausdorff_rad"] > limit or d.get("extremum_error", 0.0) > tol.extremum
+            bad = d.get("extremum_error", 0.0) > tol.extremum
             amount, what = d["hausdorff_rad"], "arcs"
+            if d["hausdorff_rad"] > limit and not bad:
+                d["tie_excess"] = _optimal_within(scenario, sinusoids, (arcs_c, mapped), i)
+                bad = d["tie_excess"] > tol.violation
+                if not bad:
+                    ties.append(i)
         if bad and (worst is None or amount > worst[0]):
             worst = (amount, i, what)
-    details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels}
+    details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels,
+               "ties": ties}
     notes = [f"level {d['level']} judged by the {d['judged_by']} (boundary near tangency or "
              "minimiser)" for d in levels if d["ill_conditioned"]]
     if worst is not None:
@@ -349,6 +397,10 @@ def judge_spaces(
         why = f"{what} differ from the sampling oracle's"
         return Verdict("worse", name, "; ".join([why, *notes]), i, _level_name(scenario, i),
                        amount, details)
+    if ties:
+        why = (f"arcs differ at level(s) {', '.join(map(str, ties))}, every point of both "
+               f"equally optimal within the violation tolerance {tol.violation:g}")
+        return Verdict("tie", name, "; ".join([why, *notes]), details=details)
     return Verdict("agree", name, "; ".join(notes), details=details)
 
 

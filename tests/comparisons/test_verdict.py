@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
+from decimal import Decimal, getcontext
 
 import numpy as np
 import pytest
@@ -241,3 +243,106 @@ def test_uncertified_truth_names_its_levels() -> None:
                "status": "Solve_Succeeded"}]
     v = verdict.judge(S, ok(RN), ok(RN, certified=False, extra={"levels": levels}))
     assert v.outcome == "truth_uncertified" and "1:power" in v.reason and "3e-07" in v.reason
+
+
+def minimiser_scenario(eps: float) -> Scenario:
+    """Align, maximum power (two roots ROOTS), then a keep-out infeasible everywhere whose
+    cosine 0.8 + eps cos(psi) is nearly constant: its two candidate points differ by
+    eps (cos ROOTS[0] - cos ROOTS[1]) in violation."""
+    power = generators.requirement_on_circle("power", M, P, Q, K=0.0, name="array")
+    keep = generators.requirement_on_circle("keep_out", 0.8, eps, 0.0, theta=1.0, name="cone")
+    return generators.aligned_scenario("minimiser", [power, keep])
+
+
+@pytest.mark.parametrize(("eps", "outcome"), [(1e-11, "tie"), (1e-12, "tie"), (1e-5, "worse")])
+def test_a_minimiser_level_is_a_tie_when_its_points_differ_within_the_tolerance(eps, outcome):
+    s = minimiser_scenario(eps)
+    gap = abs(eps * (math.cos(ROOTS[0]) - math.cos(ROOTS[1])))
+    assert (gap < s.tolerances.violation) == (outcome == "tie")
+    better = min(ROOTS, key=lambda x: eps * math.cos(x))
+    both = sorted((x, x) for x in ROOTS)
+    phi = 0.4
+    R0 = frames.prv(H1, phi) @ DN
+    cand = Solution("ok", RN=RN_OF(better), psi=better, spaces=[both, both])
+    sampled = Solution("ok", RN=R0, spaces=[[(x - phi, x - phi) for x, _ in both],
+                                            [(better - phi, better - phi)]],
+                       extra={"R0": R0.tolist()})
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome == outcome, v
+    level = v.details["levels"][1]
+    assert level["hausdorff_rad"] > 1.0 and level["tie_excess"] == pytest.approx(gap, rel=1e-3)
+    if outcome == "worse":
+        assert v.level == 2
+    else:
+        assert v.details["ties"] == [2]
+        # the same arcs with a tolerance below the gap are worse at the keep-out level
+        tight = replace(s, tolerances=replace(s.tolerances, violation=gap / 10))
+        assert verdict.judge_spaces(tight, cand, sampled).level == 2
+
+
+def exact_minimiser_gap(s: Scenario) -> Decimal:
+    """|difference| of the keep-out cosine (level 2) between the two max-power points (level
+    1) of the aligned circle, in 60-digit decimals from the scenario's doubles, without
+    trigonometry: DN by Rodrigues from cos = h1 . BN hR1 and sin = |h1 x BN hR1|, the two
+    roots of m + p cos + q sin = 0 in closed form."""
+    getcontext().prec = 60
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b, strict=True))
+
+    def cross(a, b):
+        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+    def unit(a):
+        a = [Decimal(x) for x in a]
+        n = dot(a, a).sqrt()
+        return [x / n for x in a]
+
+    def rotate(e, c, sn, v):  # PRV(e, angle) v with cos c, sin sn (passive)
+        return [c * x + (1 - c) * dot(e, v) * ei - sn * y
+                for x, ei, y in zip(v, e, cross(e, v), strict=True)]
+
+    sig = [Decimal(x) for x in s.sigma_BN]
+    s2 = dot(sig, sig)
+
+    def BN(v):  # Eq. 3.153: v + (8 [s~]^2 v - 4 (1 - s^2) [s~] v) / (1 + s^2)^2
+        sv = cross(sig, v)
+        return [x + (8 * y - 4 * (1 - s2) * z) / (1 + s2) ** 2
+                for x, y, z in zip(v, cross(sig, sv), sv, strict=True)]
+
+    align, power, keep = s.requirements
+    h1, x = unit(align.body_B), BN(unit(align.inertial_N))
+    axis = cross(h1, x)
+    sa = dot(axis, axis).sqrt()
+    e, ca = [a / sa for a in axis], dot(h1, x)
+
+    def mpq(r):
+        u, w = unit(r.body_B), rotate(e, ca, sa, BN(unit(r.inertial_N)))
+        m = dot(u, h1) * dot(w, h1)
+        return m, dot(u, w) - m, -dot(u, cross(h1, w))
+
+    (mP, pP, qP), (mK, pK, qK) = mpq(power), mpq(keep)
+    r2 = pP * pP + qP * qP
+    root = (r2 - mP * mP).sqrt()
+    cosines = [mK + pK * (-mP * pP + g * qP * root) / r2 + qK * (-mP * qP - g * pP * root) / r2
+               for g in (1, -1)]
+    return abs(cosines[0] - cosines[1])
+
+
+def test_keep_h1_parallel_1e_12_is_a_tie_by_the_exact_gap() -> None:
+    """The edge case's two max-power points differ by 6.2e-13 in keep-out violation (exact
+    decimals), far inside the 1e-8 tolerance: both points are optimal within it. The
+    analytic arcs keep both, the sampling oracle the strictly better one; not worse."""
+    from comparisons import edge_cases
+    from comparisons.solvers.analytic import AnalyticSolver
+    from comparisons.solvers.sampling import SamplingSolver
+
+    s = next(x for x in edge_cases.library() if x.name == "keep-h1-parallel-1e-12")
+    gap = float(exact_minimiser_gap(s))
+    assert 1e-13 < gap < 1e-12
+    cand, sampled = AnalyticSolver().solve([s])[0], SamplingSolver().solve([s])[0]
+    v = verdict.judge_spaces(s, cand, sampled)
+    assert v.outcome in ("agree", "tie"), v
+    if v.outcome == "tie":
+        assert v.details["ties"] == [2]
+        assert v.details["levels"][1]["tie_excess"] == pytest.approx(gap, rel=1e-3)
