@@ -173,3 +173,38 @@ def test_library_reaches_every_analytic_branch() -> None:
     unsupported = [s.name for s, sol in zip(LIBRARY, sols, strict=True)
                    if sol.status == "unsupported"]
     assert unsupported == ["order-keep-first"]
+
+
+@pytest.mark.parametrize("name", ["sun-on-axis-parallel-0.001", "power-constant",
+                                  "s-hR1-parallel-exact"])
+def test_whole_circle_optimal_takes_the_eq7_attitude(name: str) -> None:
+    """Reported finding: with a requirement constant around the circle every psi is optimal,
+    and the shared tie-break (least slew) picks psi = 0, the Eq. 7 frame; its slew is the
+    angle the alignment must close, angle(BN^T h1, hR1), and no sample of the circle slews
+    less (scipy rotations, independent of the solver)."""
+    s = BY_NAME[name]
+    top = s.requirements[0]
+    sol = AnalyticSolver().solve([s])[0]
+    assert sol.status == "ok" and sol.spaces[-1] == [(-math.pi, math.pi)]
+    need = frames.vector_angle(s.BN.T @ np.asarray(top.body_B), np.asarray(top.inertial_N))
+    slew = Rotation.from_matrix(sol.RN.T @ s.BN).magnitude()
+    assert slew == pytest.approx(need, abs=1e-12)
+    DN = generators.smallest_rotation_DN(s.BN, top.body_B, top.inertial_N)
+    RD = np.swapaxes(Rotation.from_rotvec(PSI[::50, None] * np.asarray(top.body_B))
+                     .as_matrix(), 1, 2)
+    slews = Rotation.from_matrix(np.swapaxes(RD @ DN, 1, 2) @ s.BN).magnitude()
+    assert slew <= slews.min() + 1e-12
+
+
+@pytest.mark.parametrize("eps", ["exact", "1e-15", "1e-12", "1e-09", "1e-06", "0.001"])
+def test_sampling_circle_is_aligned_when_h1_is_nearly_antiparallel(eps: str) -> None:
+    """Reported finding: the sampling oracle's R0 missed the alignment by eps when the current
+    h1 was within eps of anti-parallel to hR1. R0 must put h1 on hR1 to rounding."""
+    from comparisons.solvers.sampling import SamplingSolver
+
+    s = BY_NAME[f"current-h1-antiparallel-{eps}"]
+    top = s.requirements[0]
+    away = frames.vector_angle(s.BN.T @ np.asarray(top.body_B), np.asarray(top.inertial_N))
+    assert math.pi - away < 2e-3  # the geometry really is nearly anti-parallel
+    R0 = np.asarray(SamplingSolver().solve([s])[0].extra["R0"])
+    assert frames.vector_angle(R0 @ np.asarray(top.inertial_N), np.asarray(top.body_B)) < 1e-15
