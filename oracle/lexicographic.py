@@ -270,7 +270,7 @@ def solve(
             # The relaxation's subspace V already holds it exactly.
             lex.nlp_rows += alignment_rows(req.u_B, req.v_N)
             levels.append(level)
-            warm = [q]
+            warm = [lex.q_BN, q]  # IPOPT started exactly on the circle can stall
             continue
         if lex.pin is not None:
             level = lex.pinned(k, req.kind, value)

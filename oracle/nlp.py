@@ -60,6 +60,8 @@ def _solver(n_rows: int) -> ca.Function:
         options = {"print_time": False, "error_on_fail": False,
                    "ipopt": {"print_level": 0, "sb": "yes", "tol": IPOPT_TOL,
                              "acceptable_tol": 1e-9, "max_iter": MAX_ITER,
+                             # Fewer iterations and stalls than the monotone default here.
+                             "mu_strategy": "adaptive",
                              "max_cpu_time": MAX_CPU_SECONDS,
                              # Held bounds are exact; IPOPT's default relaxation (1e-8) is
                              # larger than the accuracy the levels need.
