@@ -15,8 +15,8 @@ from analytic.arcs import PI, ArcSet, band
 from analytic.vectors import dot, matvec
 
 VIOLATION_TIE = 1e-12
-"""Violations (cosine) within this of each other are equal: near-minimisers are all kept, and a
-requirement whose cosine varies by no more than this over the feasible set leaves it as is."""
+"""Violations (cosine) within this of each other are equal: the minimisers of a level are all
+the points of the feasible set within VIOLATION_TIE of its least violation."""
 
 
 def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -26,20 +26,22 @@ def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
                     lo: np.ndarray, hi: np.ndarray) -> ArcSet:
-    """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad).
+    """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad),
+    within VIOLATION_TIE: S ∩ {lo - v* - tie <= c <= hi + v* + tie}, v* the least violation
+    (found at the ends of S's arcs and the extrema psi0, psi0 + pi inside S).
 
-    If the cosine varies by at most VIOLATION_TIE over S (r = 0, or tiny by rounding), S is
-    returned unchanged: every point of it is equally good.
+    Near-ties are kept, so a level that is flat to 1e-12 (r tiny, or a flat extremum) leaves
+    the choice to the levels below and to the tie-break.
     """
     ext = np.stack([psi0, psi0 + PI], -1)
     cand = np.concatenate([S.start, S.stop, ext], -1)
     ok = np.concatenate([S.valid, S.valid, S.contains(ext)], -1)
-    c = m[..., None] + r[..., None] * np.cos(cand - psi0[..., None])
-    spread = np.where(ok, c, -np.inf).max(axis=-1) - np.where(ok, c, np.inf).min(axis=-1)
-    v = violation(c, lo[..., None], hi[..., None])
-    best = np.where(ok, v, np.inf).min(axis=-1, keepdims=True)
-    pts = ArcSet.points(cand, ok & (v <= best + VIOLATION_TIE))
-    return S.where(spread <= VIOLATION_TIE, pts)
+    v = violation(m[..., None] + r[..., None] * np.cos(cand - psi0[..., None]),
+                  lo[..., None], hi[..., None])
+    slack = np.where(ok, v, np.inf).min(axis=-1) + VIOLATION_TIE
+    near = S.intersection(band(m, r, psi0, lo - slack, hi + slack, raw=True))
+    pts = ArcSet.points(cand, ok & (v <= slack[..., None]))
+    return near.where(~near.is_empty(), pts)
 
 
 def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,

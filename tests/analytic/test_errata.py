@@ -133,7 +133,7 @@ def test_alg3_empty_theta_returns_argmin_abs_g_not_argmax_g():
     ref = an.reference(BN, reqs)
     assert ref.violation[1] == pytest.approx(0.3, abs=1e-12)
     assert ref.violation[1] <= (c - bound).min() + 1e-12
-    assert np.degrees(ref.psi) == pytest.approx(-90)
+    assert np.degrees(ref.psi) == pytest.approx(-90, abs=1e-3)  # near-ties to 1e-12 kept
 
 
 def test_eq40_is_only_the_magnitude():

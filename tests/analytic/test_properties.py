@@ -106,8 +106,8 @@ def test_reference_is_lexicographically_optimal_on_the_circle(q, h1, hR1, order,
             v = np.maximum(0, np.cos(req.theta) - c)
         else:
             v = np.maximum(0, c - np.cos(req.theta))
-        # Exact lexicographic order: a sample only 1e-14 worse at a flat (quadratic) minimum
-        # can lie far enough away to do better later, so "not worse" is 1e-14 and "better"
-        # is 1e-4 (the test hunts wrong branches and arcs, not the last digits).
+        # The solver keeps the near-ties within 1e-12 of a level's least violation; at a flat
+        # minimum those reach far in psi, so "not worse" is 1e-14 and "better" 1e-4 here (the
+        # test hunts wrong branches and arcs, not the last digits).
         assert not (still & (v < ref.violation[j] - 1e-4)).any()
         still &= v <= ref.violation[j] + 1e-14
