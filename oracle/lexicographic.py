@@ -279,7 +279,6 @@ def solve(
         levels.append(level)
         lex.hold(req, level)
         warm = [q for v, q in level.optima if v <= level.value + cert_tol] or [lex.q]
-    q_final = levels[-1].optima[0][1] if levels[-1].optima else lex.q
     tie = None
     if tie_break:
         def slew(q: np.ndarray) -> float:
@@ -290,8 +289,7 @@ def solve(
         else:
             tie = lex.optimise(None, "tie_break", warm, slew, None,
                                np.outer(lex.q_BN, lex.q_BN), 1.0)
-        q_final = tie.optima[0][1] if tie.optima else q_final
-    q_final = q_final / np.linalg.norm(q_final)
+    q_final = lex.q / np.linalg.norm(lex.q)
     q_final = q_final if q_final[0] >= 0 else -q_final
     RN = dcm_from_quaternion(q_final)
     for lv in levels:
