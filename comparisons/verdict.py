@@ -248,14 +248,21 @@ def psi_offset(scenario: Scenario, DN: np.ndarray, R0: np.ndarray) -> float:
     return frames.angle_about(np.asarray(R0) @ DN.T, h1)
 
 
+def _own_ends(arcs: metrics.Arcs, inherited: metrics.Arcs) -> tuple[list[float], bool]:
+    """The arc ends (rad) that are this level's own, not the level above's; and whether any
+    end is the level above's."""
+    above = [x for arc in inherited for x in arc]
+    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi]
+    own = [x for x in ends if all(abs(math.remainder(x - y, 2 * math.pi)) > 1e-9 for y in above)]
+    return own, len(own) < len(ends)
+
+
 def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs,
                inherited: metrics.Arcs) -> float:
     """Least |dc/dpsi| over the arc ends that are this level's own (not the level above's)."""
     _, p, q = mpq
-    above = [x for arc in inherited for x in arc]
-    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi
-            and all(abs(math.remainder(x - y, 2 * math.pi)) > 1e-9 for y in above)]
-    return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in ends), default=math.inf)
+    own, _ = _own_ends(arcs, inherited)
+    return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in own), default=math.inf)
 
 
 TIE_SAMPLES = 65
@@ -308,7 +315,9 @@ def judge_spaces(
     `tangency`) is judged by the extrema of its cosine instead (`extrema[i]` = (min, max)
     from `oracle.extrema` for requirement i), and the verdict says so; without extrema such
     a level is judged by its arcs with the tolerance widened by 2 sqrt(2 violation / r), r
-    the amplitude of its cosine. Extrema given for a well-conditioned level are checked too.
+    the amplitude of its cosine; a level with ends taken from such a level keeps its widened
+    tolerance (a minimiser located to sqrt(violation) carries into every level below).
+    Extrema given for a well-conditioned level are checked too.
     Arcs that differ are still equally optimal, a `tie` (`details["ties"]` names the levels),
     when at every point of both sets each level's violation so far is within the violation
     tolerance of its best value there (e.g. a minimiser level whose two candidate points
@@ -344,6 +353,7 @@ def judge_spaces(
                        f"sampling oracle has {len(sampled.spaces)}")
     above_c: metrics.Arcs = []
     above_s: metrics.Arcs = []
+    above_limit = 0.0
     sinusoids: list[tuple[float, float, float]] = []
     ties: list[int] = []
     for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=True)):
@@ -354,6 +364,7 @@ def judge_spaces(
         sinusoids.append(mpq)
         slope = min(_slope_min(mpq, arcs_c, above_c),
                     _slope_min(_shift(mpq, phi), arcs_s, above_s))
+        inherits = _own_ends(arcs_c, above_c)[1]
         above_c, above_s = arcs_c, arcs_s
         d: dict[str, Any] = {
             "level": i,
@@ -370,15 +381,21 @@ def judge_spaces(
                 abs(a - b) for a, b in zip(d["extrema_candidate"], extrema[i], strict=True)
             )
         levels.append(d)
+        # near tangency a cosine error e moves a boundary by up to sqrt(2 e / amplitude)
+        loose = 2.0 * math.sqrt(2.0 * tol.violation / max(amplitude, 1e-300))
+        limit = space_tol + (loose if d["ill_conditioned"] else 0.0)
+        if inherits and above_limit > limit:
+            # ends taken from an ill-conditioned level above are as uncertain as there
+            limit = d["inherited_limit_rad"] = above_limit
+        above_limit = limit
         if d["ill_conditioned"] and "extremum_error" in d:
             d["judged_by"] = "extrema"
             bad = d["extremum_error"] > tol.extremum
             amount, what = d["extremum_error"], "extrema"
         else:
-            # near tangency a cosine error e moves a boundary by up to sqrt(2 e / amplitude)
-            loose = 2.0 * math.sqrt(2.0 * tol.violation / max(amplitude, 1e-300))
-            d["judged_by"] = "arcs (loose, near tangency)" if d["ill_conditioned"] else "arcs"
-            limit = space_tol + (loose if d["ill_conditioned"] else 0.0)
+            d["judged_by"] = ("arcs (loose, near tangency)" if d["ill_conditioned"] else
+                              "arcs (loose, ends of the level above)"
+                              if "inherited_limit_rad" in d else "arcs")
             bad = d.get("extremum_error", 0.0) > tol.extremum
             amount, what = d["hausdorff_rad"], "arcs"
             if d["hausdorff_rad"] > limit and not bad:
@@ -391,7 +408,7 @@ def judge_spaces(
     details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels,
                "ties": ties}
     notes = [f"level {d['level']} judged by the {d['judged_by']} (boundary near tangency or "
-             "minimiser)" for d in levels if d["ill_conditioned"]]
+             "minimiser)" for d in levels if d["ill_conditioned"] or "inherited_limit_rad" in d]
     if worst is not None:
         amount, i, what = worst
         why = f"{what} differ from the sampling oracle's"

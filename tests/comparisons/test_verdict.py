@@ -346,3 +346,27 @@ def test_keep_h1_parallel_1e_12_is_a_tie_by_the_exact_gap() -> None:
     if v.outcome == "tie":
         assert v.details["ties"] == [2]
         assert v.details["levels"][1]["tie_excess"] == pytest.approx(gap, rel=1e-3)
+
+
+def test_a_level_below_a_minimiser_keeps_the_minimisers_tolerance() -> None:
+    """Maximum power without a root (|m| > r): the power level is the single minimiser of
+    |c| at psi* = atan2(q, p) + pi, located by a sampler only to about sqrt(violation / r).
+    A keep-out level below (violated there, slope 0.6) that inherits the point must accept
+    the same error (found on the section3 random family: 3e-6 rad at both levels), and
+    still catch a real shift."""
+    m, p, q = 0.6, 0.3, 0.2
+    psi_star = math.atan2(q, p) + math.pi - 2 * math.pi
+    power = generators.requirement_on_circle("power", m, p, q, K=0.0, name="array")
+    keep = generators.requirement_on_circle("keep_out", 0.1, 0.5, -0.4, theta=1.8, name="cone")
+    s = generators.aligned_scenario("minimiser-below", [power, keep])
+    R0 = frames.prv(H1, 0.0) @ DN
+    cand = Solution("ok", RN=RN_OF(psi_star), psi=psi_star, spaces=[[(psi_star, psi_star)]] * 2)
+    for shift, outcome in ((3e-6, "agree"), (3e-2, "worse")):
+        x = psi_star + shift
+        sampled = Solution("ok", RN=R0, spaces=[[(x, x)]] * 2, extra={"R0": R0.tolist()})
+        v = verdict.judge_spaces(s, cand, sampled)
+        assert v.outcome == outcome, v
+        below = v.details["levels"][1]
+        assert below["hausdorff_rad"] == pytest.approx(shift, rel=1e-6)
+    assert v.level == 1  # the shift is caught where it happens, at the power level
+    assert "inherited_limit_rad" in below and below["inherited_limit_rad"] > 3e-6
