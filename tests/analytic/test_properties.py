@@ -86,6 +86,8 @@ GRID = np.linspace(-np.pi, np.pi, 20000, endpoint=False)
 @given(quat, vec, vec, kinds, st.lists(st.tuples(vec, vec, st.floats(0, 1)), min_size=3,
                                        max_size=3))
 def test_reference_is_lexicographically_optimal_on_the_circle(q, h1, hR1, order, params):
+    """Level by level, on a dense sampling of the circle (scipy): no sample of the previous
+    level's set beats the reference, and that set's clearly worse samples are left out."""
     BN = an.frames.quat_to_dcm(np.asarray(q, float))
     reqs = [an.Align(_u(h1), _u(hR1))]
     for kind, (u, v, x) in zip(order, params, strict=False):
@@ -97,7 +99,7 @@ def test_reference_is_lexicographically_optimal_on_the_circle(q, h1, hR1, order,
             reqs.append(an.KeepOut(_u(u), _u(v), x * np.pi))
     ref = an.reference(BN, reqs)
     RN = prv_scipy(np.broadcast_to(_u(h1), (*GRID.shape, 3)), GRID) @ ref.DN
-    still = np.ones(GRID.size, bool)
+    inside = np.ones(GRID.size, bool)
     for j, req in enumerate(reqs[1:], start=1):
         c = np.einsum("i,mij,j->m", req.u_B, RN, req.v_N)
         if req.kind == "power":
@@ -106,8 +108,9 @@ def test_reference_is_lexicographically_optimal_on_the_circle(q, h1, hR1, order,
             v = np.maximum(0, np.cos(req.theta) - c)
         else:
             v = np.maximum(0, c - np.cos(req.theta))
-        # The solver keeps the near-ties within 1e-12 of a level's least violation; at a flat
-        # minimum those reach far in psi, so "not worse" is 1e-14 and "better" 1e-4 here (the
-        # test hunts wrong branches and arcs, not the last digits).
-        assert not (still & (v < ref.violation[j] - 1e-4)).any()
-        still &= v <= ref.violation[j] + 1e-14
+        if inside.any():
+            assert ref.violation[j] <= v[inside].min() + 1e-9
+        now = ref.spaces[j - 1].contains(GRID[None, :])[0]
+        assert not (now & ~inside).any()
+        assert not (now & (v > ref.violation[j] + 1e-9)).any()
+        inside = now
