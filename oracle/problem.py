@@ -68,7 +68,8 @@ class Requirement:
     kind: "align" (Eq. 2, c = 1), "power" (Eq. 3, |c| <= K), "keep_in" (Eq. 5, c >= cos theta),
     "keep_out" (c <= cos theta); u_B: body unit vector (B frame); v_N: inertial unit vector
     (N frame); lo, hi: bounds on the cosine; parameter: K for power, theta (rad) for cones.
-    Build with the constructors, which validate and normalise.
+    Build with the constructors; direct construction is validated the same way, and u_B, v_N
+    become unit numpy vectors.
     """
 
     kind: str
@@ -78,29 +79,41 @@ class Requirement:
     hi: float
     parameter: float | None = None
 
+    def __post_init__(self) -> None:
+        # Direct construction gets the same checks as the constructors.
+        if self.kind not in KINDS:
+            raise InputError("kind", f"must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        object.__setattr__(self, "u_B", unit_vector(self.u_B, "u_B"))
+        object.__setattr__(self, "v_N", unit_vector(self.v_N, "v_N"))
+        lo, hi = scalar_in(self.lo, "lo", -1.0, 1.0), scalar_in(self.hi, "hi", -1.0, 1.0)
+        if lo > hi:
+            raise InputError("lo", f"must not exceed hi ({lo:g} > {hi:g})")
+        object.__setattr__(self, "lo", lo)
+        object.__setattr__(self, "hi", hi)
+
     @staticmethod
     def align(u_B: object, v_N: object) -> Requirement:
         """Alignment u_B = [RN] v_N (Eq. 2), e.g. thrust axis h1_B on hR1_N."""
-        return Requirement("align", unit_vector(u_B, "u_B"), unit_vector(v_N, "v_N"), 1.0, 1.0)
+        return Requirement("align", u_B, v_N, 1.0, 1.0)
 
     @staticmethod
     def power(u_B: object, v_N: object, K: object) -> Requirement:
         """Sun incidence |a_B . [RN] s_N| <= K = sin(gamma_max), K in [0, 1] (Eqs. 3, 24)."""
         k = scalar_in(K, "K", 0.0, 1.0)
-        return Requirement("power", unit_vector(u_B, "u_B"), unit_vector(v_N, "v_N"), -k, k, k)
+        return Requirement("power", u_B, v_N, -k, k, k)
 
     @staticmethod
     def keep_in(u_B: object, v_N: object, theta: object) -> Requirement:
         """Keep-in cone u_B . [RN] v_N >= cos(theta), half-angle theta in [0, pi] rad (Eq. 5)."""
         t = scalar_in(theta, "theta", 0.0, np.pi)
-        return Requirement("keep_in", unit_vector(u_B, "u_B"), unit_vector(v_N, "v_N"),
+        return Requirement("keep_in", u_B, v_N,
                            float(np.cos(t)), 1.0, t)
 
     @staticmethod
     def keep_out(u_B: object, v_N: object, theta: object) -> Requirement:
         """Keep-out cone u_B . [RN] v_N <= cos(theta), half-angle theta in [0, pi] rad."""
         t = scalar_in(theta, "theta", 0.0, np.pi)
-        return Requirement("keep_out", unit_vector(u_B, "u_B"), unit_vector(v_N, "v_N"),
+        return Requirement("keep_out", u_B, v_N,
                            -1.0, float(np.cos(t)), t)
 
     def cosine(self, RN: np.ndarray) -> float:
