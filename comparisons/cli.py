@@ -139,8 +139,10 @@ def build_parser() -> Parser:
     add_sources(camp)
     camp.add_argument(
         "--solver", action="append", default=None, metavar="NAME",
-        help="candidate solver: a built-in name or module:function; repeatable "
-        "(default: analytic)",
+        help="candidate solver: a built-in name (analytic, oracle, sampling, basilisk), with "
+        "constructor options after a colon as NAME:key[=value],... (e.g. "
+        "basilisk:max_power_for_k passes a power bound K > 0 as maximum power), or "
+        "module:function; repeatable (default: analytic)",
     )
     camp.add_argument("--truth", default="oracle", help="truth solver (default: oracle)")
     camp.add_argument(

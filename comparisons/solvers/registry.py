@@ -1,7 +1,9 @@
 """Solvers by name: the built-ins and a user's own `module:function`.
 
 `get("analytic" | "oracle" | "sampling" | "basilisk")` builds a built-in solver (Basilisk is
-imported only when asked for). `get("package.module:attr")` imports user code: this is the
+imported only when asked for); `get("basilisk:max_power_for_k")` passes constructor options
+after a colon, `NAME:key[=value],...` (a bare key is true; values true/false, numbers or
+text). `get("package.module:attr")` imports user code: this is the
 one deliberate import of user code in the toolkit. `attr` is either a Solver class
 (instantiated without arguments) or a function taking list[Scenario] and returning
 list[Solution]; such a function is wrapped so that its exceptions and malformed answers
@@ -99,12 +101,41 @@ def _user(spec: str) -> Solver:
     return FunctionSolver(spec, target)
 
 
+def _option_value(text: str) -> Any:
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_options(text: str) -> dict[str, Any]:
+    """`key[=value],...` as constructor options (a bare key is true)."""
+    options = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        if not key.strip().isidentifier():
+            raise InputError("solver", f"expected key[=value],... after the colon, got {text!r}")
+        options[key.strip()] = _option_value(value.strip()) if sep else True
+    return options
+
+
 def get(name: str, **options: Any) -> Solver:
-    """A solver by built-in name or `module:function`; options go to built-in constructors."""
+    """A solver by built-in name (optionally `NAME:key[=value],...`) or `module:function`;
+    options go to built-in constructors."""
     if not isinstance(name, str) or not name:
         raise InputError("solver", f"expected a solver name, got {name!r}")
+    builtin, colon, rest = name.partition(":")
+    if colon and builtin in BUILTIN:
+        return get(builtin, **parse_options(rest), **options)
     if name in BUILTIN:
-        return _builtin(name, options)
+        try:
+            return _builtin(name, options)
+        except TypeError as err:  # an option the constructor does not take
+            raise InputError("solver", f"{name}: {err}") from None
     if ":" in name:
         if options:
             raise InputError("solver", "options are only for built-in solvers")

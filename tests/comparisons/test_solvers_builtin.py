@@ -149,6 +149,25 @@ def test_registry_builtins() -> None:
     assert registry.get("sampling", extrema=True).extrema is True
 
 
+def test_registry_options_after_a_colon() -> None:
+    assert registry.get("sampling:extrema").extrema is True
+    assert registry.get("sampling:extrema=false").extrema is False
+    assert registry.parse_options("a, b=2, c=0.5, d=x") == {"a": True, "b": 2, "c": 0.5,
+                                                           "d": "x"}
+    for bad in ("analytic:no_such_option", "sampling:1x", "sampling:"):
+        with pytest.raises(InputError) as info:
+            registry.get(bad)
+        assert info.value.field == "solver"
+
+
+def test_registry_basilisk_option_expresses_a_power_bound() -> None:
+    pytest.importorskip("Basilisk")
+    s = scenario.builtin("psyche-cruise")
+    assert s.power is not None and s.power.K > 0
+    assert registry.get("basilisk").solve([s])[0].status == "unsupported"
+    assert registry.get("basilisk:max_power_for_k").solve([s])[0].status == "ok"
+
+
 def test_registry_basilisk_is_lazy() -> None:
     sys.modules.pop("comparisons.solvers.basilisk", None)
     registry.get("analytic")
