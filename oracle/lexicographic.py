@@ -24,10 +24,10 @@ rotation of [BN] that aligns, by quaternion composition) and the relaxation is r
 its plane of quaternions. After the last requirement the tie-break level maximises
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
-Multistart, one IPOPT run at a time until the bound certifies the best: the warm starts (the
-previous level's optima, or q_BN), the attitude recovered from a rank-one relaxation, the
-deterministic super-Fibonacci set and q_BN, then, with an alignment held, as many attitudes
-evenly spread on its circle. An uncertified level has run them all.
+Multistart, one IPOPT run at a time until the bound certifies the best, at most starts + 2
+runs per level: the warm starts (the previous level's optima, or q_BN), the attitude recovered
+from a rank-one relaxation, then the deterministic super-Fibonacci set and q_BN, or, with an
+alignment held, q_BN and that set interleaved with attitudes evenly spread on its circle.
 """
 
 from __future__ import annotations
@@ -119,6 +119,7 @@ class _Lexicographic:
         self.problem = problem
         self.q_BN = quaternion_from_dcm(problem.BN)
         self.multistart = super_fibonacci(starts) if starts else np.empty((0, 4))
+        self.budget = starts + 2  # IPOPT runs a level may spend
         self.hold_tol, self.cert_tol = hold_tol, cert_tol
         reqs = problem.requirements
         self.V = restrict(np.eye(4), reqs[0].form()) if problem.aligned_first else np.eye(4)
@@ -156,7 +157,7 @@ class _Lexicographic:
 
         def until_certified(starts: list[np.ndarray]) -> None:
             for q0 in starts:
-                if certified(self.best(runs)):
+                if certified(self.best(runs)) or len(runs) >= self.budget:
                     return
                 runs.extend(self.runs([q0], value, current, T))
 
@@ -179,14 +180,15 @@ class _Lexicographic:
         return level
 
     def global_starts(self) -> list[np.ndarray]:
-        """The super-Fibonacci set and q_BN, then, with an exact alignment held, as many aligned
-        attitudes evenly spread on its circle (every attitude left lies on it; IPOPT started
-        exactly on the circle occasionally stalls, hence the off-circle set first)."""
-        starts = [*self.multistart, self.q_BN]
-        if self.V.shape[1] == 2:
-            half = np.pi * np.arange(len(self.multistart)) / max(len(self.multistart), 1)
-            starts += [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
-        return starts
+        """The super-Fibonacci set and q_BN; with an exact alignment held, q_BN and the set
+        interleaved with as many aligned attitudes evenly spread on its circle (every attitude
+        left lies on it, but IPOPT started exactly on it occasionally stalls: both are tried)."""
+        if self.V.shape[1] != 2:
+            return [*self.multistart, self.q_BN]
+        half = np.pi * np.arange(len(self.multistart)) / max(len(self.multistart), 1)
+        circle = [self.V @ np.array([np.cos(h), np.sin(h)]) for h in half]
+        return [self.q_BN] + [q for pair in zip(circle, self.multistart, strict=True)
+                              for q in pair]
 
     def pinned(self, index: int | None, kind: str, value) -> Level:
         q, cert = self.pin
@@ -245,7 +247,8 @@ def solve(
     """Lexicographic optimum of `problem` over the full attitude, with its evidence.
 
     starts: size of the super-Fibonacci multistart set (used only where the bound does not
-    certify the warm start); hold_tol: added to a held positive optimum (cosine units);
+    certify the warm start; a level spends at most starts + 2 IPOPT runs); hold_tol: added to
+    a held positive optimum (cosine units);
     cert_tol: largest gap (cosine units) that certifies a level; tie_break: end with the
     attitude nearest [BN]. A failed IPOPT or conic solve is a status in the result, never an
     exception; bad input raises oracle.InputError.
