@@ -108,6 +108,7 @@ def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, un
                 fh.write(results.read_bytes().splitlines(keepends=True)[0])
             duplicated += 1
     assert kills >= 4, "the kills must land while the campaign runs"
+    print(f"SIGKILLs survived: {kills}; torn lines: {torn}; duplicated rows: {duplicated}")
     proc = start(tmp_path, workers=0)
     assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
     assert rows_of(results) == uninterrupted
@@ -139,6 +140,7 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, uninterrupted
         wait_for_rows(proc, results, 0)
         assert proc.poll() is None and line_count(results) < N_ROWS
         victim = sorted(pids.values())[0]
+        print(f"killed Dask worker {victim} with {line_count(results)} of {N_ROWS} rows written")
         os.kill(victim, signal.SIGKILL)
         assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
         client.wait_for_workers(2, timeout=60)
@@ -173,7 +175,7 @@ def test_ipopt_at_its_time_cap_becomes_an_uncertified_verdict(capped_oracle):
     assert truth.status == "ok" and truth.certified is False
     for level in truth.extra["levels"][1:]:
         assert level["status"] == "Maximum_CpuTime_Exceeded"
-        # the cost is bounded by its cap: a bounded number of capped IPOPT runs
+        # the cost is bounded by its cap: at most the budget (starts + 2) of capped IPOPT runs
         assert level["solves"] <= DEFAULT_STARTS + 2
 
 
