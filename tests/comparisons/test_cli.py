@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 import time
@@ -256,8 +257,15 @@ def test_figures_reproduce_the_paper(tmp_path):
     assert 0.4 < fig2["plateau_fraction"] < 0.6  # the plateau is half of the square
     assert numbers["figure5"]["critical_K"]["K1-"] == pytest.approx(0.454, abs=6e-4)
     assert numbers["figure5"]["critical_K"]["K2-"] == pytest.approx(0.891, abs=6e-4)
-    for fig in ("figure4", "figure5"):
-        assert numbers[fig]["max_hausdorff_rad"] < 1e-6
+    for fig, (A, B, C) in (("figure4", (0.777, -1.112, -0.826)),
+                           ("figure5", (-0.863, -0.216, -0.483))):
+        m, p, q = (A + C) / 2, (C - A) / 2, B / 2  # Eq. 13: c = m + p cos + q sin
+        r = math.hypot(p, q)
+        least = max(0.0, abs(m) - r)  # min |c| over the circle
+        for K, h in zip(numbers[fig]["K_oracle"], numbers[fig]["hausdorff_rad"], strict=True):
+            # below `least` the space is the minimiser of |c|, located only to about
+            # sqrt(violation / r): the verdict's near-tangency bound 2 sqrt(2e-8 / r)
+            assert h < (1e-6 if K > least + 1e-3 else 2 * math.sqrt(2e-8 / r)), (fig, K, h)
 
 
 def test_experiment_top_priority_always_holds(tmp_path):
