@@ -411,8 +411,8 @@ DEFAULT_RANDOM = 24
 DEFAULT_SECTION3 = 16
 
 
-def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | None = None
-                 ) -> CampaignSpec:
+def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | None = None,
+                 name: str = "default") -> CampaignSpec:
     """The campaign of `xcheck run`: random scenarios of the general and the section3 family
     (the one Basilisk expresses) and the edge-case library; the analytic solver and Basilisk
     against the oracle, and the analytic solution spaces against the sampling oracle (sized
@@ -422,8 +422,18 @@ def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | N
     sources = [Source("random", {"n": n, "seed": seed}) if n else None,
                Source("random", {"n": n3, "seed": seed, "family": "section3"}) if n3 else None,
                Source("edge_cases")]
-    return CampaignSpec("default", tuple(s for s in sources if s is not None),
+    return CampaignSpec(name, tuple(s for s in sources if s is not None),
                         ("analytic", "basilisk"), spaces=("analytic",))
+
+
+ACCEPTANCE_RANDOM = 2000
+ACCEPTANCE_SECTION3 = 500
+
+
+def acceptance_spec(seed: int = 0) -> CampaignSpec:
+    """The acceptance campaign (issue 4): 2000 random scenarios, 500 of the section3 family
+    and the edge-case library, judged as `xcheck run` judges them."""
+    return default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
 
 
 # --- scenarios, solvers, verdicts -------------------------------------------------------------

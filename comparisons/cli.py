@@ -13,7 +13,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from comparisons.campaign import DEFAULT_RANDOM, DEFAULT_SECTION3
+from comparisons.campaign import (
+    ACCEPTANCE_RANDOM,
+    ACCEPTANCE_SECTION3,
+    DEFAULT_RANDOM,
+    DEFAULT_SECTION3,
+)
 from comparisons.errors import InputError
 
 EXIT_OK, EXIT_DISAGREE, EXIT_INPUT = 0, 1, 2
@@ -116,6 +121,10 @@ def build_parser() -> Parser:
     run.add_argument("--section3", type=count, default=None, metavar="N",
                      help=f"{SECTION3_HELP} (default: {DEFAULT_SECTION3})")
     run.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
+    run.add_argument("--acceptance", action="store_true",
+                     help=f"the acceptance campaign instead: {ACCEPTANCE_RANDOM} random, "
+                     f"{ACCEPTANCE_SECTION3} section3 and the edge cases, into "
+                     "runs/acceptance/ (about 10 minutes here)")
     run.add_argument("--no-figures", action="store_true",
                      help="leave the paper's Figures 2, 4 and 5 out of the report")
     add_execution(run)
@@ -241,7 +250,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     """The default campaign and its report."""
     from comparisons import campaign
 
-    spec = campaign.default_spec(args.random, args.seed, args.section3)
+    if args.acceptance and (args.random is not None or args.section3 is not None):
+        raise InputError("--acceptance", "has its own sizes: drop --random and --section3")
+    spec = (campaign.acceptance_spec(args.seed) if args.acceptance
+            else campaign.default_spec(args.random, args.seed, args.section3))
     directory = _out(args, spec.name)
     if args.fresh:
         campaign.clear_campaign(directory)

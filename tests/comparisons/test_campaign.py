@@ -225,3 +225,19 @@ def test_bad_sources_name_the_field(source, field):
     with pytest.raises(InputError) as err:
         campaign.build_scenarios(CampaignSpec("bad", (source,), ("analytic",)))
     assert err.value.field == field
+
+
+def test_acceptance_and_default_campaigns_check_basilisk_on_random_scenarios():
+    from comparisons import edge_cases
+    from comparisons.solvers.basilisk import unsupported_reason
+
+    n_edge = len(edge_cases.library())
+    for spec, n, n3 in ((campaign.acceptance_spec(), 2000, 500),
+                        (campaign.default_spec(), campaign.DEFAULT_RANDOM,
+                         campaign.DEFAULT_SECTION3)):
+        assert spec.solvers == ("analytic", "basilisk") and spec.spaces == ("analytic",)
+        built = campaign.build_scenarios(spec)
+        assert len(built) == n + n3 + n_edge
+        section3 = [s for s in built if s.name.startswith("section3-")]
+        assert len(section3) == n3
+        assert all(unsupported_reason(s) == "" for s in section3)

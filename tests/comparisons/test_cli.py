@@ -288,7 +288,7 @@ def test_experiment_top_priority_always_holds(tmp_path):
 def test_run_writes_its_report_and_exits_by_its_verdicts(tmp_path, monkeypatch, capsys):
     small = campaign.CampaignSpec("default", (campaign.Source("random", {"n": 4, "seed": 9}),),
                                   ("analytic",), "sampling", 2, ("analytic",))
-    monkeypatch.setattr(campaign, "default_spec", lambda n, seed, n3: small)
+    monkeypatch.setattr(campaign, "default_spec", lambda *args, **kwargs: small)
     code = cli.main(["run", "--out", str(tmp_path), "--workers", "0", "--quiet", "--no-figures"])
     summary = json.loads((tmp_path / "summary.json").read_text())
     bad = sum(s["disagreements"] for s in summary["solvers"].values())
