@@ -15,8 +15,12 @@ from analytic.arcs import PI, ArcSet, band
 from analytic.vectors import dot, matvec
 
 VIOLATION_TIE = 1e-12
-"""Violations (cosine) within this of each other are equal: the minimisers of a level are all
-the points of the feasible set within VIOLATION_TIE of its least violation."""
+"""A requirement whose cosine varies by at most this on the circle (2 r <= VIOLATION_TIE) is
+constant: it leaves the feasible set as it is."""
+NEAR_TIE = 1e-15
+"""The minimisers of a level are all points of the feasible set within NEAR_TIE (cosine) of its
+least violation: rounding level, so a well-conditioned minimum stays a point to ~1e-7 rad while
+a flat one (r tiny) leaves its neighbourhood to the levels below."""
 
 
 def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -27,18 +31,15 @@ def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
                     lo: np.ndarray, hi: np.ndarray) -> ArcSet:
     """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad),
-    within VIOLATION_TIE: S ∩ {lo - v* - tie <= c <= hi + v* + tie}, v* the least violation
-    (found at the ends of S's arcs and the extrema psi0, psi0 + pi inside S).
-
-    Near-ties are kept, so a level that is flat to 1e-12 (r tiny, or a flat extremum) leaves
-    the choice to the levels below and to the tie-break.
+    within NEAR_TIE: S ∩ {lo - v* - tie <= c <= hi + v* + tie}, v* the least violation (found
+    at the ends of S's arcs and the extrema psi0, psi0 + pi inside S).
     """
     ext = np.stack([psi0, psi0 + PI], -1)
     cand = np.concatenate([S.start, S.stop, ext], -1)
     ok = np.concatenate([S.valid, S.valid, S.contains(ext)], -1)
     v = violation(m[..., None] + r[..., None] * np.cos(cand - psi0[..., None]),
                   lo[..., None], hi[..., None])
-    slack = np.where(ok, v, np.inf).min(axis=-1) + VIOLATION_TIE
+    slack = np.where(ok, v, np.inf).min(axis=-1) + NEAR_TIE
     near = S.intersection(band(m, r, psi0, lo - slack, hi + slack, raw=True))
     pts = ArcSet.points(cand, ok & (v <= slack[..., None]))
     return near.where(~near.is_empty(), pts)

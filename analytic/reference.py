@@ -8,9 +8,10 @@ InputError with field "requirements"):
   meets the aligned circle this is the alignment-first problem; otherwise the best attitude of
   the circle is tilted by gamma_best - gamma_max about s x a, which holds power with the
   least alignment error (Eq. 23 gap); the later requirements are then only evaluated.
-Ties: a level's minimisers are all points of the set within 1e-12 (cosine) of its least
-violation (choice.VIOLATION_TIE); after the last level, the point nearest the current attitude
-(largest trace(RN BN^T)).
+Ties: a level's minimisers are all points of the set within 1e-15 (cosine) of its least
+violation, and a level constant to 1e-12 on the circle keeps the whole set (choice.NEAR_TIE,
+VIOLATION_TIE); after the last level, the point nearest the current attitude (largest
+trace(RN BN^T)).
 """
 
 from __future__ import annotations

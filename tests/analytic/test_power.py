@@ -101,7 +101,7 @@ def test_nesting_in_k(rng):
             ends = np.concatenate([prev.start, prev.stop], -1)
             ok = np.concatenate([prev.valid, prev.valid], -1)
             # below K1- both are the near-ties of min |f|, defined to rounding (sqrt-sensitive)
-            assert np.all(Psi.distance(ends)[ok] <= 1e-9)
+            assert np.all(Psi.distance(ends)[ok] <= 1e-7)
         prev = Psi
 
 
