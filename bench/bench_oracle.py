@@ -52,8 +52,10 @@ def speed(n: int) -> None:
                      for s in sols])
     ratio = verdict / bare
     print(f"{n} align-power-keep_out problems")
-    print(f"  bare IPOPT solve       {1e3 * bare.mean():8.3f} ms (mean)")
-    print(f"  certified verdict      {1e3 * verdict.mean():8.3f} ms (mean)")
+    print(f"  bare IPOPT solve       {1e3 * bare.mean():8.3f} ms (mean), "
+          f"{1e3 * np.median(bare):.3f} ms (median)")
+    print(f"  certified verdict      {1e3 * verdict.mean():8.3f} ms (mean), "
+          f"{1e3 * np.median(verdict):.3f} ms (median)")
     print(f"  ratio of means         {verdict.mean() / bare.mean():8.2f}  (target <= 6)")
     print(f"  per-problem ratio      median {np.median(ratio):.2f}, "
           f"90th percentile {np.percentile(ratio, 90):.2f}")
