@@ -92,6 +92,12 @@ def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, un
     rng = random.Random(20261213)
     results = tmp_path / campaign.RESULTS
     kills, torn, duplicated = 0, 0, 0
+    proc = start(tmp_path, workers=0)  # killed while starting up, before any row
+    time.sleep(rng.uniform(0.2, 1.0))
+    if proc.poll() is None and line_count(results) == 0:
+        os.killpg(proc.pid, signal.SIGKILL)
+        kills += 1
+    proc.wait(timeout=HANG_GUARD)
     for round_ in range(5):
         proc = start(tmp_path, workers=2 if round_ == 2 else 0)
         wait_for_rows(proc, results, line_count(results) + rng.randrange(0, 4))
@@ -107,7 +113,7 @@ def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, un
             with results.open("ab") as fh:  # a row written twice
                 fh.write(results.read_bytes().splitlines(keepends=True)[0])
             duplicated += 1
-    assert kills >= 4, "the kills must land while the campaign runs"
+    assert kills >= 5, "the kills must land while the campaign runs"
     print(f"SIGKILLs survived: {kills}; torn lines: {torn}; duplicated rows: {duplicated}")
     proc = start(tmp_path, workers=0)
     assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()

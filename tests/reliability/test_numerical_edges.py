@@ -286,3 +286,21 @@ def test_power_first_with_a_band_that_just_misses_the_circle():
         assert finite(ref)
         assert float(ref.alignment_error.ravel()[0]) <= 1e-6
         assert float(ref.violation.reshape(-1)[0]) <= 1e-12
+
+
+# --- the oracle at extreme magnitudes -------------------------------------------------------
+
+@pytest.mark.parametrize("scale", [5e-324, 1e-300, 1e300])
+def test_oracle_scaled_vectors_give_the_unit_solution(scale):
+    import oracle
+
+    def solve(s: float):
+        reqs = [oracle.Requirement.align(H1 * s, HR1 * s),
+                oracle.Requirement.power(A_B * s, S_N * s, 0.3),
+                oracle.Requirement.keep_out(C_B * s, C_N * s, 0.7)]
+        return oracle.solve(oracle.Problem(reqs, BN0), starts=4)
+
+    one, scaled = solve(1.0), solve(scale)
+    assert np.all(np.isfinite(scaled.RN)) and np.all(np.isfinite(scaled.violations))
+    np.testing.assert_allclose(scaled.violations, one.violations, rtol=0, atol=1e-9)
+    assert Rotation.from_matrix((scaled.RN @ one.RN.T).T).magnitude() <= 1e-6
