@@ -55,3 +55,15 @@ def test_cli_subprocess_exit_code_two_without_traceback(name):
     assert "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1
     assert EXPECTED[name]["field"] in proc.stderr
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_campaign_and_experiment_refuse_malformed_file_before_any_work(name, capsys, tmp_path):
+    for argv in (["campaign", "--scenario", str(CORPUS / name), "--out", str(tmp_path / "c"),
+                  "--workers", "0", "--quiet"],
+                 ["experiment", "--scenario", str(CORPUS / name), "--out", str(tmp_path / "e"),
+                  "--workers", "0"]):
+        assert cli.main(argv) == cli.EXIT_INPUT
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and EXPECTED[name]["field"] in err
+    assert not (tmp_path / "c" / "results.jsonl").exists()
