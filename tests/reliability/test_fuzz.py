@@ -286,3 +286,51 @@ def test_oracle_extrema_and_sampling_stay_finite(K):
     assert all(math.isfinite(x) for x in (e.minimum, e.maximum)) and e.minimum <= e.maximum
     s = oracle.sample(p)
     assert np.all(np.isfinite(s.R0)) and all(math.isfinite(x) for x in s.optimum)
+
+
+# --- CLI arguments --------------------------------------------------------------------------
+
+TOKENS = ["run", "solve", "campaign", "figures", "experiment", "regress", "timeline",
+          "--random", "--seed", "--edge-cases", "--figure2", "--k-sweep", "--scenario",
+          "--solver", "--truth", "--chunk-size", "--max-chunks", "--workers", "--dask",
+          "--name", "--which", "--grid", "-1", "0", "1", "2.5", "1e400", "nan", "x", "",
+          "local:0", "local:x", "analytic", "a:b", "--", "-"]
+
+
+FLAGS = [t for t in TOKENS if t.startswith("--") and len(t) > 2]
+VALUES = [t for t in TOKENS if not t.startswith("--")]
+argvs = st.one_of(
+    st.lists(st.one_of(st.sampled_from(TOKENS), st.text(max_size=6)), max_size=8),
+    st.builds(lambda cmd, pairs: [cmd, *(x for pair in pairs for x in pair)],
+              st.sampled_from(["campaign", "run", "solve", "experiment", "figures"]),
+              st.lists(st.tuples(st.sampled_from(FLAGS),
+                                 st.one_of(st.sampled_from(VALUES), st.text(max_size=4))),
+                       max_size=4)))
+
+
+@FUZZ
+@given(argvs)
+def test_cli_argument_parsing_fuzz(argv):
+    """Parsing alone: a namespace, or exit code 2 with one line on stderr; `--help` exits 0.
+    A parsed campaign's sources are built or refused with InputError."""
+    import contextlib
+    import io
+
+    from comparisons import cli
+
+    err = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            args = cli.build_parser().parse_args(argv)
+    except SystemExit as exc:
+        assert exc.code in (0, 2)
+        if exc.code == 2:
+            assert err.getvalue().count("\n") == 1, err.getvalue()
+        event("refused" if exc.code else "help")
+        return
+    event("parsed")
+    if args.command == "campaign":
+        try:
+            cli.sources_of(args)
+        except InputError as e:
+            assert e.field
