@@ -14,7 +14,7 @@ from reliability_helpers import run_cli
 
 import analytic
 import oracle
-from comparisons import cli, scenario
+from comparisons import cli, errors, scenario
 
 I3 = np.eye(3)
 Z = [0.0, 0.0, 1.0]
@@ -27,8 +27,7 @@ SHEARED = np.array([[1.0, 1e-6, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 def test_error_types_are_value_errors_with_a_field():
-    for err in (analytic.InputError, oracle.InputError,
-                __import__("comparisons.errors").errors.InputError):
+    for err in (analytic.InputError, oracle.InputError, errors.InputError):
         assert issubclass(err, ValueError)
         e = err("thing", "is wrong")
         assert e.field == "thing" and "thing" in str(e) and "is wrong" in str(e)

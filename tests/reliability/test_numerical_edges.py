@@ -91,14 +91,13 @@ def test_float32_inputs_equal_their_float64_values():
     np.testing.assert_array_equal(ref32.alpha, ref64.alpha)
 
 
-def test_float32_attitude_is_orthonormal_enough_or_refused():
+def test_float32_attitude_is_the_documented_error():
+    """A float32 DCM is orthonormal only to about 5e-8, beyond the 1e-9 DCM tolerance."""
     BN32 = BN0.astype(np.float32)
-    err = np.abs(BN32.astype(np.float64) @ BN32.T.astype(np.float64) - np.eye(3)).max()
-    if err > 1e-9:
-        with pytest.raises(analytic.InputError):
-            analytic.reference(BN32, [analytic.Align(H1, HR1)])
-    else:
-        assert finite(analytic.reference(BN32, [analytic.Align(H1, HR1)]))
+    assert np.abs(BN32.astype(float) @ BN32.astype(float).T - np.eye(3)).max() > 1e-9
+    with pytest.raises(analytic.InputError) as info:
+        analytic.reference(BN32, [analytic.Align(H1, HR1)])
+    assert info.value.field == "BN" and "orthonormal" in str(info.value)
 
 
 # --- alignment: parallel and anti-parallel, one ulp off -------------------------------------
