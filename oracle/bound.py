@@ -8,12 +8,15 @@ q^T M q becomes trace(M Z). A level's relaxation is
                                    trace(Mc Z) + s >= lo_c, trace(Mc Z) - s <= hi_c,
                                    lb_j <= trace(M_j Z) <= ub_j
 
-whose optimum is a lower bound on the level's NLP optimum over the same held rows. With a
-top-priority alignment Z is restricted exactly to the aligned quaternions: Z = V W V^T with V
+whose optimum is a lower bound on the level's NLP optimum over the same held rows. With an
+exactly held alignment Z is restricted exactly to the aligned quaternions: Z = V W V^T with V
 the 4x2 basis of the eigenvalue-1 eigenspace of the alignment form (q^T M q = 1 on a unit q
-exactly when q is in that plane), which keeps the relaxation strictly feasible. Problems are
-compiled once per (dimension, number of rows) with cvxpy Parameters (module cache, rebuilt on
-first use per process). Clarabel first with tight tolerances, SCS as the fallback.
+exactly when q is in that plane), which keeps the relaxation strictly feasible; W (2x2) ranges
+over a disk whose boundary is the circle of aligned attitudes. Where the disk is loose (held
+arcs that are not connected), trigonometric moment relaxations of growing degree follow
+(`relax_plane`). The reported bound is Clarabel's dual objective, valid by weak duality even
+when the primal stops short. Problems are compiled once per structure with cvxpy Parameters
+(module cache, rebuilt on first use per process). SCS is the fallback.
 """
 
 from __future__ import annotations
