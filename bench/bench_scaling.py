@@ -122,8 +122,9 @@ def _available_mb() -> float:
 
 
 def batch_growth(sizes: list[int]) -> dict:
-    """analytic.reference seconds against batch size (one child per size, ascending) and the
-    line fit seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
+    """analytic.reference seconds against batch size (one child per size, ascending; best of
+    3 up to 1e5, of 2 up to 1e6, one run above) and the line fit
+    seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
     linearly from the previous one, exceeds 60 % of the memory available now is skipped (the
     machine is shared) and listed in `skipped`."""
     runs, skipped = [], []
@@ -131,7 +132,8 @@ def batch_growth(sizes: list[int]) -> dict:
         if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.6 * _available_mb():
             skipped.append(n)
             continue
-        runs.append(in_child("bench_scaling", "child_reference", n, 3 if n <= 100_000 else 1))
+        repeats = 3 if n <= 100_000 else 2 if n <= 1_000_000 else 1
+        runs.append(in_child("bench_scaling", "child_reference", n, repeats))
     fixed, per = linear_fit([r["n"] for r in runs], [r["seconds"] for r in runs])
     return {"runs": runs, "skipped": skipped, "fixed_s": fixed, "per_scenario_s": per}
 

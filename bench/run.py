@@ -19,6 +19,7 @@ from pathlib import Path
 
 import bench_campaign
 import bench_scaling
+import numpy as np
 from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
@@ -79,8 +80,10 @@ def oracle_rows(size: dict, out: dict) -> list[Row]:
     m = len(probs)
     certified = sum(p["certified"] for p in probs)
     failed = sum(not p["level_success"] for p in probs)
+    median = float(np.median([p["verdict_s"] / p["bare_s"] for p in probs]))
     rows.append(Row(f"4. 3-level verdict, mean of {m} ({certified} certified, "
-                    f"{sum(p['solves'] for p in probs) / m:.1f} IPOPT runs)",
+                    f"{sum(p['solves'] for p in probs) / m:.1f} IPOPT runs; per-problem "
+                    f"median ratio {median:.2f})",
                     verdicts["verdict_s"] * 1e3, "ms", verdicts["unit_s"] * 1e3,
                     "ms bare IPOPT (mean)", verdicts["verdict_s"] / verdicts["unit_s"],
                     TARGETS["verdict_bare"], "<="))
