@@ -93,16 +93,40 @@ def child_reference(n: int, repeats: int) -> dict[str, float]:
             "pass_s": one_pass}
 
 
-def child_spaces(n: int, repeats: int) -> dict[str, float]:
-    """(run in a child) Algorithms 2 and 3, their intersection and the Eq. (38) choice on n
-    scenarios, from the coefficients of the target-1 geometry (K uniform in [0, 0.5])."""
+def spaces_inputs(n: int) -> tuple[np.ndarray, ...]:
+    """(A, B, C, K, D, E, F, Q) of Algorithms 2 and 3 on n target-1 scenarios: the Eq. (13)
+    and Eq. (21) coefficients of their geometry on the aligned circle, K uniform in [0, 0.5],
+    Q = cos(theta)."""
     sc = tiled(basilisk_scenarios(DISTINCT), n)
     DN = align_frame(sc["BN"], sc["h1_B"], sc["hR_N"])
     s_D = np.einsum("nij,nj->ni", DN, sc["s_N"])
     A, B, C = power_coefficients(sc["a1_B"], s_D, sc["h1_B"])
     D, E, F = keepout_coefficients(sc["h2_B"], s_D, sc["h1_B"])
     K = np.random.default_rng(3).uniform(0.0, 0.5, n)
-    Q = np.cos(sc["theta"])
+    return A, B, C, K, D, E, F, np.cos(sc["theta"])
+
+
+def spaces_parts(n: int) -> dict[str, float]:
+    """Seconds of each part of target 2 on n scenarios (one run each, after a warm-up):
+    power_space, keepout_space, their intersection, the Eq. (38) choice closest_to."""
+    A, B, C, K, D, E, F, Q = spaces_inputs(n)
+    an.power_space(A[:100], B[:100], C[:100], K[:100])
+    out, start = {}, time.perf_counter()
+    Psi = an.power_space(A, B, C, K)
+    out["power_space"], start = time.perf_counter() - start, time.perf_counter()
+    Theta = an.keepout_space(D, E, F, Q)
+    out["keepout_space"], start = time.perf_counter() - start, time.perf_counter()
+    Psi.intersection(Theta)
+    out["intersection"], start = time.perf_counter() - start, time.perf_counter()
+    closest_to(Psi, Theta)
+    out["closest_to (Eq. 38)"] = time.perf_counter() - start
+    return out
+
+
+def child_spaces(n: int, repeats: int) -> dict[str, float]:
+    """(run in a child) Algorithms 2 and 3, their intersection and the Eq. (38) choice on n
+    scenarios (spaces_inputs): best seconds of `repeats`, RSS before and peak RSS (MB)."""
+    A, B, C, K, D, E, F, Q = spaces_inputs(n)
 
     def spaces() -> None:
         Psi = an.power_space(A, B, C, K)
@@ -267,10 +291,10 @@ def _bare_solver() -> object:
     return _BARE[0]
 
 
-def bare_ipopt_seconds(scenario: object, repeats: int) -> tuple[float, bool]:
-    """(best seconds, success) of one bare IPOPT solve of the scenario's second level (power
-    or cone violation with the alignment held) from the aligned attitude nearest BN (Eq. 7,
-    from analytic), s started at the violation there plus 1e-3, on a solver built once."""
+def _level_args(scenario: object) -> tuple[dict, float]:
+    """Arguments of _bare_solver for the scenario's second level, from the aligned attitude
+    nearest BN (Eq. 7, from analytic) with s started at the violation there plus 1e-3; and
+    that violation (cosine units)."""
     r1, r2 = scenario.requirements[:2]
     u1, v1, u2, v2 = (np.asarray(x, dtype=float) for x in (r1.body_B, r1.inertial_N, r2.body_B,
                                                            r2.inertial_N))
@@ -280,14 +304,46 @@ def bare_ipopt_seconds(scenario: object, repeats: int) -> tuple[float, bool]:
               "keep_out": (-np.inf, np.cos(r2.theta))}[r2.kind]
     DN = align_frame(scenario.BN, u1, v1)
     c0 = u2 @ DN @ v2
-    args = {"x0": np.append(an.frames.dcm_to_quat(DN), max(lo - c0, c0 - hi, 0.0) + 1e-3),
+    violation = max(lo - c0, c0 - hi, 0.0)
+    return {"x0": np.append(an.frames.dcm_to_quat(DN), violation + 1e-3),
             "p": np.concatenate([p1, np.cross(u1, p1), u1, v1, u2, v2]),
             "lbx": [-np.inf] * 4 + [0.0], "ubx": [np.inf] * 5,
-            "lbg": [1.0, 0.0, 0.0, 0.0, lo, -np.inf], "ubg": [1.0, 0.0, 0.0, np.inf, np.inf, hi]}
+            "lbg": [1.0, 0.0, 0.0, 0.0, lo, -np.inf],
+            "ubg": [1.0, 0.0, 0.0, np.inf, np.inf, hi]}, float(violation)
+
+
+def bare_ipopt_seconds(scenario: object, repeats: int) -> tuple[float, bool]:
+    """(best seconds, success) of one bare IPOPT solve of the scenario's second level (power
+    or cone violation with the alignment held) from the aligned attitude (_level_args), on a
+    solver built once."""
+    args, _ = _level_args(scenario)
     solver = _bare_solver()
     solver(**args)
     success = bool(solver.stats()["success"])
     return best_of(lambda: solver(**args), repeats), success
+
+
+def level_census(m: int) -> dict[str, float]:
+    """On m campaign scenarios: how often the aligned warm start already meets the second
+    requirement (violation 0: that level is solved before any solve), and the bare IPOPT
+    solve of that level from there: failures, iterations and seconds of converged and
+    failed runs (medians; 95th percentile of the converged iterations)."""
+    solver = _bare_solver()
+    met, ok, bad = 0, [], []
+    for sc in verdict_scenarios(m):
+        args, violation = _level_args(sc)
+        met += violation == 0.0
+        start = time.perf_counter()
+        solver(**args)
+        stats = solver.stats()
+        (ok if stats["success"] else bad).append((stats["iter_count"],
+                                                 time.perf_counter() - start))
+    it_ok = [i for i, _ in ok]
+    return {"scenarios": m, "warm_start_meets": met, "failed": len(bad),
+            "iterations_median": float(np.median(it_ok)) if ok else math.nan,
+            "iterations_p95": float(np.percentile(it_ok, 95)) if ok else math.nan,
+            "converged_s_median": float(np.median([t for _, t in ok])) if ok else math.nan,
+            "failed_s_median": float(np.median([t for _, t in bad])) if bad else math.nan}
 
 
 def verdict_seconds(scenarios: list, repeats: int) -> dict:
@@ -338,14 +394,16 @@ def requirement_growth(counts: list[int], m: int, unit_s: float) -> list[dict]:
 
 
 def oracle_profile(problems: list) -> dict[str, float]:
-    """Where the time of oracle.solve goes on these problems (warm process), per verdict:
+    """Where the time of oracle.solve goes on these problems (each solved once before, so no
+    first-time construction is profiled), per verdict:
     IPOPT (calls from oracle/ into CasADi), cvxpy (calls from oracle/ into cvxpy:
     canonicalisation, parameter updates, result inversion, and the conic solvers' own
     `solve_via_data`), Python glue (the rest); the IPOPT runs (the oracle's count) and the
     calls from oracle/ into CasADi and cvxpy."""
     import oracle
 
-    oracle.solve(problems[0])
+    for p in problems:  # every conic problem shape and IPOPT solver built before profiling
+        oracle.solve(p)
     prof = cProfile.Profile()
     start = time.perf_counter()
     solutions = [prof.runcall(oracle.solve, p) for p in problems]

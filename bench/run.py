@@ -24,9 +24,9 @@ from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
 FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
-        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 2}
+        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 2, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
-         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 1}
+         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 1, "census": 40}
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
@@ -136,12 +136,18 @@ def profiles(size: dict, out: dict) -> str:
     stages, top = bench_scaling.analytic_profile(size["profile_batch"])
     verdict = bench_scaling.oracle_profile(
         bench_scaling.verdict_problems(bench_scaling.verdict_scenarios(size["verdicts"])))
-    out.update(analytic_profile=stages, analytic_top=top, oracle_profile=verdict)
+    parts = bench_scaling.spaces_parts(size["profile_batch"])
+    census = bench_scaling.level_census(size["census"])
+    out.update(analytic_profile=stages, analytic_top=top, oracle_profile=verdict,
+               spaces_parts=parts, level_census=census)
     total = stages["total (profiled)"]
     lines = [f"analytic.reference on {size['profile_batch']:,} scenarios (cProfile):"]
     lines += [f"  {k:62s} {v:8.4f} s {v / total:6.1%}" for k, v in stages.items()]
     lines.append("  functions with the most own time:")
     lines += [f"    {k:60s} {v:8.4f} s {v / total:6.1%}" for k, v in top]
+    spaces_total = sum(parts.values())
+    lines.append(f"solution spaces (target 2) on {size['profile_batch']:,} scenarios, by part:")
+    lines += [f"  {k:62s} {v:8.4f} s {v / spaces_total:6.1%}" for k, v in parts.items()]
     per = verdict["seconds_per_verdict"]
     lines.append(f"oracle.solve, mean of {verdict['verdicts']} three-level verdicts (cProfile):")
     for key in ("seconds_per_verdict", "ipopt_s", "cvxpy_s", "cvxpy_overhead_s",
@@ -152,6 +158,12 @@ def profiles(size: dict, out: dict) -> str:
                  f"{verdict['cvxpy_calls']:.1f}")
     lines.append("  functions with the most own time:")
     lines += [f"    {k:60s} {v * 1e3 / verdict['verdicts']:8.2f} ms" for k, v in verdict["top"]]
+    lines.append(f"second level of {census['scenarios']} campaign scenarios, bare IPOPT from the "
+                 f"aligned attitude: warm start already meets it in {census['warm_start_meets']}, "
+                 f"{census['failed']} runs failed; converged runs: median "
+                 f"{census['iterations_median']:.0f} iterations (95th percentile "
+                 f"{census['iterations_p95']:.0f}), {census['converged_s_median'] * 1e3:.2f} ms; "
+                 f"failed runs: {census['failed_s_median'] * 1e3:.1f} ms (medians)")
     return "\n".join(lines)
 
 
