@@ -163,6 +163,7 @@ def batch_growth(sizes: list[int]) -> dict:
 
 
 STAGES = {
+    "compiled kernel (analytic.kernels, alignment to choice)": ("solve_aligned",),
     "inputs (validation, normalisation, broadcast)": (
         "dcm", "_bounds", "unit_vectors", "_array_inputs", "flat", "_order"),
     "alignment (Eq. 7 frame, aligned attitude)": ("align_frame", "aligned_attitude", "_tilt"),
@@ -173,7 +174,7 @@ STAGES = {
     "evaluation (cosines, violations, errors)": (
         "violation", "alignment_error", "einsum", "stack", "full", "broadcast_to"),
     "conversions and gathering (quaternion, MRP, concatenation)": (
-        "dcm_to_quat", "quat_to_mrp", "cat", "concatenate", "reshape"),
+        "dcm_to_quat", "quat_to_mrp", "cat", "concatenate", "reshape", "_arcset"),
 }
 
 
