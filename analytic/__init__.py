@@ -2,11 +2,13 @@
 
 Public API (docs/architecture.md): `reference`, the requirements `Align`, `Power`, `KeepIn`,
 `KeepOut`, `ArrayGeometry`, `Reference`, `ArcSet`, `optimal_pra`, `power_space`,
-`keepout_space`, `best_incidence`, `critical_k`, the `frames` conversions and `InputError`.
+`keepout_space`, `best_incidence`, `critical_k`, `ArrayFlag` (codes of
+`Reference.array_flag`), the `frames` conversions and `InputError`.
 """
 
 from analytic import frames
 from analytic.arcs import ArcSet
+from analytic.array import ArrayFlag
 from analytic.errors import InputError
 from analytic.keep import keepout_space
 from analytic.power import best_incidence, critical_k, optimal_pra, power_space
@@ -23,7 +25,7 @@ from analytic.reference import (
 )
 
 __all__ = [
-    "CASE_NAMES", "Align", "ArcSet", "ArrayGeometry", "Case", "InputError", "KeepIn", "KeepOut",
-    "Power", "Reference", "best_incidence", "critical_k", "frames", "keepout_space",
+    "CASE_NAMES", "Align", "ArcSet", "ArrayFlag", "ArrayGeometry", "Case", "InputError", "KeepIn",
+    "KeepOut", "Power", "Reference", "best_incidence", "critical_k", "frames", "keepout_space",
     "optimal_pra", "power_space", "reference",
 ]

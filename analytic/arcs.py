@@ -253,8 +253,9 @@ def band_half_widths(m: np.ndarray, r: np.ndarray, lo: np.ndarray,
     """(a1, a2, ok): lo <= m + r cos(x) <= hi  <=>  ok and a2 <= |x| <= a1 (rad)."""
     pos = r > 0
     rs = np.where(pos, r, 1.0)
-    x_lo = np.where(pos, (lo - m) / rs, np.where(lo <= m, -2.0, 2.0))
-    x_hi = np.where(pos, (hi - m) / rs, np.where(m <= hi, 2.0, -2.0))
+    with np.errstate(over="ignore"):  # tiny r: |x| overflows to inf, which the clip handles
+        x_lo = np.where(pos, (lo - m) / rs, np.where(lo <= m, -2.0, 2.0))
+        x_hi = np.where(pos, (hi - m) / rs, np.where(m <= hi, 2.0, -2.0))
     a1 = np.arccos(np.clip(x_lo, -1.0, 1.0))  # cos(x) >= x_lo  <=>  |x| <= a1
     a2 = np.arccos(np.clip(x_hi, -1.0, 1.0))  # cos(x) <= x_hi  <=>  |x| >= a2
     return a1, a2, (x_lo <= 1.0) & (x_hi >= -1.0) & (a2 <= a1)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic import kernels
 from analytic.arcs import PI, ArcSet, band
 from analytic.vectors import dot, matvec
 
@@ -18,9 +19,8 @@ VIOLATION_TIE = 1e-12
 """A requirement whose cosine varies by at most this on the circle (2 r <= VIOLATION_TIE) is
 constant: it leaves the feasible set as it is."""
 NEAR_TIE = 1e-15
-"""The minimisers of a level are all points of the feasible set within NEAR_TIE (cosine) of its
-least violation: rounding level, so a well-conditioned minimum stays a point to ~1e-7 rad while
-a flat one (r tiny) leaves its neighbourhood to the levels below."""
+"""Candidate minimisers (arc ends, interior extrema) whose violation (cosine) is within NEAR_TIE
+of the least are all kept: rounding-level ties, e.g. the two ends of a symmetric arc."""
 
 
 def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -30,19 +30,19 @@ def violation(c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 def least_violating(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray,
                     lo: np.ndarray, hi: np.ndarray) -> ArcSet:
-    """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad),
-    within NEAR_TIE: S ∩ {lo - v* - tie <= c <= hi + v* + tie}, v* the least violation (found
-    at the ends of S's arcs and the extrema psi0, psi0 + pi inside S).
+    """The points of S (...) where m + r cos(psi - psi0) is least outside [lo, hi] (rad): the
+    candidates (ends of S's arcs, extrema psi0, psi0 + pi inside S) within NEAR_TIE of the least
+    violation. With r > 0 the violation has isolated minimisers on S, so the set is points; a
+    band of half-width NEAR_TIE about an interior extremum would be ~sqrt(2 NEAR_TIE / r) rad
+    wide, all rounding noise, and the tie-break would move the attitude off the minimiser.
     """
     ext = np.stack([psi0, psi0 + PI], -1)
     cand = np.concatenate([S.start, S.stop, ext], -1)
     ok = np.concatenate([S.valid, S.valid, S.contains(ext)], -1)
     v = violation(m[..., None] + r[..., None] * np.cos(cand - psi0[..., None]),
                   lo[..., None], hi[..., None])
-    slack = np.where(ok, v, np.inf).min(axis=-1) + NEAR_TIE
-    near = S.intersection(band(m, r, psi0, lo - slack, hi + slack, raw=True))
-    pts = ArcSet.points(cand, ok & (v <= slack[..., None]))
-    return near.where(~near.is_empty(), pts)
+    slack = np.where(ok, v, np.inf).min(axis=-1, keepdims=True) + NEAR_TIE
+    return ArcSet.points(cand, ok & (v <= slack))
 
 
 def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
@@ -68,10 +68,17 @@ def refine(S: ArcSet, m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.nda
 
 def solution_space(m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarray,
                    hi: np.ndarray) -> ArcSet:
-    """{lo <= m + r cos(psi - psi0) <= hi} on the whole circle, else its least-violating points."""
+    """{lo <= m + r cos(psi - psi0) <= hi} on the whole circle, else its least-violating points
+    (`refine` from the circle, by the compiled kernel analytic.kernels.solution_space)."""
     shape = np.shape(m)
-    flat = [np.ravel(x) for x in np.broadcast_arrays(m, r, psi0, lo, hi)]
-    S, _ = refine(ArcSet.circle((flat[0].size,)), *flat)
+    flat = [np.ascontiguousarray(np.ravel(x), dtype=np.float64)
+            for x in np.broadcast_arrays(m, r, psi0, lo, hi)]
+    N = flat[0].size
+    start, stop, count = np.empty((N, 4)), np.empty((N, 4)), np.empty(N, np.int64)
+    kernels.solution_space(*flat, start, stop, count)
+    k = max(1, int(count.max(initial=0)))
+    valid = np.arange(k) < count[:, None]
+    S = ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
     return S.reshape(shape)
 
 

@@ -8,10 +8,10 @@ InputError with field "requirements"):
   meets the aligned circle this is the alignment-first problem; otherwise the best attitude of
   the circle is tilted by gamma_best - gamma_max about s x a, which holds power with the
   least alignment error (Eq. 23 gap); the later requirements are then only evaluated.
-Ties: a level's minimisers are all points of the set within 1e-15 (cosine) of its least
-violation, and a level constant to 1e-12 on the circle keeps the whole set (choice.NEAR_TIE,
-VIOLATION_TIE); after the last level, the point nearest the current attitude (largest
-trace(RN BN^T)).
+Ties: a level whose band misses the set keeps the candidate points (arc ends, extrema) within
+1e-15 (cosine) of its least violation, and a level constant to 1e-12 on the circle keeps the
+whole set (choice.NEAR_TIE, VIOLATION_TIE); after the last level, the point nearest the
+current attitude (largest trace(RN BN^T)).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from analytic import frames
+from analytic import frames, kernels
 from analytic.alignment import (
     align_frame,
     aligned_attitude,
@@ -43,7 +43,9 @@ HOLD_TOL = 1e-12
 PERPENDICULAR_TOL = 1e-6
 """Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
 CHUNK = 32768
-"""Scenarios solved per chunk (bounds memory, keeps the working set in cache)."""
+"""Scenarios solved per chunk by numpy (bounds memory, keeps the working set in cache)."""
+COMPILED_CHUNK = 262144
+"""Scenarios solved per call of the compiled kernel (bounds the memory of the arc buffers)."""
 
 
 @dataclass(frozen=True)
@@ -264,13 +266,75 @@ def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
     return b, alpha, sigma
 
 
+def _solve_compiled(BN: np.ndarray, reqs: list[tuple], array: tuple | None) -> list[dict]:
+    """The alignment-first problem by the compiled kernel, in chunks of COMPILED_CHUNK: the
+    same dict as `_solve` per chunk."""
+    N, L = BN.shape[0], len(reqs)
+    U = np.stack([x[1] for x in reqs])
+    V = np.stack([x[2] for x in reqs])
+    LO = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs]).astype(np.float64)
+    HI = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs]).astype(np.float64)
+    kinds = np.array([0] + [1 if isinstance(x[0], Power) else 2 for x in reqs[1:]], np.int64)
+    ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), -1)
+    has_array = array is not None and ip >= 0
+    zeros = np.zeros(N)
+    b = array[0] if has_array else np.zeros((N, 3))
+    alpha_c = array[1] if has_array else zeros
+    has_sigma = has_array and array[2] is not None
+    sigma = array[2] if has_sigma else zeros
+    cap = 8 + 6 * L
+    out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N, 3, 3)), psi=np.empty(N),
+               q=np.empty((N, 4)), cosine=np.empty((N, L)), violation=np.empty((N, L)),
+               case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
+               alignment_error=np.empty(N), gamma=np.zeros(N), alpha=np.zeros(N),
+               b_R_B=np.zeros((N, 3)), epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
+    C = min(N, COMPILED_CHUNK)
+    sp_start, sp_stop = np.empty((L - 1, C, cap)), np.empty((L - 1, C, cap))
+    sp_count = np.empty((L - 1, C), np.int64)
+    spaces: list[list[ArcSet]] = [[] for _ in range(L - 1)]
+    for s0 in range(0, N, C):
+        sl = slice(s0, min(N, s0 + C))
+        n = sl.stop - s0
+        kernels.solve_aligned(
+            BN[sl], U[:, sl], V[:, sl], LO[:, sl], HI[:, sl], kinds, ip, has_array, b[sl],
+            alpha_c[sl], sigma[sl], has_sigma, cap,
+            *(out[k][sl] for k in ("RN", "DN", "psi", "q", "cosine", "violation", "case",
+                                   "conflict", "alignment_error", "gamma", "alpha", "b_R_B",
+                                   "epsilon", "array_flag")),
+            sp_start[:, :n], sp_stop[:, :n], sp_count[:, :n])
+        for j in range(L - 1):
+            spaces[j].append(_arcset(sp_start[j, :n], sp_stop[j, :n], sp_count[j, :n]))
+    out["spaces"] = [concatenate(s) for s in spaces]
+    out["margin"] = np.minimum(out["cosine"] - LO.T, HI.T - out["cosine"])
+    if ip < 0:
+        del out["gamma"]
+    if not has_array:
+        for k in ("alpha", "b_R_B", "epsilon", "array_flag"):
+            del out[k]
+    return [out]
+
+
+def _arcset(start: np.ndarray, stop: np.ndarray, count: np.ndarray) -> ArcSet:
+    """ArcSet from kernel intervals (n, cap) of which the first count[i] are used."""
+    k = max(1, int(count.max(initial=0)))
+    valid = np.arange(k) < count[:, None]
+    return ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
+
+
 def reference(BN: object, requirements: list, array: ArrayGeometry | None = None) -> Reference:
     """The analytic reference for every scenario of a batch (paper Sections 3 to 5).
 
     BN (..., 3, 3) current attitude [BN]; requirements: Align, Power, KeepIn, KeepOut in
     priority order, fields broadcasting with BN's batch shape (vectors normalised on the way
     in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis).
+    The alignment-first order runs the compiled kernels (analytic.kernels); others numpy.
     """
+    return _reference(BN, requirements, array, compiled=True)
+
+
+def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
+               compiled: bool) -> Reference:
+    """`reference`, by the compiled kernels where they apply, or by numpy alone."""
     requirements = list(requirements)
     if not requirements:
         raise InputError("requirements", "empty: at least an alignment is needed")
@@ -308,12 +372,13 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
     arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
                                      None if arr[2] is None else flat(arr[2]))
-    def part(sl: slice) -> dict:
-        return _solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
-                      ia, None if arrf is None else
-                      tuple(None if x is None else x[sl] for x in arrf))
-
-    parts = [part(slice(s, s + CHUNK)) for s in range(0, N, CHUNK)]
+    if compiled and ia == 0:
+        parts = _solve_compiled(BNf, reqs, arrf)
+    else:
+        parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
+                        ia, None if arrf is None else
+                        tuple(None if x is None else x[sl] for x in arrf))
+                 for sl in (slice(s, s + CHUNK) for s in range(0, N, CHUNK))]
 
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
         if key not in parts[0]:
@@ -322,7 +387,7 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
 
     n = len(requirements)
     RN = cat("RN", (3, 3))
-    q = frames.dcm_to_quat(RN)
+    q = cat("q", (4,)) if "q" in parts[0] else frames.dcm_to_quat(RN)
     spaces = tuple(concatenate([p["spaces"][j] for p in parts]).reshape(batch)
                    for j in range(n - 1))
     return Reference(

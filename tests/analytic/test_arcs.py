@@ -81,3 +81,14 @@ def test_band_against_sampling(rng, m, r):
     got = S.contains(np.broadcast_to(GRID, c.shape))
     assert np.array_equal(got[clear], truth[clear])
     assert S.arcs()[2].sum(-1).max() <= 2
+
+
+def test_band_with_tiny_amplitude_raises_no_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        S = band(np.array([0.5, -0.3]), np.array([1e-310, 5e-324]), np.zeros(2),
+                 np.array([-0.1, -0.1]), np.array([0.1, 0.1]))
+    # m outside [lo, hi] with r ~ 0: empty; the sinusoid cannot reach the band.
+    assert np.all(S.is_empty())

@@ -85,3 +85,9 @@ def test_zero_direction_is_reorthogonalised_within_tolerance():
     reqs = [an.Align([1, 0, 0], [1, 0, 0]), an.Power(a, [0, 1, 0], 0.0)]
     ref = an.reference(np.eye(3), reqs, an.ArrayGeometry([1, 0, 1e-7], 0.0))
     assert np.isfinite(ref.alpha)
+
+
+def test_array_flag_is_public_with_the_codes_reference_returns():
+    assert an.ArrayFlag is ArrayFlag
+    assert (int(an.ArrayFlag.OK), int(an.ArrayFlag.SUN_ALONG_AXIS),
+            int(an.ArrayFlag.SIGMA_BELOW_GAMMA)) == (0, 1, 2)

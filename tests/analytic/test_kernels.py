@@ -1,0 +1,154 @@
+"""The compiled kernels (analytic.kernels) against the numpy path, and solution spaces by sampling.
+
+The numpy path is the reference implementation here: both paths must agree on every output, on
+random scenarios and on the edge-case library.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import random_dcms, random_units
+
+import analytic as an
+from analytic.alignment import perpendicular
+from analytic.arcs import ArcSet
+from analytic.choice import nearest_psi, refine, solution_space
+from analytic.reference import _reference
+
+
+def _random_problem(rng, n):
+    a = random_units(rng, n)
+    reqs = [an.Align(random_units(rng, n), random_units(rng, n)),
+            an.Power(a, random_units(rng, n), rng.choice([0.0, 0.1, 0.5, 1.0], n)),
+            an.KeepOut(random_units(rng, n), random_units(rng, n), rng.uniform(0, np.pi, n)),
+            an.KeepIn(random_units(rng, n), random_units(rng, n), rng.uniform(0, np.pi, n))]
+    array = an.ArrayGeometry(perpendicular(a), rng.uniform(-3, 3, n), rng.uniform(0, 1.5, n))
+    return random_dcms(rng, n), reqs, array
+
+
+def _conditioning(ref, BN, h1_B):
+    """1 / amplitude of trace(PRV(h1, psi) DN BN^T) in psi: how much rounding moves the
+    tie-break's psi (large when every aligned attitude is about as near as the others)."""
+    M = ref.DN @ np.swapaxes(BN, -1, -2)
+    hMh = np.einsum("...i,...ij,...j->...", h1_B, M, h1_B)
+    w = np.einsum("...i,...i->...", h1_B, np.stack([M[..., 1, 2] - M[..., 2, 1],
+                                                     M[..., 2, 0] - M[..., 0, 2],
+                                                     M[..., 0, 1] - M[..., 1, 0]], -1))
+    return 1.0 / np.maximum(np.hypot(np.trace(M, axis1=-2, axis2=-1) - hMh, w), 1e-300)
+
+
+def _subset(ref, mask):
+    def pick(x):
+        return x if x is None or np.ndim(x) == 0 else x[mask]
+    return type(ref)(**{k: (tuple(S.take(np.flatnonzero(mask)) for S in v) if k == "spaces"
+                            else v if k == "kinds" else pick(v))
+                        for k, v in vars(ref).items()})
+
+
+def _assert_same(fast, slow, BN, h1_B) -> int:
+    """Both paths agree; returns how many exact ties they broke differently."""
+    cond = np.minimum(_conditioning(slow, BN, h1_B), 1e6)
+    tol = 1e-12 * (1.0 + cond)
+    far = np.abs(fast.RN - slow.RN).max(axis=(-2, -1)) > tol
+    # an exact tie (equal violations, equal slew) may be broken differently by rounding
+    def slew(ref):
+        return np.trace(ref.RN[far] @ np.swapaxes(BN[far], -1, -2), axis1=-2, axis2=-1)
+    assert np.all(np.abs(fast.violation[far] - slow.violation[far]) <= 1e-12)
+    assert np.all(np.abs(slew(fast) - slew(slow)) <= 1e-12)
+    near = ~far
+    n_far = int(far.sum())
+    assert np.all(np.abs(fast.q_RN - slow.q_RN)[near].max(axis=-1) <= 2 * tol[near])
+    assert np.all(np.abs(fast.sigma_RN - slow.sigma_RN)[near].max(axis=-1) <= 2 * tol[near])
+    cond, tol = cond[near], tol[near]
+    fast, slow = _subset(fast, near), _subset(slow, near)
+    assert np.array_equal(fast.case, slow.case)
+    assert np.array_equal(fast.conflict, slow.conflict)
+    assert np.array_equal(fast.holds, slow.holds) or np.all(
+        np.abs(fast.violation - slow.violation)[fast.holds != slow.holds] <= 1e-12)
+    np.testing.assert_allclose(fast.DN, slow.DN, rtol=0, atol=1e-14)
+    assert np.all(np.abs(fast.violation - slow.violation).max(-1) <= tol)
+    for key in ("alpha", "epsilon"):
+        if getattr(slow, key) is None:
+            assert getattr(fast, key) is None
+            continue
+        d = np.abs(np.angle(np.exp(1j * (getattr(fast, key) - getattr(slow, key)))))
+        # the Sun's direction about the drive axis is ill-conditioned by 1 / cos(gamma)
+        assert np.all(d <= 1e-12 * (1 + cond) / np.maximum(np.cos(slow.gamma), 1e-9)), key
+    assert (fast.array_flag is None and slow.array_flag is None) or np.array_equal(
+        fast.array_flag, slow.array_flag)
+    g = np.linspace(-np.pi, np.pi, 181)
+    for A, B in zip(fast.spaces, slow.spaces, strict=True):
+        flat_a, flat_b = A.reshape((-1,)).take(slice(0, 3000)), B.reshape((-1,)).take(
+            slice(0, 3000))
+        ga = np.broadcast_to(g, (flat_a.shape[0], g.size))
+        assert np.array_equal(flat_a.is_empty(), flat_b.is_empty())
+        np.testing.assert_allclose(flat_a.measure(), flat_b.measure(), atol=1e-9)
+        np.testing.assert_allclose(flat_a.distance(ga), flat_b.distance(ga), atol=1e-9)
+    return n_far
+
+
+def test_kernel_equals_numpy_path_on_random_scenarios(rng):
+    BN, reqs, array = _random_problem(rng, 100_000)
+    ties = _assert_same(an.reference(BN, reqs, array),
+                        _reference(BN, reqs, array, compiled=False), BN, reqs[0].u_B)
+    assert ties <= 10
+
+
+def test_kernel_equals_numpy_path_on_the_edge_case_library():
+    edge_cases = pytest.importorskip("comparisons.edge_cases")
+    from comparisons.solvers.analytic import _array, _requirements
+
+    cases = [s for s in edge_cases.library() if s.order.count("align") == 1
+             and s.order[0] == "align"]
+    assert len(cases) > 50
+    for s in cases:
+        BN = np.array([s.BN])
+        fast = an.reference(BN, _requirements([s]), _array([s]))
+        slow = _reference(BN, _requirements([s]), _array([s]), compiled=False)
+        h1 = np.asarray(_requirements([s])[0].u_B, float)
+        _assert_same(fast, slow, BN, h1 / np.linalg.norm(h1, axis=-1, keepdims=True))
+
+
+def test_constant_requirement_keeps_the_nearest_attitude():
+    edge_cases = pytest.importorskip("comparisons.edge_cases")
+    from comparisons.solvers.analytic import _array, _requirements
+
+
+    names = ("sun-on-axis-parallel-0.001", "power-constant", "s-hR1-parallel-exact")
+    cases = [s for s in edge_cases.library() if s.name in names]
+    assert {s.name for s in cases} == set(names)
+    for s in cases:
+        BN = np.array([s.BN])
+        reqs = _requirements([s])
+        ref = an.reference(BN, reqs, _array([s]))
+        h1 = np.broadcast_to(np.asarray(reqs[0].u_B, float), (1, 3))
+        near = nearest_psi(h1 / np.linalg.norm(h1), ref.DN, BN)
+        # the constant level keeps the whole set: the tie-break's nearest attitude is chosen
+        assert ref.spaces[-1].contains(near[:, None])[0, 0], s.name
+        assert abs(np.angle(np.exp(1j * (ref.psi[0] - near[0])))) < 1e-12, s.name
+
+
+def test_solution_space_kernel_equals_refine_from_the_circle(rng):
+    n = 20_000
+    m, p, q = rng.uniform(-1, 1, (3, n))
+    m[:500] = rng.choice([-1.0, 0.0, 1.0], 500)
+    r, psi0 = np.hypot(p, q), np.arctan2(q, p)
+    r[:200] = 0.0
+    lo = rng.uniform(-1.5, 1.0, n)
+    hi = lo + rng.choice([0.0, 0.3, 3.0], n)
+    fast = solution_space(m, r, psi0, lo, hi)
+    slow, _ = refine(ArcSet.circle((n,)), m, r, psi0, lo, hi)
+    for i in range(0, n, 7):
+        a, b = fast.to_list(i), slow.to_list(i)
+        assert len(a) == len(b), i
+        np.testing.assert_allclose(np.reshape(a, -1), np.reshape(b, -1), rtol=0, atol=1e-12)
+    # and by sampling: inside the band exactly where the set says (away from its ends)
+    g = np.linspace(-np.pi, np.pi, 1001)
+    c = m[:, None] + r[:, None] * np.cos(g[None, :] - psi0[:, None])
+    inside = (c >= lo[:, None]) & (c <= hi[:, None])
+    d = fast.distance(np.broadcast_to(g, (n, g.size)))
+    nonempty = inside.any(1)
+    assert np.all((d[nonempty] == 0) | ~inside[nonempty])
+    assert np.all(inside[nonempty] | (d[nonempty] > 0) | (np.abs(c - lo[:, None]) < 1e-6)[
+        nonempty] | (np.abs(c - hi[:, None]) < 1e-6)[nonempty])
