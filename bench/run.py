@@ -5,7 +5,8 @@ measured in the same run, printed as a table; exit status 1 when a target is mis
 
 --quick shrinks every size (the whole run takes a few minutes) so its figures are indicative
 only; --json also writes every measurement to PATH. After the table come the profiles: the
-analytic batch by stage and one oracle verdict split into IPOPT, cvxpy and Python glue.
+analytic batch by stage, the solution spaces by part, one oracle verdict split into IPOPT,
+cvxpy and Python glue, and a census of the second level's bare IPOPT runs.
 Baselines: Basilisk's oneAxisSolarArrayPoint per call on the same scenarios (target 1), one
 bare IPOPT solve of the same NLP (bench_oracle.bare_solve; targets 3 and 4), the 1-worker
 campaign (target 5) and the oracle's own time per scenario (runner overhead).
@@ -46,7 +47,7 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
     return [
         Row(f"1. analytic reference, {n:,} scenarios, per scenario", per * 1e6, "us",
             bsk * 1e6, "us Basilisk/call", bsk / per, TARGETS["speedup_basilisk"], ">="),
-        Row("1. analytic reference rate (one process)", n / ref["seconds"], "/s",
+        Row("1. analytic reference rate (one call)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
         Row("1. analytic reference in numpy elementwise passes over the batch",
             ref["seconds"] / ref["pass_s"], "passes", ref["pass_s"] * 1e3, "ms one pass"),
