@@ -1,9 +1,11 @@
 """Benchmark of analytic.reference on random scenarios: scenarios per second and peak memory.
 
-Run: .venv/bin/python bench/bench_analytic.py [N] [--profile]   (default N = 1,000,000)
-Prints rates, ratios to the targets (reference 5e6/s, spaces 2e6/s) and to a baseline measured
-in the same run (numpy's batched 3x3 matmul over N, a floor for any per-scenario work), and the
-peak traced memory. Nothing is asserted.
+Run: .venv/bin/python bench/bench_analytic.py [N] [--profile] [--basilisk M]
+(default N = 1,000,000, M = 20,000 Basilisk calls). Prints the first-call (JIT compile or cache
+load) time separately, then rates of warm calls, ratios to the targets (reference 5e6/s, spaces
+2e6/s), to a baseline measured in the same run (numpy's batched 3x3 matmul over N) and to
+Basilisk's oneAxisSolarArrayPoint per call (bench.bench_basilisk.basilisk_rate, target >= 35x),
+and the peak traced memory. Nothing is asserted.
 """
 
 from __future__ import annotations
@@ -51,8 +53,11 @@ def timed(fn, *args) -> tuple[float, float]:
     return dt, peak
 
 
-def main(n: int) -> None:
+def main(n: int, n_basilisk: int) -> None:
     BN, reqs, array = scenarios(n)
+    small = scenarios(1000)
+    t_jit, _ = timed(an.reference, *small)
+    t_jit_sp, _ = timed(an.power_space, *np.zeros((3, 10)), np.zeros(10))
     t_base, _ = timed(lambda: BN @ BN)
     t_ref, peak = timed(an.reference, BN, reqs, array)
     rng = np.random.default_rng(2)
@@ -67,12 +72,21 @@ def main(n: int) -> None:
 
     t_sp, peak_sp = timed(spaces)
     print(f"N = {n:,} scenarios (align, power, keep-out, array)")
+    print(f"first call (JIT compile or cache load): reference {t_jit:.2f} s, "
+          f"spaces {t_jit_sp:.2f} s (not in the rates)")
     print(f"baseline batched 3x3 matmul : {n / t_base:14,.0f} /s")
     print(f"analytic.reference          : {n / t_ref:14,.0f} /s  "
           f"= {n / t_ref / TARGET_REFERENCE:.3f} x target 5e6/s, "
           f"{t_ref / t_base:.0f} x baseline time; peak {peak:,.0f} MB (target < 2000)")
     print(f"spaces + intersection + Eq38: {n / t_sp:14,.0f} /s  "
           f"= {n / t_sp / TARGET_SPACES:.3f} x target 2e6/s; peak {peak_sp:,.0f} MB")
+    if n_basilisk > 0:
+        from bench_basilisk import basilisk_rate
+
+        rate_bsk = basilisk_rate(n_basilisk)
+        print(f"Basilisk oneAxisSolarArrayPoint: {rate_bsk:14,.0f} /s ({1e6 / rate_bsk:.2f} us a "
+              f"call, {n_basilisk:,} calls); analytic.reference = "
+              f"{n / t_ref / rate_bsk:.1f} x Basilisk (target >= 35)")
 
 
 def profile(n: int) -> None:
@@ -84,8 +98,17 @@ def profile(n: int) -> None:
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--profile"]
+    if "--help" in sys.argv or "-h" in sys.argv:
+        print(__doc__)
+        sys.exit(0)
+    argv = sys.argv[1:]
+    n_bsk = 20_000
+    if "--basilisk" in argv:
+        i = argv.index("--basilisk")
+        n_bsk = int(argv[i + 1])
+        del argv[i:i + 2]
+    args = [a for a in argv if a != "--profile"]
     size = int(args[0]) if args else 1_000_000
-    main(size)
+    main(size, n_bsk)
     if "--profile" in sys.argv:
         profile(size)
