@@ -125,15 +125,17 @@ def spaces_parts(n: int) -> dict[str, float]:
 
 def child_spaces(n: int, repeats: int) -> dict[str, float]:
     """(run in a child) Algorithms 2 and 3, their intersection and the Eq. (38) choice on n
-    scenarios (spaces_inputs): best seconds of `repeats`, RSS before and peak RSS (MB)."""
+    scenarios (spaces_inputs), after a warm-up on 1000: best seconds of `repeats`, RSS before
+    and peak RSS (MB)."""
     A, B, C, K, D, E, F, Q = spaces_inputs(n)
 
-    def spaces() -> None:
-        Psi = an.power_space(A, B, C, K)
-        Theta = an.keepout_space(D, E, F, Q)
+    def spaces(k: int = n) -> None:
+        Psi = an.power_space(A[:k], B[:k], C[:k], K[:k])
+        Theta = an.keepout_space(D[:k], E[:k], F[:k], Q[:k])
         Psi.intersection(Theta)
         closest_to(Psi, Theta)
 
+    spaces(1000)  # loads the compiled kernels before timing
     before = _rss_mb()
     seconds = best_of(spaces, repeats)
     return {"n": n, "seconds": seconds, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
