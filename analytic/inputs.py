@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic import kernels
 from analytic.errors import InputError
-from analytic.vectors import cross, dot
+from analytic.vectors import dot
 
 ORTHONORMAL_TOL = 1e-9
 """Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
@@ -51,9 +52,11 @@ def dcm(BN: object, field: str = "BN") -> np.ndarray:
     a = as_float(BN, field)
     if a.ndim < 2 or a.shape[-2:] != (3, 3):
         raise InputError(field, f"expected matrices of shape (..., 3, 3), got shape {a.shape}")
-    err = np.abs(a @ np.swapaxes(a, -1, -2) - np.eye(3))
-    if np.any(err > ORTHONORMAL_TOL):
-        raise InputError(field, f"not orthonormal (|BN BN^T - I| up to {err.max():.3g})")
-    if np.any(dot(a[..., 0, :], cross(a[..., 1, :], a[..., 2, :])) < 0):
+    if a.size == 0:
+        return a
+    err, det = kernels.dcm_defects(np.ascontiguousarray(a.reshape(-1, 3, 3)))
+    if err > ORTHONORMAL_TOL:
+        raise InputError(field, f"not orthonormal (|BN BN^T - I| up to {err:.3g})")
+    if det < 0:
         raise InputError(field, "not a rotation (determinant -1)")
     return a

@@ -28,9 +28,6 @@ PARALLEL_TOL = 1e-12  # array.PARALLEL_TOL
 BLOCK = 512
 """Scenarios per parallel task (one workspace allocation per block)."""
 
-KIND_ALIGN, KIND_POWER, KIND_KEEP = 0, 1, 2
-
-
 @njit(cache=True)
 def wrap(x: float) -> float:
     """x wrapped to [-pi, pi) (arcs.wrap)."""
@@ -74,15 +71,14 @@ def _cut(lo: float, length: float, st: np.ndarray, sp: np.ndarray, k: int,
 
 @njit(cache=True)
 def band(m: float, r: float, psi0: float, lo: float, hi: float, st: np.ndarray,
-         sp: np.ndarray) -> int:
-    """{lo <= m + r cos(psi - psi0) <= hi} as up to 4 raw intervals in st, sp (arcs.band)."""
+         sp: np.ndarray, ost: np.ndarray, osp: np.ndarray) -> int:
+    """{lo <= m + r cos(psi - psi0) <= hi} as up to 4 raw intervals in st, sp (arcs.band);
+    ost, osp: scratch of 2."""
     a1, a2, ok = half_widths(m, r, lo, hi)
     if not ok:
         return 0
     width = a1 - a2
-    one = a2 == 0.0
-    ost, osp = np.empty(2), np.empty(2)
-    if one:
+    if a2 == 0.0:
         k, j = _cut(psi0 - a1, 2.0 * a1, st, sp, 0, ost, osp, 0)
     else:
         k, j = _cut(psi0 + a2, width, st, sp, 0, ost, osp, 0)
@@ -145,25 +141,31 @@ def violation(c: float, lo: float, hi: float) -> float:
 
 @njit(cache=True)
 def points(x: np.ndarray, n: int, ost: np.ndarray, osp: np.ndarray) -> int:
-    """Zero-length arcs at x[:n] (wrapped), sorted and merged within PSI_TOL (ArcSet.points)."""
-    v = np.sort(x[:n])
-    k, lo, reach = 0, v[0], v[0]
+    """Zero-length arcs at x[:n] (wrapped; sorted in place), merged within PSI_TOL
+    (ArcSet.points)."""
     for i in range(1, n):
-        if v[i] > reach + PSI_TOL:
+        key, j = x[i], i - 1
+        while j >= 0 and x[j] > key:
+            x[j + 1] = x[j]
+            j -= 1
+        x[j + 1] = key
+    k, lo, reach = 0, x[0], x[0]
+    for i in range(1, n):
+        if x[i] > reach + PSI_TOL:
             ost[k], osp[k] = lo, reach
             k += 1
-            lo = v[i]
-        reach = max(reach, v[i])
+            lo = x[i]
+        reach = max(reach, x[i])
     ost[k], osp[k] = lo, reach
     return k + 1
 
 
 @njit(cache=True)
 def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: float,
-                    lo: float, hi: float, ost: np.ndarray, osp: np.ndarray) -> int:
-    """Candidates least outside [lo, hi], within NEAR_TIE (choice.least_violating)."""
-    cand = np.empty(2 * n + 2)
-    v = np.empty(2 * n + 2)
+                    lo: float, hi: float, ost: np.ndarray, osp: np.ndarray, cand: np.ndarray,
+                    v: np.ndarray) -> int:
+    """Candidates least outside [lo, hi], within NEAR_TIE (choice.least_violating); cand, v:
+    scratch of 2 n + 2."""
     k = 0
     for i in range(n):
         cand[k] = st[i]
@@ -190,17 +192,19 @@ def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, 
 
 @njit(cache=True)
 def refine(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: float, lo: float,
-           hi: float, ost: np.ndarray, osp: np.ndarray) -> tuple:
-    """One priority level: (count of the new set in ost, osp; conflict) (choice.refine)."""
+           hi: float, ost: np.ndarray, osp: np.ndarray, w0: np.ndarray, w1: np.ndarray,
+           w2: np.ndarray, w3: np.ndarray) -> tuple:
+    """One priority level: (count of the new set in ost, osp; conflict) (choice.refine);
+    w0, w1: scratch of >= 2 n + 2, w2, w3: of 2."""
     if 2.0 * r <= VIOLATION_TIE:
-        ost[:n], osp[:n] = st[:n], sp[:n]
+        for i in range(n):
+            ost[i], osp[i] = st[i], sp[i]
         return n, violation(m, lo, hi) > VIOLATION_TIE
-    bst, bsp = np.empty(4), np.empty(4)
-    nb = band(m, r, psi0, lo, hi, bst, bsp)
-    k = intersect(st, sp, n, bst, bsp, nb, ost, osp)
+    nb = band(m, r, psi0, lo, hi, w0, w1, w2, w3)
+    k = intersect(st, sp, n, w0, w1, nb, ost, osp)
     if k > 0:
         return k, False
-    return least_violating(st, sp, n, m, r, psi0, lo, hi, ost, osp), True
+    return least_violating(st, sp, n, m, r, psi0, lo, hi, ost, osp, w0, w1), True
 
 
 @njit(cache=True)
@@ -220,29 +224,71 @@ def shape_case(m: float, r: float, lo: float, hi: float) -> int:
 
 
 @njit(cache=True)
-def _unit_into(v: np.ndarray, out: np.ndarray, fallback: np.ndarray) -> None:
-    """out = v / |v| overflow-free, or fallback for v = 0 (alignment.safe_unit)."""
+def _v(a: np.ndarray, s: int) -> tuple:
+    """Row s of a (N, 3)."""
+    return a[s, 0], a[s, 1], a[s, 2]
+
+
+@njit(cache=True)
+def _vj(a: np.ndarray, j: int, s: int) -> tuple:
+    """Vector (j, s) of a (L, N, 3)."""
+    return a[j, s, 0], a[j, s, 1], a[j, s, 2]
+
+
+@njit(cache=True)
+def _dot(x: tuple, y: tuple) -> float:
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+@njit(cache=True)
+def _cross(x: tuple, y: tuple) -> tuple:
+    return (x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+
+
+@njit(cache=True)
+def _norm(x: tuple) -> float:
+    return math.sqrt(_dot(x, x))
+
+
+@njit(cache=True)
+def _mv(M: np.ndarray, s: int, x: tuple) -> tuple:
+    """M[s] x, M (N, 3, 3)."""
+    return (M[s, 0, 0] * x[0] + M[s, 0, 1] * x[1] + M[s, 0, 2] * x[2],
+            M[s, 1, 0] * x[0] + M[s, 1, 1] * x[1] + M[s, 1, 2] * x[2],
+            M[s, 2, 0] * x[0] + M[s, 2, 1] * x[1] + M[s, 2, 2] * x[2])
+
+
+@njit(cache=True)
+def _mtv(M: np.ndarray, s: int, x: tuple) -> tuple:
+    """M[s]^T x, M (N, 3, 3)."""
+    return (M[s, 0, 0] * x[0] + M[s, 1, 0] * x[1] + M[s, 2, 0] * x[2],
+            M[s, 0, 1] * x[0] + M[s, 1, 1] * x[1] + M[s, 2, 1] * x[2],
+            M[s, 0, 2] * x[0] + M[s, 1, 2] * x[1] + M[s, 2, 2] * x[2])
+
+
+@njit(cache=True)
+def _unit(v: tuple, fallback: tuple) -> tuple:
+    """v / |v| overflow-free, or fallback for v = 0 (alignment.safe_unit)."""
     scale = max(abs(v[0]), abs(v[1]), abs(v[2]))
     if scale == 0.0:
-        out[:] = fallback
-        return
-    w0, w1, w2 = v[0] / scale, v[1] / scale, v[2] / scale
-    s = math.sqrt(max(w0 * w0 + w1 * w1 + w2 * w2, 1e-300))
-    out[0], out[1], out[2] = w0 / s, w1 / s, w2 / s
+        return fallback
+    w = (v[0] / scale, v[1] / scale, v[2] / scale)
+    n = math.sqrt(max(_dot(w, w), 1e-300))
+    return w[0] / n, w[1] / n, w[2] / n
 
 
 @njit(cache=True)
-def _perpendicular(u: np.ndarray, out: np.ndarray) -> None:
+def _perpendicular(u: tuple) -> tuple:
     """A unit vector perpendicular to unit u (alignment.perpendicular)."""
-    k = np.argmin(np.abs(u))
-    ax = np.zeros(3)
-    ax[k] = 1.0
-    w = np.cross(u, ax)
-    out[:] = w / math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    a = (abs(u[0]), abs(u[1]), abs(u[2]))
+    k = 0 if a[0] <= a[1] and a[0] <= a[2] else (1 if a[1] <= a[2] else 2)
+    w = _cross(u, (1.0 if k == 0 else 0.0, 1.0 if k == 1 else 0.0, 1.0 if k == 2 else 0.0))
+    n = _norm(w)
+    return w[0] / n, w[1] / n, w[2] / n
 
 
 @njit(cache=True)
-def prv(e: np.ndarray, phi: float, out: np.ndarray) -> None:
+def prv(e: tuple, phi: float, out: np.ndarray) -> None:
     """PRV(e, phi) (paper Eq. 10) into out (frames.prv_to_dcm)."""
     c, s = math.cos(phi), math.sin(phi)
     k = 1.0 - c
@@ -255,83 +301,93 @@ def prv(e: np.ndarray, phi: float, out: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _matmul(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+def _premultiply(P: np.ndarray, A: np.ndarray, s: int, out: np.ndarray) -> None:
+    """out[s] = P A[s] (3 x 3)."""
     for i in range(3):
         for j in range(3):
-            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+            out[s, i, j] = P[i, 0] * A[s, 0, j] + P[i, 1] * A[s, 1, j] + P[i, 2] * A[s, 2, j]
 
 
 @njit(cache=True)
-def _dot(x: np.ndarray, y: np.ndarray) -> float:
-    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-
-
-@njit(cache=True)
-def _norm(x: np.ndarray) -> float:
-    return math.sqrt(_dot(x, x))
-
-
-@njit(cache=True)
-def align_frame(BN: np.ndarray, h1: np.ndarray, hR1: np.ndarray, DN: np.ndarray) -> None:
-    """[DN] of paper Eq. (7), by atan2 and an exactly perpendicular axis (alignment.align_frame)."""
-    h1_N = BN.T @ h1
-    n_N = np.cross(h1_N, hR1)
+def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
+                DN: np.ndarray) -> None:
+    """DN[s] of paper Eq. (7), by atan2 and an exactly perpendicular axis
+    (alignment.align_frame); P: scratch 3 x 3."""
+    h1_N = _mtv(BN, s, h1)
+    n_N = _cross(h1_N, hR1)
     phi = math.atan2(_norm(n_N), _dot(h1_N, hR1))
-    perp, e = np.empty(3), np.empty(3)
-    _perpendicular(h1_N, perp)
-    _unit_into(n_N, e, perp)
-    _unit_into(e - _dot(e, h1_N) * h1_N, e, perp)
-    P = np.empty((3, 3))
+    perp = _perpendicular(h1_N)
+    e = _unit(n_N, perp)
+    eh = _dot(e, h1_N)
+    e = _unit((e[0] - eh * h1_N[0], e[1] - eh * h1_N[1], e[2] - eh * h1_N[2]), perp)
     prv(e, phi, P)
-    _matmul(BN, P, DN)
+    for i in range(3):
+        for j in range(3):
+            DN[s, i, j] = BN[s, i, 0] * P[0, j] + BN[s, i, 1] * P[1, j] + BN[s, i, 2] * P[2, j]
 
 
 @njit(cache=True)
-def nearest_psi(h: np.ndarray, DN: np.ndarray, BN: np.ndarray) -> float:
+def nearest_psi(h: tuple, DN: np.ndarray, BN: np.ndarray, s: int) -> float:
     """psi maximising trace(PRV(h, psi) DN BN^T) (choice.nearest_psi)."""
-    M = np.empty((3, 3))
-    _matmul(DN, BN.T.copy(), M)
-    hMh = _dot(h, M @ h)
-    tr = M[0, 0] + M[1, 1] + M[2, 2]
-    w = (h[0] * (M[1, 2] - M[2, 1]) + h[1] * (M[2, 0] - M[0, 2]) + h[2] * (M[0, 1] - M[1, 0]))
-    return math.atan2(-w, tr - hMh)
+    def M(i, j):
+        return DN[s, i, 0] * BN[s, j, 0] + DN[s, i, 1] * BN[s, j, 1] + DN[s, i, 2] * BN[s, j, 2]
+    Mh = (M(0, 0) * h[0] + M(0, 1) * h[1] + M(0, 2) * h[2],
+          M(1, 0) * h[0] + M(1, 1) * h[1] + M(1, 2) * h[2],
+          M(2, 0) * h[0] + M(2, 1) * h[1] + M(2, 2) * h[2])
+    tr = M(0, 0) + M(1, 1) + M(2, 2)
+    w = (h[0] * (M(1, 2) - M(2, 1)) + h[1] * (M(2, 0) - M(0, 2)) + h[2] * (M(0, 1) - M(1, 0)))
+    return math.atan2(-w, tr - _dot(h, Mh))
 
 
 @njit(cache=True)
-def quaternion(C: np.ndarray, q: np.ndarray) -> None:
-    """Scalar-first quaternion, q0 >= 0, of the DCM C by Shepperd's method (frames.dcm_to_quat)."""
-    tr = C[0, 0] + C[1, 1] + C[2, 2]
-    d = (1 + tr, 1 + 2 * C[0, 0] - tr, 1 + 2 * C[1, 1] - tr, 1 + 2 * C[2, 2] - tr)
-    u01, u02, u03 = C[1, 2] - C[2, 1], C[2, 0] - C[0, 2], C[0, 1] - C[1, 0]
-    u23, u13, u12 = C[1, 2] + C[2, 1], C[2, 0] + C[0, 2], C[0, 1] + C[1, 0]
-    i = np.argmax(np.array(d))
+def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
+    """q[s]: scalar-first quaternion, q0 >= 0, of the DCM R[s] by Shepperd's method
+    (frames.dcm_to_quat), and sigma[s] = q_vec / (1 + q0) its MRP (frames.quat_to_mrp)."""
+    c00, c01, c02 = R[s, 0, 0], R[s, 0, 1], R[s, 0, 2]
+    c10, c11, c12 = R[s, 1, 0], R[s, 1, 1], R[s, 1, 2]
+    c20, c21, c22 = R[s, 2, 0], R[s, 2, 1], R[s, 2, 2]
+    tr = c00 + c11 + c22
+    d = (1 + tr, 1 + 2 * c00 - tr, 1 + 2 * c11 - tr, 1 + 2 * c22 - tr)
+    u01, u02, u03 = c12 - c21, c20 - c02, c01 - c10
+    u23, u13, u12 = c12 + c21, c20 + c02, c01 + c10
+    i = 0
+    for k in range(1, 4):
+        if d[k] > d[i]:
+            i = k
     if i == 0:
-        q[0], q[1], q[2], q[3] = d[0], u01, u02, u03
+        w = (d[0], u01, u02, u03)
     elif i == 1:
-        q[0], q[1], q[2], q[3] = u01, d[1], u12, u13
+        w = (u01, d[1], u12, u13)
     elif i == 2:
-        q[0], q[1], q[2], q[3] = u02, u12, d[2], u23
+        w = (u02, u12, d[2], u23)
     else:
-        q[0], q[1], q[2], q[3] = u03, u13, u23, d[3]
-    q /= 2.0 * math.sqrt(d[i])
-    if q[0] < 0:
-        q *= -1.0
-    q /= math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        w = (u03, u13, u23, d[3])
+    f = 2.0 * math.sqrt(d[i])
+    sign = -1.0 if w[0] < 0 else 1.0
+    n = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]) / f
+    for k in range(4):
+        q[s, k] = sign * w[k] / f / n
+    for k in range(3):
+        sigma[s, k] = q[s, k + 1] / (1.0 + q[s, 0])
 
 
 @njit(cache=True)
-def array_reference(a: np.ndarray, b: np.ndarray, s_R: np.ndarray, alpha_current: float,
-                    sigma: float, has_sigma: bool, b_R: np.ndarray) -> tuple:
-    """(alpha, epsilon, flag) of paper Eqs. (39, 40, 42, 43), b_R filled (array.array_reference)."""
-    s_perp = s_R - _dot(a, s_R) * a
+def array_reference(a: tuple, b: tuple, s_R: tuple, alpha_current: float, sigma: float,
+                    has_sigma: bool, b_R: np.ndarray, s: int) -> tuple:
+    """(alpha, epsilon, flag) of paper Eqs. (39, 40, 42, 43), b_R[s] filled
+    (array.array_reference)."""
+    sa = _dot(a, s_R)
+    s_perp = (s_R[0] - sa * a[0], s_R[1] - sa * a[1], s_R[2] - sa * a[2])
     cos_gamma = _norm(s_perp)
     along = cos_gamma <= PARALLEL_TOL
-    b_R[:] = s_perp / (1.0 if along else cos_gamma)
-    alpha = math.atan2(_dot(a, np.cross(b, b_R)), _dot(b, b_R))
+    f = 1.0 if along else cos_gamma
+    bR = (s_perp[0] / f, s_perp[1] / f, s_perp[2] / f)
+    b_R[s, 0], b_R[s, 1], b_R[s, 2] = bR
+    alpha = math.atan2(_dot(a, _cross(b, bR)), _dot(b, bR))
     flag = 1 if along else 0
     eps = 0.0
     if has_sigma:
-        ratio = math.cos(sigma) / (1.0 if along else cos_gamma)
+        ratio = math.cos(sigma) / f
         eps = 0.0 if along else math.acos(min(max(ratio, -1.0), 1.0))
         if abs(wrap(alpha - eps - alpha_current)) < abs(wrap(alpha + eps - alpha_current)):
             eps = -eps
@@ -342,52 +398,64 @@ def array_reference(a: np.ndarray, b: np.ndarray, s_R: np.ndarray, alpha_current
 
 
 @njit(parallel=True, cache=True)
-def solve_aligned(BN, U, V, LO, HI, kinds, ip, has_array, b, alpha_c, sigma, has_sigma, cap,
-                  RN, DN, psi, q, cosine, viol, case, conflict, align_err, gamma, alpha, b_R,
-                  eps, flag, sp_start, sp_stop, sp_count):
+def solve_aligned(BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma, cap,
+                  RN, DN, psi, q, sigma_RN, cosine, viol, case, conflict, align_err, gamma,
+                  alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count):
     """The alignment-first problem for a flat batch (N,): requirement 0 is the alignment;
     U, V (L, N, 3), LO, HI (L, N); ip: index of the first power requirement (-1: none).
-    Fills the outputs (see reference.Reference); sets level j (1..L-1) in sp_*[j - 1]."""
+    Fills the outputs (see reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its
+    first min(count, k) intervals (k = sp_start.shape[-1], the rest zero) and its count."""
     N, L = BN.shape[0], U.shape[0]
+    k_out = sp_start.shape[-1]
     for blk in prange((N + BLOCK - 1) // BLOCK):
         st, sp = np.empty(cap), np.empty(cap)
         nst, nsp = np.empty(cap), np.empty(cap)
+        w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
+        w2, w3 = np.empty(2), np.empty(2)
         P = np.empty((3, 3))
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
-            h1 = U[0, s]
-            align_frame(BN[s], h1, V[0, s], DN[s])
+            h1 = _vj(U, 0, s)
+            hR1 = _vj(V, 0, s)
+            align_frame(BN, s, h1, hR1, P, DN)
             st[0], sp[0] = -PI, PI
             n = 1
             for j in range(1, L):
-                v_D = DN[s] @ V[j, s]
-                u = U[j, s]
+                v_D = _mv(DN, s, _vj(V, j, s))
+                u = _vj(U, j, s)
                 mm = _dot(u, h1) * _dot(v_D, h1)
                 p = _dot(u, v_D) - mm
-                qq = _dot(h1, np.cross(u, v_D))
+                qq = _dot(h1, _cross(u, v_D))
                 r, psi0 = math.hypot(p, qq), math.atan2(qq, p)
-                case[s, j] = shape_case(mm, r, LO[j, s], HI[j, s])
-                n, conflict[s, j] = refine(st, sp, n, mm, r, psi0, LO[j, s], HI[j, s], nst, nsp)
-                st[:n], sp[:n] = nst[:n], nsp[:n]
-                sp_start[j - 1, s, :n], sp_stop[j - 1, s, :n] = st[:n], sp[:n]
+                lo, hi = LO[j, s], HI[j, s]
+                case[s, j] = shape_case(mm, r, lo, hi)
+                n, conflict[s, j] = refine(st, sp, n, mm, r, psi0, lo, hi, nst, nsp, w0, w1, w2,
+                                           w3)
+                for i in range(n):
+                    st[i], sp[i] = nst[i], nsp[i]
+                for i in range(k_out):
+                    inside = i < n
+                    sp_start[j - 1, s, i] = st[i] if inside else 0.0
+                    sp_stop[j - 1, s, i] = sp[i] if inside else 0.0
+                    sp_valid[j - 1, s, i] = inside
                 sp_count[j - 1, s] = n
             case[s, 0], conflict[s, 0] = 0, False
-            psi[s] = nearest(st, sp, n, nearest_psi(h1, DN[s], BN[s]))
+            psi[s] = nearest(st, sp, n, nearest_psi(h1, DN, BN, s))
             prv(h1, psi[s], P)
-            _matmul(P, DN[s], RN[s])
+            _premultiply(P, DN, s, RN)
             for j in range(L):
-                c = _dot(U[j, s], RN[s] @ V[j, s])
+                c = _dot(_vj(U, j, s), _mv(RN, s, _vj(V, j, s)))
                 cosine[s, j] = c
                 viol[s, j] = violation(c, LO[j, s], HI[j, s])
-            h1_N = RN[s].T @ h1
-            align_err[s] = math.atan2(_norm(np.cross(h1_N, V[0, s])), _dot(h1_N, V[0, s]))
-            quaternion(RN[s], q[s])
+            h1_N = _mtv(RN, s, h1)
+            align_err[s] = math.atan2(_norm(_cross(h1_N, hR1)), _dot(h1_N, hR1))
+            quaternion(RN, s, q, sigma_RN)
             if ip >= 0:
-                a = U[ip, s]
-                s_R = RN[s] @ V[ip, s]
-                gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(np.cross(a, s_R)))
+                a = _vj(U, ip, s)
+                s_R = _mv(RN, s, _vj(V, ip, s))
+                gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
-                    alpha[s], eps[s], flag[s] = array_reference(a, b[s], s_R, alpha_c[s],
-                                                                sigma[s], has_sigma, b_R[s])
+                    alpha[s], eps[s], flag[s] = array_reference(a, _v(b, s), s_R, alpha_c[s],
+                                                                sigma[s], has_sigma, b_R, s)
 
 
 @njit(parallel=True, cache=True)
@@ -397,6 +465,25 @@ def solution_space(m, r, psi0, lo, hi, start, stop, count):
     N = m.shape[0]
     for blk in prange((N + BLOCK - 1) // BLOCK):
         st, sp = np.empty(1), np.empty(1)
+        w0, w1, w2, w3 = np.empty(4), np.empty(4), np.empty(2), np.empty(2)
         st[0], sp[0] = -PI, PI
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
-            count[s], _ = refine(st, sp, 1, m[s], r[s], psi0[s], lo[s], hi[s], start[s], stop[s])
+            count[s], _ = refine(st, sp, 1, m[s], r[s], psi0[s], lo[s], hi[s], start[s], stop[s],
+                                 w0, w1, w2, w3)
+
+
+@njit(parallel=True, cache=True)
+def dcm_defects(C):
+    """(largest |C C^T - I| entry, smallest determinant) over a flat batch (N, 3, 3)."""
+    N = C.shape[0]
+    err = np.zeros(N)
+    det = np.zeros(N)
+    for s in prange(N):
+        e = 0.0
+        for i in range(3):
+            for j in range(3):
+                g = C[s, i, 0] * C[s, j, 0] + C[s, i, 1] * C[s, j, 1] + C[s, i, 2] * C[s, j, 2]
+                e = max(e, abs(g - (1.0 if i == j else 0.0)))
+        err[s] = e
+        det[s] = _dot(_vj(C, s, 0), _cross(_vj(C, s, 1), _vj(C, s, 2)))
+    return err.max(), det.min()

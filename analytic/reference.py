@@ -44,8 +44,9 @@ PERPENDICULAR_TOL = 1e-6
 """Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
 CHUNK = 32768
 """Scenarios solved per chunk by numpy (bounds memory, keeps the working set in cache)."""
-COMPILED_CHUNK = 262144
-"""Scenarios solved per call of the compiled kernel (bounds the memory of the arc buffers)."""
+SPACE_CAPACITY = 6
+"""Intervals per scenario and level allocated for the compiled kernel's solution spaces (more
+are allocated when a set needs them)."""
 
 
 @dataclass(frozen=True)
@@ -267,14 +268,12 @@ def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
 
 
 def _solve_compiled(BN: np.ndarray, reqs: list[tuple], array: tuple | None) -> list[dict]:
-    """The alignment-first problem by the compiled kernel, in chunks of COMPILED_CHUNK: the
-    same dict as `_solve` per chunk."""
+    """The alignment-first problem by the compiled kernel: the same dict as `_solve`."""
     N, L = BN.shape[0], len(reqs)
     U = np.stack([x[1] for x in reqs])
     V = np.stack([x[2] for x in reqs])
     LO = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs]).astype(np.float64)
     HI = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs]).astype(np.float64)
-    kinds = np.array([0] + [1 if isinstance(x[0], Power) else 2 for x in reqs[1:]], np.int64)
     ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), -1)
     has_array = array is not None and ip >= 0
     zeros = np.zeros(N)
@@ -282,43 +281,35 @@ def _solve_compiled(BN: np.ndarray, reqs: list[tuple], array: tuple | None) -> l
     alpha_c = array[1] if has_array else zeros
     has_sigma = has_array and array[2] is not None
     sigma = array[2] if has_sigma else zeros
-    cap = 8 + 6 * L
     out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N, 3, 3)), psi=np.empty(N),
-               q=np.empty((N, 4)), cosine=np.empty((N, L)), violation=np.empty((N, L)),
-               case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
-               alignment_error=np.empty(N), gamma=np.zeros(N), alpha=np.zeros(N),
-               b_R_B=np.zeros((N, 3)), epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
-    C = min(N, COMPILED_CHUNK)
-    sp_start, sp_stop = np.empty((L - 1, C, cap)), np.empty((L - 1, C, cap))
-    sp_count = np.empty((L - 1, C), np.int64)
-    spaces: list[list[ArcSet]] = [[] for _ in range(L - 1)]
-    for s0 in range(0, N, C):
-        sl = slice(s0, min(N, s0 + C))
-        n = sl.stop - s0
+               q=np.empty((N, 4)), sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)),
+               violation=np.empty((N, L)), case=np.empty((N, L), np.int8),
+               conflict=np.empty((N, L), bool), alignment_error=np.empty(N),
+               gamma=np.zeros(N), alpha=np.zeros(N), b_R_B=np.zeros((N, 3)),
+               epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
+    k = SPACE_CAPACITY
+    while True:
+        start, stop = np.empty((L - 1, N, k)), np.empty((L - 1, N, k))
+        valid, count = np.empty((L - 1, N, k), bool), np.empty((L - 1, N), np.int64)
         kernels.solve_aligned(
-            BN[sl], U[:, sl], V[:, sl], LO[:, sl], HI[:, sl], kinds, ip, has_array, b[sl],
-            alpha_c[sl], sigma[sl], has_sigma, cap,
-            *(out[k][sl] for k in ("RN", "DN", "psi", "q", "cosine", "violation", "case",
-                                   "conflict", "alignment_error", "gamma", "alpha", "b_R_B",
-                                   "epsilon", "array_flag")),
-            sp_start[:, :n], sp_stop[:, :n], sp_count[:, :n])
-        for j in range(L - 1):
-            spaces[j].append(_arcset(sp_start[j, :n], sp_stop[j, :n], sp_count[j, :n]))
-    out["spaces"] = [concatenate(s) for s in spaces]
+            BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma, 8 + 6 * L,
+            *(out[key] for key in ("RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation",
+                                   "case", "conflict", "alignment_error", "gamma", "alpha",
+                                   "b_R_B", "epsilon", "array_flag")),
+            start, stop, valid, count)
+        most = int(count.max(initial=1))
+        if most <= k:
+            break
+        k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
+    out["spaces"] = [ArcSet(*(x[j, :, :max(1, int(count[j].max()))] for x in (start, stop, valid)))
+                     for j in range(L - 1)]
     out["margin"] = np.minimum(out["cosine"] - LO.T, HI.T - out["cosine"])
     if ip < 0:
         del out["gamma"]
     if not has_array:
-        for k in ("alpha", "b_R_B", "epsilon", "array_flag"):
-            del out[k]
+        for key in ("alpha", "b_R_B", "epsilon", "array_flag"):
+            del out[key]
     return [out]
-
-
-def _arcset(start: np.ndarray, stop: np.ndarray, count: np.ndarray) -> ArcSet:
-    """ArcSet from kernel intervals (n, cap) of which the first count[i] are used."""
-    k = max(1, int(count.max(initial=0)))
-    valid = np.arange(k) < count[:, None]
-    return ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
 
 
 def reference(BN: object, requirements: list, array: ArrayGeometry | None = None) -> Reference:
@@ -383,15 +374,19 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
         if key not in parts[0]:
             return None
+        if len(parts) == 1:
+            return parts[0][key].reshape(batch + tail)
         return np.concatenate([p[key] for p in parts]).reshape(batch + tail)
 
     n = len(requirements)
     RN = cat("RN", (3, 3))
     q = cat("q", (4,)) if "q" in parts[0] else frames.dcm_to_quat(RN)
-    spaces = tuple(concatenate([p["spaces"][j] for p in parts]).reshape(batch)
+    sigma_RN = cat("sigma_RN", (3,)) if "sigma_RN" in parts[0] else frames.quat_to_mrp(q)
+    spaces = tuple((parts[0]["spaces"][j] if len(parts) == 1 else
+                    concatenate([p["spaces"][j] for p in parts])).reshape(batch)
                    for j in range(n - 1))
     return Reference(
-        kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=frames.quat_to_mrp(q),
+        kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
         violation=cat("violation", (n,)), margin=cat("margin", (n,)),
         holds=cat("violation", (n,)) <= HOLD_TOL, case=cat("case", (n,)),

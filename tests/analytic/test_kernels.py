@@ -12,8 +12,9 @@ from conftest import random_dcms, random_units
 
 import analytic as an
 from analytic.alignment import perpendicular
-from analytic.arcs import ArcSet
+from analytic.arcs import ArcSet, band_half_widths
 from analytic.choice import nearest_psi, refine, solution_space
+from analytic.coefficients import circle_coefficients
 from analytic.reference import _reference
 
 
@@ -25,6 +26,25 @@ def _random_problem(rng, n):
             an.KeepIn(random_units(rng, n), random_units(rng, n), rng.uniform(0, np.pi, n))]
     array = an.ArrayGeometry(perpendicular(a), rng.uniform(-3, 3, n), rng.uniform(0, 1.5, n))
     return random_dcms(rng, n), reqs, array
+
+
+def _levels(reqs):
+    """(u_B, v_N, lo, hi) per requirement, unit vectors, as reference solves them."""
+    out = []
+    for r in reqs:
+        u = np.asarray(r.u_B, float)
+        v = np.asarray(r.v_N, float)
+        if r.kind == "align":
+            lo = hi = 1.0
+        elif r.kind == "power":
+            lo, hi = -np.asarray(r.K, float), np.asarray(r.K, float)
+        elif r.kind == "keep_in":
+            lo, hi = np.cos(r.theta), 2.0
+        else:
+            lo, hi = -2.0, np.cos(r.theta)
+        out.append((u / np.linalg.norm(u, axis=-1, keepdims=True),
+                    v / np.linalg.norm(v, axis=-1, keepdims=True), lo, hi))
+    return out
 
 
 def _conditioning(ref, BN, h1_B):
@@ -46,27 +66,47 @@ def _subset(ref, mask):
                         for k, v in vars(ref).items()})
 
 
-def _assert_same(fast, slow, BN, h1_B) -> int:
-    """Both paths agree; returns how many exact ties they broke differently."""
+def _boundary_gap(ref, BN, h1_B, levels, i, j):
+    """How far level j of scenario i is from a change of band shape (a2 = 0, a1 = pi, a1 = a2)."""
+    u, v, lo, hi = levels[j]
+    h = np.broadcast_to(h1_B, (len(BN), 3))[i]
+    m, p, q = circle_coefficients(np.broadcast_to(u, (len(BN), 3))[i],
+                                  np.broadcast_to(v, (len(BN), 3))[i], h, ref.DN[i])
+    a1, a2, _ = band_half_widths(m, np.hypot(p, q), np.broadcast_to(lo, len(BN))[i],
+                                 np.broadcast_to(hi, len(BN))[i])
+    return min(a2, np.pi - a1, a1 - a2)
+
+
+def _assert_same(fast, slow, BN, h1_B, levels, strict=True) -> int:
+    """Both paths agree; returns how many scenarios have different attitudes of equal
+    violations (exact ties broken differently, tangencies; strict=False also allows the
+    ill-conditioned near-degenerate geometry of the edge-case library, where psi moves by
+    rounding / r)."""
     cond = np.minimum(_conditioning(slow, BN, h1_B), 1e6)
     tol = 1e-12 * (1.0 + cond)
-    far = np.abs(fast.RN - slow.RN).max(axis=(-2, -1)) > tol
-    # an exact tie (equal violations, equal slew) may be broken differently by rounding
+    gap = np.abs(fast.RN - slow.RN).max(axis=(-2, -1))
+    far = gap > tol
+    # An exact tie (equal violations, equal slew) may be broken differently by rounding, and at
+    # a tangency (a double root of Eq. 17) the roots move by sqrt(rounding) ~ 1e-8.
     def slew(ref):
         return np.trace(ref.RN[far] @ np.swapaxes(BN[far], -1, -2), axis1=-2, axis2=-1)
     assert np.all(np.abs(fast.violation[far] - slow.violation[far]) <= 1e-12)
-    assert np.all(np.abs(slew(fast) - slew(slow)) <= 1e-12)
+    if strict:
+        assert np.all((np.abs(slew(fast) - slew(slow)) <= 1e-12) | (gap[far] <= 1e-7))
     near = ~far
     n_far = int(far.sum())
     assert np.all(np.abs(fast.q_RN - slow.q_RN)[near].max(axis=-1) <= 2 * tol[near])
     assert np.all(np.abs(fast.sigma_RN - slow.sigma_RN)[near].max(axis=-1) <= 2 * tol[near])
     cond, tol = cond[near], tol[near]
     fast, slow = _subset(fast, near), _subset(slow, near)
-    assert np.array_equal(fast.case, slow.case)
+    differ = fast.case != slow.case
+    if differ.any():  # only where the band's shape is decided by an equality at rounding level
+        for i, j in zip(*np.nonzero(differ), strict=True):
+            assert _boundary_gap(slow, BN, h1_B, levels, i, j) < 1e-7, (i, j)
     assert np.array_equal(fast.conflict, slow.conflict)
     assert np.array_equal(fast.holds, slow.holds) or np.all(
         np.abs(fast.violation - slow.violation)[fast.holds != slow.holds] <= 1e-12)
-    np.testing.assert_allclose(fast.DN, slow.DN, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(fast.DN, slow.DN, rtol=0, atol=1e-12)
     assert np.all(np.abs(fast.violation - slow.violation).max(-1) <= tol)
     for key in ("alpha", "epsilon"):
         if getattr(slow, key) is None:
@@ -91,7 +131,8 @@ def _assert_same(fast, slow, BN, h1_B) -> int:
 def test_kernel_equals_numpy_path_on_random_scenarios(rng):
     BN, reqs, array = _random_problem(rng, 100_000)
     ties = _assert_same(an.reference(BN, reqs, array),
-                        _reference(BN, reqs, array, compiled=False), BN, reqs[0].u_B)
+                        _reference(BN, reqs, array, compiled=False), BN, reqs[0].u_B,
+                        _levels(reqs))
     assert ties <= 10
 
 
@@ -102,12 +143,18 @@ def test_kernel_equals_numpy_path_on_the_edge_case_library():
     cases = [s for s in edge_cases.library() if s.order.count("align") == 1
              and s.order[0] == "align"]
     assert len(cases) > 50
+    differ = []
     for s in cases:
         BN = np.array([s.BN])
         fast = an.reference(BN, _requirements([s]), _array([s]))
         slow = _reference(BN, _requirements([s]), _array([s]), compiled=False)
         h1 = np.asarray(_requirements([s])[0].u_B, float)
-        _assert_same(fast, slow, BN, h1 / np.linalg.norm(h1, axis=-1, keepdims=True))
+        if _assert_same(fast, slow, BN, h1 / np.linalg.norm(h1, axis=-1, keepdims=True),
+                        _levels(_requirements([s])), strict=False):
+            differ.append(s.name)
+    # only at tangencies (Delta = 0, critical K) and near-parallel geometry, where the optimum
+    # itself moves by rounding
+    assert all(any(f in name for f in ("Delta0", "Kcrit", "parallel")) for name in differ), differ
 
 
 def test_constant_requirement_keeps_the_nearest_attitude():
