@@ -1,11 +1,12 @@
 """Benchmark of analytic.reference on random scenarios: scenarios per second and peak memory.
 
 Run: .venv/bin/python bench/bench_analytic.py [N] [--profile] [--basilisk M]
-(default N = 1,000,000, M = 20,000 Basilisk calls). Prints the first-call (JIT compile or cache
-load) time separately, then rates of warm calls, ratios to the targets (reference 5e6/s, spaces
-2e6/s), to a baseline measured in the same run (numpy's batched 3x3 matmul over N) and to
-Basilisk's oneAxisSolarArrayPoint per call (bench.bench_basilisk.basilisk_rate, target >= 35x),
-and the peak traced memory. Nothing is asserted.
+(default N = 1,000,000, M = 20,000 Basilisk calls). Prints the first-call (JIT compile or
+cache load) time separately, then rates of warm calls (best of 2), ratios to the targets
+(reference 5e6/s, spaces 2e6/s), to a baseline measured in the same run (numpy's batched 3x3
+matmul over N) and to Basilisk's oneAxisSolarArrayPoint per call
+(bench.bench_basilisk.basilisk_rate, target >= 35x), and the peak traced memory. Nothing is
+asserted.
 """
 
 from __future__ import annotations
@@ -43,21 +44,30 @@ def scenarios(n: int, seed: int = 1) -> tuple:
 
 
 def timed(fn, *args) -> tuple[float, float]:
-    """(seconds, peak traced MB) of one call."""
+    """(seconds: best of 2 untraced calls, peak traced MB of a third call)."""
+    best = float("inf")
+    for _ in range(2):
+        t0 = time.perf_counter()
+        fn(*args)
+        best = min(best, time.perf_counter() - t0)
     tracemalloc.start()
-    t0 = time.perf_counter()
     fn(*args)
-    dt = time.perf_counter() - t0
     peak = tracemalloc.get_traced_memory()[1] / 1e6
     tracemalloc.stop()
-    return dt, peak
+    return best, peak
+
+
+def first_call(fn, *args) -> float:
+    """Seconds of one call (the first: JIT compilation, or loading numba's on-disk cache)."""
+    t0 = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t0
 
 
 def main(n: int, n_basilisk: int) -> None:
     BN, reqs, array = scenarios(n)
-    small = scenarios(1000)
-    t_jit, _ = timed(an.reference, *small)
-    t_jit_sp, _ = timed(an.power_space, *np.zeros((3, 10)), np.zeros(10))
+    t_jit = first_call(an.reference, *scenarios(1000))
+    t_jit_sp = first_call(an.power_space, *np.zeros((3, 10)), np.zeros(10))
     t_base, _ = timed(lambda: BN @ BN)
     t_ref, peak = timed(an.reference, BN, reqs, array)
     rng = np.random.default_rng(2)
