@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analytic import kernels
+
 PI = np.pi
 TWO_PI = 2.0 * np.pi
 PSI_TOL = 1e-12
@@ -187,12 +189,19 @@ class ArcSet:
         return np.where(self.is_empty(), wrap(psi), best)
 
     def intersection(self, other: ArcSet) -> ArcSet:
-        """Set intersection, scenario by scenario."""
-        s = np.maximum(self.start[..., :, None], other.start[..., None, :])
-        e = np.minimum(self.stop[..., :, None], other.stop[..., None, :])
-        v = self.valid[..., :, None] & other.valid[..., None, :] & (s <= e + PSI_TOL)
-        shape = (*s.shape[:-2], -1)
-        return _compact(s.reshape(shape), np.maximum(e, s).reshape(shape), v.reshape(shape))
+        """Set intersection, scenario by scenario (compiled: analytic.kernels.intersection)."""
+        shape = np.broadcast_shapes(self.shape, other.shape)
+
+        def flat(x: np.ndarray) -> np.ndarray:
+            return np.ascontiguousarray(np.broadcast_to(x, shape + x.shape[-1:]).reshape(
+                -1, x.shape[-1]))
+
+        N, k = int(np.prod(shape)), self.start.shape[-1] * other.start.shape[-1]
+        start, stop, count = np.empty((N, k)), np.empty((N, k)), np.empty(N, np.int64)
+        kernels.intersection(flat(self.start), flat(self.stop), flat(self.valid),
+                             flat(other.start), flat(other.stop), flat(other.valid), start,
+                             stop, count)
+        return from_counts(start, stop, count).reshape(shape)
 
     def union(self, other: ArcSet) -> ArcSet:
         """Set union, scenario by scenario."""
@@ -238,6 +247,13 @@ class ArcSet:
         k = self.start.shape[-1]
         return ArcSet(self.start.reshape((*shape, k)), self.stop.reshape((*shape, k)),
                       self.valid.reshape((*shape, k)))
+
+
+def from_counts(start: np.ndarray, stop: np.ndarray, count: np.ndarray) -> ArcSet:
+    """Flat ArcSet (N,) from intervals (N, k) of which the first count[i] are used."""
+    k = max(1, int(count.max(initial=0)))
+    valid = np.arange(k) < count[:, None]
+    return ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
 
 
 def concatenate(sets: list[ArcSet]) -> ArcSet:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from analytic import kernels
-from analytic.arcs import PI, ArcSet, band
+from analytic.arcs import PI, ArcSet, band, from_counts
 from analytic.vectors import dot, matvec
 
 VIOLATION_TIE = 1e-12
@@ -76,24 +76,25 @@ def solution_space(m: np.ndarray, r: np.ndarray, psi0: np.ndarray, lo: np.ndarra
     N = flat[0].size
     start, stop, count = np.empty((N, 4)), np.empty((N, 4)), np.empty(N, np.int64)
     kernels.solution_space(*flat, start, stop, count)
-    k = max(1, int(count.max(initial=0)))
-    valid = np.arange(k) < count[:, None]
-    S = ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
-    return S.reshape(shape)
+    return from_counts(start, stop, count).reshape(shape)
 
 
 def closest_to(Psi: ArcSet, Theta: ArcSet) -> np.ndarray:
     """Paper Eq. (38): the psi in Psi (rad) nearest (circular distance) to the set Theta.
 
-    Ties: the first candidate among Psi's interval ends, then points nearest Theta's ends.
+    Ties: the first candidate among Psi's interval ends, then points nearest Theta's ends
+    (compiled: analytic.kernels.closest_to).
     """
-    ends = np.concatenate([Theta.start, Theta.stop], -1)
-    proj = np.stack([Psi.nearest(ends[..., j]) for j in range(ends.shape[-1])], -1)
-    cand = np.concatenate([Psi.start, Psi.stop, proj], -1)
-    ok = np.concatenate([Psi.valid, Psi.valid, np.concatenate([Theta.valid] * 2, -1)], -1)
-    d = np.where(ok, Theta.distance(cand), np.inf)
-    j = np.argmin(d, axis=-1)[..., None]
-    return np.take_along_axis(cand, j, -1)[..., 0]
+    shape = np.broadcast_shapes(Psi.shape, Theta.shape)
+
+    def flat(x: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(np.broadcast_to(x, shape + x.shape[-1:]).reshape(
+            -1, x.shape[-1]))
+
+    out = np.empty(int(np.prod(shape)))
+    kernels.closest_to(flat(Psi.start), flat(Psi.stop), flat(Psi.valid), flat(Theta.start),
+                       flat(Theta.stop), flat(Theta.valid), out)
+    return out.reshape(shape)
 
 
 def nearest_psi(h1_B: np.ndarray, DN: np.ndarray, BN: np.ndarray) -> np.ndarray:

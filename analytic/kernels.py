@@ -487,3 +487,70 @@ def dcm_defects(C):
         err[s] = e
         det[s] = _dot(_vj(C, s, 0), _cross(_vj(C, s, 1), _vj(C, s, 2)))
     return err.max(), det.min()
+
+
+@njit(cache=True)
+def distance(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> float:
+    """Circular distance from psi to the set; inf if empty (ArcSet.distance)."""
+    x = wrap(psi)
+    d = np.inf
+    for i in range(n):
+        if st[i] - PSI_TOL <= x <= sp[i] + PSI_TOL:
+            return 0.0
+        d = min(d, abs(wrap(x - st[i])), abs(wrap(x - sp[i])))
+    return d
+
+
+@njit(parallel=True, cache=True)
+def closest_to(p_start, p_stop, p_valid, t_start, t_stop, t_valid, out):
+    """Paper Eq. (38) for a flat batch: the psi of Psi nearest to Theta; the first candidate
+    among Psi's interval ends, then Psi's points nearest Theta's ends (choice.closest_to)."""
+    N, kp, kt = p_start.shape[0], p_start.shape[1], t_start.shape[1]
+    for blk in prange((N + BLOCK - 1) // BLOCK):
+        ps, pe = np.empty(kp), np.empty(kp)
+        ts, te = np.empty(kt), np.empty(kt)
+        for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
+            n_p, n_t = 0, 0
+            for i in range(kp):
+                if p_valid[s, i]:
+                    ps[n_p], pe[n_p] = p_start[s, i], p_stop[s, i]
+                    n_p += 1
+            for i in range(kt):
+                if t_valid[s, i]:
+                    ts[n_t], te[n_t] = t_start[s, i], t_stop[s, i]
+                    n_t += 1
+            best_d, best = np.inf, p_start[s, 0]
+            for k in range(2 * n_p + 2 * n_t):
+                if k < n_p:
+                    c = ps[k]
+                elif k < 2 * n_p:
+                    c = pe[k - n_p]
+                elif k < 2 * n_p + n_t:
+                    c = nearest(ps, pe, n_p, ts[k - 2 * n_p])
+                else:
+                    c = nearest(ps, pe, n_p, te[k - 2 * n_p - n_t])
+                d = distance(ts, te, n_t, c)
+                if d < best_d:
+                    best_d, best = d, c
+            out[s] = best
+
+
+@njit(parallel=True, cache=True)
+def intersection(a_start, a_stop, a_valid, b_start, b_stop, b_valid, start, stop, count):
+    """Scenario-wise set intersection for a flat batch (ArcSet.intersection): the pairwise
+    overlaps, in (i, j) order, into start, stop (N, ka kb) and count."""
+    N, ka, kb = a_start.shape[0], a_start.shape[1], b_start.shape[1]
+    for s in prange(N):
+        k = 0
+        for i in range(ka):
+            if not a_valid[s, i]:
+                continue
+            for j in range(kb):
+                if not b_valid[s, j]:
+                    continue
+                lo = max(a_start[s, i], b_start[s, j])
+                hi = min(a_stop[s, i], b_stop[s, j])
+                if lo <= hi + PSI_TOL:
+                    start[s, k], stop[s, k] = lo, max(hi, lo)
+                    k += 1
+        count[s] = k
