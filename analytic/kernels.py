@@ -1,15 +1,18 @@
-"""Compiled per-scenario kernels (numba) for the paper's hot path, run in parallel over batches.
+"""Compiled per-scenario kernels (numba), run in parallel over flat batches (prange, blocks of
+BLOCK scenarios), compiled once per machine (cache=True). Angles in rad; sets are intervals
+(start, stop) of [-pi, pi] as in ArcSet.
 
-Why a second path exists: the numpy implementation (arcs, choice, alignment, reference) is the
-general, readable one and serves every supported order and every public ArcSet operation, but
-its per-operation overhead caps it near 1e5 scenarios/s. These kernels compute the same
-quantities, scenario by scenario, for the alignment-first order (align, then any sequence of
-power, keep-in, keep-out, optional array; paper Sections 3 to 5) and for a single level's
-solution space (Algorithms 2 and 3). They follow the numpy path operation for operation (same
-formulas, tolerances, interval order and tie rules; tests/analytic/test_kernels.py checks the
-two agree to 1e-12 in attitude and exactly in cases and flags on random scenarios and the edge
-case library). Angles in rad; sets are intervals (start, stop) of [-pi, pi], as in ArcSet.
-Compiled once per machine (cache=True).
+One implementation: `solution_space` (Algorithms 2 and 3 via choice.solution_space, hence
+power_space and keepout_space), `intersection` (ArcSet.intersection), `closest_to` (Eq. 38,
+choice.closest_to) and `dcm_defects` (inputs.dcm) are the only implementations of those.
+
+Why a second path exists for the whole problem: `solve_aligned` solves the alignment-first
+order (align, then any sequence of power, keep-in, keep-out, optional array; paper Sections 3
+to 5) scenario by scenario, while the numpy path (reference._solve with arcs and choice) stays
+the general one: it serves the power-first order and is the readable statement of the method.
+The kernel follows it operation for operation (same formulas, tolerances, interval order and
+tie rules); tests/analytic/test_kernels.py checks that the two agree on 1e5 random scenarios and
+the edge-case library, up to rounding-conditioned geometry.
 """
 
 from __future__ import annotations
