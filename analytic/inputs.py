@@ -6,7 +6,6 @@ import numpy as np
 
 from analytic import kernels
 from analytic.errors import InputError
-from analytic.vectors import dot
 
 ORTHONORMAL_TOL = 1e-9
 """Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
@@ -28,15 +27,11 @@ def unit_vectors(v: object, field: str) -> np.ndarray:
     a = as_float(v, field)
     if a.ndim == 0 or a.shape[-1] != 3:
         raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
-    with np.errstate(over="ignore", under="ignore"):
-        n2 = dot(a, a)
-    if np.all((n2 > 1e-290) & (n2 < 1e290)):  # no overflow or underflow in |a|^2
-        return a / np.sqrt(n2)[..., None]
-    scale = np.max(np.abs(a), axis=-1, keepdims=True)
-    if np.any(scale == 0.0):
+    flat = np.ascontiguousarray(a.reshape(-1, 3))
+    out = np.empty_like(flat)
+    if kernels.unit_rows(flat, out):
         raise InputError(field, "zero vector has no direction")
-    a = a / scale
-    return a / np.sqrt(dot(a, a))[..., None]
+    return out.reshape(a.shape)
 
 
 def angles(x: object, field: str, low: float, high: float) -> np.ndarray:

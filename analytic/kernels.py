@@ -557,3 +557,26 @@ def intersection(a_start, a_stop, a_valid, b_start, b_stop, b_valid, start, stop
                     start[s, k], stop[s, k] = lo, max(hi, lo)
                     k += 1
         count[s] = k
+
+
+@njit(parallel=True, cache=True)
+def unit_rows(a, out):
+    """out = a / |a| row by row (N, 3), overflow- and underflow-free (inputs.unit_vectors);
+    returns how many rows are zero (left zero in out)."""
+    zero = 0
+    for s in prange(a.shape[0]):
+        x, y, z = a[s, 0], a[s, 1], a[s, 2]
+        n2 = x * x + y * y + z * z
+        if 1e-290 < n2 < 1e290:
+            n = math.sqrt(n2)
+            out[s, 0], out[s, 1], out[s, 2] = x / n, y / n, z / n
+            continue
+        scale = max(abs(x), abs(y), abs(z))
+        if scale == 0.0:
+            out[s, 0], out[s, 1], out[s, 2] = 0.0, 0.0, 0.0
+            zero += 1
+            continue
+        x, y, z = x / scale, y / scale, z / scale
+        n = math.sqrt(x * x + y * y + z * z)
+        out[s, 0], out[s, 1], out[s, 2] = x / n, y / n, z / n
+    return zero
