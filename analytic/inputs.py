@@ -14,7 +14,10 @@ ORTHONORMAL_TOL = 1e-9
 def as_float(x: object, field: str) -> np.ndarray:
     """`x` as a finite float64 array, or InputError naming `field`."""
     try:
-        a = np.asarray(x, dtype=np.float64)
+        raw = np.asarray(x)
+        if raw.dtype.kind in "USV":  # numpy would parse text as numbers
+            raise TypeError(f"text of dtype {raw.dtype}")
+        a = raw.astype(np.float64, copy=False)
     except (TypeError, ValueError) as exc:
         raise InputError(field, f"expected numbers, got {x!r}") from exc
     if not np.all(np.isfinite(a)):

@@ -163,10 +163,11 @@ class Reference:
 
 def _order(requirements: list) -> int:
     """Index of the alignment, or InputError for an order without a closed form."""
-    kinds = [getattr(r, "kind", None) for r in requirements]
-    for i, k in enumerate(kinds):
-        if k not in ("align", "power", "keep_in", "keep_out"):
-            raise InputError(f"requirements[{i}]", f"not an analytic requirement: {k!r}")
+    for i, r in enumerate(requirements):
+        if not isinstance(r, Align | Power | KeepIn | KeepOut):
+            raise InputError(f"requirements[{i}]", "not an analytic requirement (Align, Power, "
+                             f"KeepIn, KeepOut): {type(r).__name__}")
+    kinds = [r.kind for r in requirements]
     if kinds[:1] == ["align"] and "align" not in kinds[1:]:
         return 0
     if kinds[:2] == ["power", "align"] and "align" not in kinds[2:]:

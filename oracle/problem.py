@@ -18,7 +18,10 @@ ORTHONORMAL_TOL = 1e-9
 def finite_array(x: object, field: str) -> np.ndarray:
     """`x` as a finite float array, or InputError naming `field`."""
     try:
-        a = np.asarray(x, dtype=float)
+        raw = np.asarray(x)
+        if raw.dtype.kind in "USV":  # numpy would parse text as numbers
+            raise TypeError(f"text of dtype {raw.dtype}")
+        a = raw.astype(float, copy=False)
     except (TypeError, ValueError) as exc:
         raise InputError(field, f"expected numbers, got {x!r}") from exc
     if not np.all(np.isfinite(a)):

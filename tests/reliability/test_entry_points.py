@@ -46,6 +46,8 @@ ANALYTIC_BAD = [
     (REFLECTION, [ALIGN], None, "BN", "determinant"),
     ("identity", [ALIGN], None, "BN", "numbers"),
     (I3, [], None, "requirements", "empty"),
+    (I3, [ALIGN, scenario.Requirement("power", Y, X, K=0.1)], None, "requirements[1]",
+     "not an analytic requirement"),
     (I3, [analytic.Align([0, 0, 0], X)], None, "requirements[0].u_B", "zero"),
     (I3, [analytic.Align(Z, [NAN, 0, 0])], None, "requirements[0].v_N", "finite"),
     (I3, [analytic.Align(Z, [INF, 0, 0])], None, "requirements[0].v_N", "finite"),
