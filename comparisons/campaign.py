@@ -310,11 +310,15 @@ def check_manifest(directory: Path, spec: CampaignSpec) -> None:
     """Write the manifest, or refuse (InputError) if the directory holds another spec."""
     path = directory / MANIFEST
     wanted = spec.to_dict()
+    found = None
     if path.exists():
         try:
             found = json.loads(path.read_text())
         except json.JSONDecodeError:
-            raise InputError("manifest", f"{path} is not valid JSON") from None
+            # torn by a kill while it was written: harmless while no result exists
+            if (directory / RESULTS).exists():
+                raise InputError("manifest", f"{path} is not valid JSON") from None
+    if found is not None:
         if not isinstance(found, dict) or found.get("spec") != wanted:
             raise InputError(
                 "spec",
@@ -324,7 +328,9 @@ def check_manifest(directory: Path, spec: CampaignSpec) -> None:
     from datetime import UTC, datetime
 
     manifest = {"spec": wanted, "created_utc": datetime.now(UTC).isoformat(timespec="seconds")}
-    path.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, path)
 
 
 # --- chunks of scenarios ----------------------------------------------------------------------

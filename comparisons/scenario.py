@@ -50,7 +50,10 @@ _UNIT_KEEP = 4e-16
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(where, f"expected a number, got {type(value).__name__} {value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise InputError(where, "expected a finite number, got an integer too large") from None
     if not math.isfinite(x):
         raise InputError(where, f"must be finite, got {x!r}")
     return x
@@ -67,11 +70,12 @@ def _vector(value: Any, where: str, n: int = 3) -> tuple[float, ...]:
 def unit_vector(value: Any, where: str) -> tuple[float, float, float]:
     """Validate a 3-vector and normalise it; zero or non-finite vectors raise InputError."""
     v = np.array(_vector(value, where))
-    n = float(np.linalg.norm(v))
-    if not n > 1e-300 or not math.isfinite(n):
-        raise InputError(where, f"must be a non-zero finite vector, got {v.tolist()!r}")
-    if abs(n - 1.0) > _UNIT_KEEP:
-        v = v / n
+    scale = float(np.max(np.abs(v)))
+    n = float(np.linalg.norm(v / scale)) * scale if scale > 0.0 else 0.0  # no over/underflow
+    if not n > 1e-300:
+        raise InputError(where, f"must be a non-zero vector (norm > 1e-300), got {v.tolist()!r}")
+    if not math.isfinite(n) or abs(n - 1.0) > _UNIT_KEEP:
+        v = (v / scale) / np.linalg.norm(v / scale)
     return tuple(float(x) for x in v)  # type: ignore[return-value]
 
 
@@ -243,7 +247,7 @@ _ATT_KEYS = {"sigma_BN", "BN", "q_BN"}
 
 def _table(value: Any, where: str, allowed: set[str]) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise InputError(where, f"expected a table, got {type(value).__name__}")
+        raise InputError(where or "file", f"expected a table, got {type(value).__name__}")
     unknown = sorted(set(value) - allowed)
     if unknown:
         raise InputError(
@@ -414,6 +418,8 @@ def loads_toml(text: str) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError("file", f"malformed TOML: {err}") from None
+    except RecursionError:
+        raise InputError("file", "malformed TOML: nested too deeply") from None
     return from_dict(data)
 
 
@@ -426,7 +432,9 @@ def loads_json(text: str) -> Scenario:
     """Parse and validate a scenario from JSON text."""
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as err:
+    except RecursionError:
+        raise InputError("file", "malformed JSON: nested too deeply") from None
+    except ValueError as err:  # JSONDecodeError, and integers beyond int_max_str_digits
         raise InputError("file", f"malformed JSON: {err}") from None
     return from_dict(data)
 
