@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from common import best_of
 
 
 def random_problems(n: int, seed: int = 0) -> list[tuple[list[float], ...]]:
@@ -63,13 +64,8 @@ REPEATS = 3
 """Each figure is the best of this many runs (the machine is shared)."""
 
 
-def _seconds(run: Callable[[], None]) -> float:
-    best = math.inf
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - start)
-    return best
+def _seconds(run: Callable[[], object]) -> float:
+    return best_of(run, REPEATS)
 
 
 def time_bare(n: int) -> float:
