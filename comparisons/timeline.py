@@ -283,22 +283,32 @@ def _check_times(t: np.ndarray) -> np.ndarray:
     return t
 
 
-def _check_vectors(v: Any, n: int, field_name: str) -> np.ndarray:
+def _finite_rows(v: Any, n: int, width: int, field_name: str, what: str) -> np.ndarray:
+    """`v` as n finite rows of `width` numbers (text is not a number), else InputError."""
     try:
-        a = np.asarray(v, dtype=float)
+        raw = np.asarray(v)
+        if raw.dtype.kind in "USV":
+            raise TypeError(f"text of dtype {raw.dtype}")
+        a = raw.astype(float)
     except (TypeError, ValueError):
-        raise InputError(field_name, "expected rows of 3 numbers") from None
-    if a.shape != (n, 3):
-        raise InputError(field_name, f"expected {n} rows of 3 numbers (one per time), got "
+        raise InputError(field_name, f"expected rows of {what}") from None
+    if a.shape != (n, width):
+        raise InputError(field_name, f"expected {n} rows of {what} (one per time), got "
                          f"shape {a.shape}")
     bad = np.flatnonzero(~np.isfinite(a).all(-1))
     if len(bad):
         raise InputError(f"{field_name}[{bad[0]}]", f"must be finite, got {a[bad[0]].tolist()}")
-    norm = np.linalg.norm(a, axis=-1)
-    bad = np.flatnonzero(~(norm > 1e-300))
+    return a
+
+
+def _check_vectors(v: Any, n: int, field_name: str) -> np.ndarray:
+    a = _finite_rows(v, n, 3, field_name, "3 numbers")
+    scale = np.abs(a).max(axis=-1)  # scaled first: norms from 1e-300 to 1e300 do not overflow
+    bad = np.flatnonzero(~(scale > 1e-300))
     if len(bad):
         raise InputError(f"{field_name}[{bad[0]}]", "zero vector has no direction")
-    u = a / norm[:, None]
+    u = a / scale[:, None]
+    u /= np.linalg.norm(u, axis=-1)[:, None]
     step = np.arctan2(np.linalg.norm(np.cross(u[:-1], u[1:]), axis=-1), _dot(u[:-1], u[1:]))
     bad = np.flatnonzero(step > MAX_SAMPLE_STEP)
     if len(bad):
@@ -309,16 +319,7 @@ def _check_vectors(v: Any, n: int, field_name: str) -> np.ndarray:
 
 
 def _check_angles(v: Any, n: int, field_name: str) -> np.ndarray:
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(field_name, "expected rows of 2 gimbal angles") from None
-    if a.shape != (n, 2):
-        raise InputError(field_name, f"expected {n} rows of 2 gimbal angles, got {a.shape}")
-    bad = np.flatnonzero(~np.isfinite(a).all(-1))
-    if len(bad):
-        raise InputError(f"{field_name}[{bad[0]}]", f"must be finite, got {a[bad[0]].tolist()}")
-    return np.unwrap(a, axis=0)
+    return np.unwrap(_finite_rows(v, n, 2, field_name, "2 gimbal angles"), axis=0)
 
 
 def _samples(n: Any, span: Any, field_name: str) -> np.ndarray:

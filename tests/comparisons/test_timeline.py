@@ -164,6 +164,21 @@ def test_bad_toml_timelines_name_the_field(tmp_path, timeline_table, field):
     assert exc.value.field == field, exc.value
 
 
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e200, 1e300])
+def test_sampled_vectors_of_extreme_magnitude_normalise(scale):
+    t = np.linspace(0.0, 1.0, 5)
+    s = np.tile([3.0, 4.0, 0.0], (5, 1)) * scale
+    H = T.sampled_timeline("s", _base(_align_power()), t, s_N=s).headings()
+    assert np.allclose(H.s_N, [0.6, 0.8, 0.0], atol=1e-15)
+
+
+def test_sampled_vectors_given_as_text_are_input_errors():
+    with pytest.raises(InputError) as exc:
+        T.sampled_timeline("s", _base(_align_power()), [0.0, 1.0],
+                           s_N=[["1", "0", "0"], ["1", "0", "0"]])
+    assert exc.value.field == "s_N"
+
+
 def test_power_first_order_and_bad_generator_parameters_are_input_errors(tmp_path):
     power_first = [Requirement("power", (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)),
                    Requirement("align", (0.0, 0.0, 1.0), (0.0, 0.0, 1.0))]
