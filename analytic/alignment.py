@@ -2,8 +2,9 @@
 
 `DN` is the smallest rotation of the current attitude `BN` that puts the body axis h1 on the
 inertial direction hR1. Eq. (7) computes its axis as a normalised cross product and its angle
-by arccos, which loses up to half the digits near parallel and anti-parallel; here the angle is
-atan2(|h1 x hR1|, h1 . hR1) and the axis is made exactly perpendicular to h1, so the rotated h1
+by arccos, which loses up to half the digits near parallel and anti-parallel; here the cosine
+and sine of the angle are h1 . hR1 and |h1 x hR1| (normalised together: no trigonometric call,
+accurate at every angle) and the axis is made exactly perpendicular to h1, so the rotated h1
 lands on hR1 to rounding at every angle.
 """
 
@@ -13,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from analytic.frames import prv_to_dcm
+from analytic.frames import prv_cos_sin_to_dcm, prv_to_dcm
 from analytic.vectors import cross, dot, norm, tmatvec
 
 
@@ -48,10 +49,11 @@ def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarr
     """
     h1_N = tmatvec(BN, h1_B)
     n_N = cross(h1_N, hR1_N)
-    phi = np.arctan2(norm(n_N), dot(h1_N, hR1_N))
+    sin_phi, cos_phi = norm(n_N), dot(h1_N, hR1_N)
+    f = 1.0 / np.sqrt(cos_phi * cos_phi + sin_phi * sin_phi)
     e_N, _ = safe_unit(n_N, lambda: perpendicular(h1_N))
     e_N, _ = safe_unit(e_N - dot(e_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
-    return BN @ prv_to_dcm(e_N, phi)
+    return BN @ prv_cos_sin_to_dcm(e_N, cos_phi * f, sin_phi * f)
 
 
 def aligned_attitude(DN: np.ndarray, h1_B: np.ndarray, psi: np.ndarray) -> np.ndarray:

@@ -90,10 +90,14 @@ def prv_to_quat(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
 
 def prv_to_dcm(e: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """PRV(e, phi) (..., 3, 3): the passive rotation by phi (rad) about unit e (paper Eq. 10)."""
-    e = np.asarray(e, dtype=np.float64)
     phi = np.asarray(phi, dtype=np.float64)
-    shape = np.broadcast_shapes(e.shape[:-1], phi.shape)
-    c, s = np.cos(phi), np.sin(phi)
+    return prv_cos_sin_to_dcm(e, np.cos(phi), np.sin(phi))
+
+
+def prv_cos_sin_to_dcm(e: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """PRV(e, phi) (..., 3, 3) about unit e from c = cos(phi), s = sin(phi) (paper Eq. 10)."""
+    e = np.asarray(e, dtype=np.float64)
+    shape = np.broadcast_shapes(e.shape[:-1], np.shape(c), np.shape(s))
     k = 1.0 - c
     x, y, z = e[..., 0], e[..., 1], e[..., 2]
     out = np.empty((*shape, 3, 3))

@@ -11,8 +11,8 @@ ORTHONORMAL_TOL = 1e-9
 """Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
 
 
-def as_float(x: object, field: str) -> np.ndarray:
-    """`x` as a finite float64 array, or InputError naming `field`."""
+def as_float(x: object, field: str, finite: bool = True) -> np.ndarray:
+    """`x` as a float64 array, finite unless `finite` is False, or InputError naming `field`."""
     try:
         raw = np.asarray(x)
         if raw.dtype.kind in "USV":  # numpy would parse text as numbers
@@ -20,16 +20,30 @@ def as_float(x: object, field: str) -> np.ndarray:
         a = raw.astype(np.float64, copy=False)
     except (TypeError, ValueError) as exc:
         raise InputError(field, f"expected numbers, got {x!r}") from exc
-    if not np.all(np.isfinite(a)):
+    if finite and not np.all(np.isfinite(a)):
         raise InputError(field, "must be finite (found NaN or infinity)")
+    return a
+
+
+def vector_array(v: object, field: str, finite: bool = True) -> np.ndarray:
+    """Float64 vectors (..., 3) (finite unless `finite` is False), or InputError."""
+    a = as_float(v, field, finite)
+    if a.ndim == 0 or a.shape[-1] != 3:
+        raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
+    return a
+
+
+def matrix_array(M: object, field: str, finite: bool = True) -> np.ndarray:
+    """Float64 matrices (..., 3, 3) (finite unless `finite` is False), or InputError."""
+    a = as_float(M, field, finite)
+    if a.ndim < 2 or a.shape[-2:] != (3, 3):
+        raise InputError(field, f"expected matrices of shape (..., 3, 3), got shape {a.shape}")
     return a
 
 
 def unit_vectors(v: object, field: str) -> np.ndarray:
     """Unit vectors (..., 3) from any finite non-zero vectors, overflow- and underflow-free."""
-    a = as_float(v, field)
-    if a.ndim == 0 or a.shape[-1] != 3:
-        raise InputError(field, f"expected vectors of shape (..., 3), got shape {a.shape}")
+    a = vector_array(v, field)
     flat = np.ascontiguousarray(a.reshape(-1, 3))
     out = np.empty_like(flat)
     if kernels.unit_rows(flat, out):
@@ -47,9 +61,7 @@ def angles(x: object, field: str, low: float, high: float) -> np.ndarray:
 
 def dcm(BN: object, field: str = "BN") -> np.ndarray:
     """A proper orthonormal DCM (..., 3, 3) within ORTHONORMAL_TOL, or InputError."""
-    a = as_float(BN, field)
-    if a.ndim < 2 or a.shape[-2:] != (3, 3):
-        raise InputError(field, f"expected matrices of shape (..., 3, 3), got shape {a.shape}")
+    a = matrix_array(BN, field)
     if a.size == 0:
         return a
     err, det = kernels.dcm_defects(np.ascontiguousarray(a.reshape(-1, 3, 3)))

@@ -31,7 +31,7 @@ PARALLEL_TOL = 1e-12  # array.PARALLEL_TOL
 BLOCK = 512
 """Scenarios per parallel task (one workspace allocation per block)."""
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrap(x: float) -> float:
     """x wrapped to [-pi, pi) (arcs.wrap)."""
     w = x - TWO_PI * math.floor((x + PI) * (1.0 / TWO_PI))
@@ -42,7 +42,17 @@ def wrap(x: float) -> float:
     return w
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _acos_clipped(x: float) -> float:
+    """arccos(clip(x, -1, 1)); the clipped ends without a libm call (acos(-1) = pi exactly)."""
+    if x <= -1.0:
+        return PI
+    if x >= 1.0:
+        return 0.0
+    return math.acos(x)
+
+
+@njit(cache=True, inline="always")
 def half_widths(m: float, r: float, lo: float, hi: float) -> tuple:
     """(a1, a2, ok): lo <= m + r cos(x) <= hi  <=>  ok, a2 <= |x| <= a1 (arcs.band_half_widths)."""
     if r > 0:
@@ -50,12 +60,12 @@ def half_widths(m: float, r: float, lo: float, hi: float) -> tuple:
     else:
         x_lo = -2.0 if lo <= m else 2.0
         x_hi = 2.0 if m <= hi else -2.0
-    a1 = math.acos(min(max(x_lo, -1.0), 1.0))
-    a2 = math.acos(min(max(x_hi, -1.0), 1.0))
+    a1 = _acos_clipped(x_lo)
+    a2 = _acos_clipped(x_hi)
     return a1, a2, (x_lo <= 1.0) and (x_hi >= -1.0) and (a2 <= a1)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cut(lo: float, length: float, st: np.ndarray, sp: np.ndarray, k: int,
          over_st: np.ndarray, over_sp: np.ndarray, j: int) -> tuple:
     """Arc [lo, lo + length] as an interval at st[k] and, if it passes pi, one at over[j]."""
@@ -72,12 +82,11 @@ def _cut(lo: float, length: float, st: np.ndarray, sp: np.ndarray, k: int,
     return k + 1, j
 
 
-@njit(cache=True)
-def band(m: float, r: float, psi0: float, lo: float, hi: float, st: np.ndarray,
-         sp: np.ndarray, ost: np.ndarray, osp: np.ndarray) -> int:
-    """{lo <= m + r cos(psi - psi0) <= hi} as up to 4 raw intervals in st, sp (arcs.band);
-    ost, osp: scratch of 2."""
-    a1, a2, ok = half_widths(m, r, lo, hi)
+@njit(cache=True, inline="always")
+def band(a1: float, a2: float, ok: bool, psi0: float, st: np.ndarray, sp: np.ndarray,
+         ost: np.ndarray, osp: np.ndarray) -> int:
+    """The band a2 <= |psi - psi0| <= a1 (`half_widths`) as up to 4 raw intervals in st, sp
+    (arcs.band); ost, osp: scratch of 2."""
     if not ok:
         return 0
     width = a1 - a2
@@ -91,7 +100,7 @@ def band(m: float, r: float, psi0: float, lo: float, hi: float, st: np.ndarray,
     return k + j
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def intersect(st: np.ndarray, sp: np.ndarray, n: int, bst: np.ndarray, bsp: np.ndarray,
               nb: int, ost: np.ndarray, osp: np.ndarray) -> int:
     """Pairwise interval intersection (ArcSet.intersection); returns the count."""
@@ -118,7 +127,7 @@ def contains(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> float:
     """The point of the set nearest psi, smaller angle on ties; psi if empty (ArcSet.nearest)."""
     x = wrap(psi)
@@ -136,7 +145,7 @@ def nearest(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> float:
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def violation(c: float, lo: float, hi: float) -> float:
     """max(0, lo - c, c - hi) (choice.violation)."""
     return max(0.0, max(lo - c, c - hi))
@@ -193,17 +202,17 @@ def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, 
     return points(cand, j, ost, osp)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def refine(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: float, lo: float,
-           hi: float, ost: np.ndarray, osp: np.ndarray, w0: np.ndarray, w1: np.ndarray,
-           w2: np.ndarray, w3: np.ndarray) -> tuple:
+           hi: float, widths: tuple, ost: np.ndarray, osp: np.ndarray, w0: np.ndarray,
+           w1: np.ndarray, w2: np.ndarray, w3: np.ndarray) -> tuple:
     """One priority level: (count of the new set in ost, osp; conflict) (choice.refine);
-    w0, w1: scratch of >= 2 n + 2, w2, w3: of 2."""
+    widths = half_widths(m, r, lo, hi); w0, w1: scratch of >= 2 n + 2, w2, w3: of 2."""
     if 2.0 * r <= VIOLATION_TIE:
         for i in range(n):
             ost[i], osp[i] = st[i], sp[i]
         return n, violation(m, lo, hi) > VIOLATION_TIE
-    nb = band(m, r, psi0, lo, hi, w0, w1, w2, w3)
+    nb = band(widths[0], widths[1], widths[2], psi0, w0, w1, w2, w3)
     k = intersect(st, sp, n, w0, w1, nb, ost, osp)
     if k > 0:
         return k, False
@@ -211,9 +220,10 @@ def refine(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: flo
 
 
 @njit(cache=True)
-def shape_case(m: float, r: float, lo: float, hi: float) -> int:
-    """Case code of the band alone (reference._shape_case, values of reference.Case)."""
-    a1, a2, ok = half_widths(m, r, lo, hi)
+def shape_case(r: float, widths: tuple) -> int:
+    """Case code of the band alone, widths = half_widths(m, r, lo, hi) (reference._shape_case,
+    values of reference.Case)."""
+    a1, a2, ok = widths
     joined = a2 == 0 or a1 == PI
     if 2.0 * r <= VIOLATION_TIE:
         return 8
@@ -270,11 +280,12 @@ def _mtv(M: np.ndarray, s: int, x: tuple) -> tuple:
 
 
 @njit(cache=True)
-def _unit(v: tuple, fallback: tuple) -> tuple:
-    """v / |v| overflow-free, or fallback for v = 0 (alignment.safe_unit)."""
+def _unit_or_perpendicular(v: tuple, h: tuple) -> tuple:
+    """v / |v| overflow-free, or for v = 0 a unit vector perpendicular to unit h
+    (alignment.safe_unit with alignment.perpendicular as the fallback)."""
     scale = max(abs(v[0]), abs(v[1]), abs(v[2]))
     if scale == 0.0:
-        return fallback
+        return _perpendicular(h)
     w = (v[0] / scale, v[1] / scale, v[2] / scale)
     n = math.sqrt(max(_dot(w, w), 1e-300))
     return w[0] / n, w[1] / n, w[2] / n
@@ -291,9 +302,9 @@ def _perpendicular(u: tuple) -> tuple:
 
 
 @njit(cache=True)
-def prv(e: tuple, phi: float, out: np.ndarray) -> None:
-    """PRV(e, phi) (paper Eq. 10) into out (frames.prv_to_dcm)."""
-    c, s = math.cos(phi), math.sin(phi)
+def prv(e: tuple, c: float, s: float, out: np.ndarray) -> None:
+    """PRV(e, phi) (paper Eq. 10) from c = cos(phi), s = sin(phi) into out
+    (frames.prv_cos_sin_to_dcm)."""
     k = 1.0 - c
     x, y, z = e[0], e[1], e[2]
     out[0, 0], out[1, 1], out[2, 2] = c + k * x * x, c + k * y * y, c + k * z * z
@@ -314,32 +325,38 @@ def _premultiply(P: np.ndarray, A: np.ndarray, s: int, out: np.ndarray) -> None:
 @njit(cache=True)
 def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
                 DN: np.ndarray) -> None:
-    """DN[s] of paper Eq. (7), by atan2 and an exactly perpendicular axis
-    (alignment.align_frame); P: scratch 3 x 3."""
+    """DN[s] of paper Eq. (7), by (cos, sin) of the angle from the dot and cross products and
+    an exactly perpendicular axis (alignment.align_frame); P: scratch 3 x 3."""
     h1_N = _mtv(BN, s, h1)
     n_N = _cross(h1_N, hR1)
-    phi = math.atan2(_norm(n_N), _dot(h1_N, hR1))
-    perp = _perpendicular(h1_N)
-    e = _unit(n_N, perp)
+    sn, c = _norm(n_N), _dot(h1_N, hR1)
+    f = 1.0 / math.sqrt(c * c + sn * sn)
+    e = _unit_or_perpendicular(n_N, h1_N)
     eh = _dot(e, h1_N)
-    e = _unit((e[0] - eh * h1_N[0], e[1] - eh * h1_N[1], e[2] - eh * h1_N[2]), perp)
-    prv(e, phi, P)
+    e = _unit_or_perpendicular((e[0] - eh * h1_N[0], e[1] - eh * h1_N[1],
+                                e[2] - eh * h1_N[2]), h1_N)
+    prv(e, c * f, sn * f, P)
     for i in range(3):
         for j in range(3):
             DN[s, i, j] = BN[s, i, 0] * P[0, j] + BN[s, i, 1] * P[1, j] + BN[s, i, 2] * P[2, j]
 
 
 @njit(cache=True)
-def nearest_psi(h: tuple, DN: np.ndarray, BN: np.ndarray, s: int) -> float:
-    """psi maximising trace(PRV(h, psi) DN BN^T) (choice.nearest_psi)."""
-    def M(i, j):
-        return DN[s, i, 0] * BN[s, j, 0] + DN[s, i, 1] * BN[s, j, 1] + DN[s, i, 2] * BN[s, j, 2]
-    Mh = (M(0, 0) * h[0] + M(0, 1) * h[1] + M(0, 2) * h[2],
-          M(1, 0) * h[0] + M(1, 1) * h[1] + M(1, 2) * h[2],
-          M(2, 0) * h[0] + M(2, 1) * h[1] + M(2, 2) * h[2])
-    tr = M(0, 0) + M(1, 1) + M(2, 2)
-    w = (h[0] * (M(1, 2) - M(2, 1)) + h[1] * (M(2, 0) - M(0, 2)) + h[2] * (M(0, 1) - M(1, 0)))
-    return math.atan2(-w, tr - _dot(h, Mh))
+def nearest_psi(h: tuple, DN: np.ndarray, BN: np.ndarray, s: int) -> tuple:
+    """(psi, cos psi, sin psi) maximising trace(PRV(h, psi) DN BN^T) (choice.nearest_psi);
+    the cosine and sine by normalising atan2's arguments (by cos and sin when both vanish)."""
+    m0 = _mv(BN, s, _vj(DN, s, 0))  # row i of M = DN BN^T is BN DN[i]
+    m1 = _mv(BN, s, _vj(DN, s, 1))
+    m2 = _mv(BN, s, _vj(DN, s, 2))
+    Mh = (_dot(m0, h), _dot(m1, h), _dot(m2, h))
+    tr = m0[0] + m1[1] + m2[2]
+    w = h[0] * (m1[2] - m2[1]) + h[1] * (m2[0] - m0[2]) + h[2] * (m0[1] - m1[0])
+    x = tr - _dot(h, Mh)
+    psi = math.atan2(-w, x)
+    rho = math.sqrt(x * x + w * w)
+    if rho == 0.0 or not finite(rho):
+        return psi, math.cos(psi), math.sin(psi)
+    return psi, x / rho, -w / rho
 
 
 @njit(cache=True)
@@ -365,13 +382,13 @@ def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
         w = (u02, u12, d[2], u23)
     else:
         w = (u03, u13, u23, d[3])
-    f = 2.0 * math.sqrt(d[i])
-    sign = -1.0 if w[0] < 0 else 1.0
-    n = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]) / f
+    f = (-1.0 if w[0] < 0 else 1.0) / math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+                                                 + w[3] * w[3])
     for k in range(4):
-        q[s, k] = sign * w[k] / f / n
+        q[s, k] = w[k] * f
+    g = 1.0 / (1.0 + q[s, 0])
     for k in range(3):
-        sigma[s, k] = q[s, k + 1] / (1.0 + q[s, 0])
+        sigma[s, k] = q[s, k + 1] * g
 
 
 @njit(cache=True)
@@ -384,13 +401,14 @@ def array_reference(a: tuple, b: tuple, s_R: tuple, alpha_current: float, sigma:
     cos_gamma = _norm(s_perp)
     along = cos_gamma <= PARALLEL_TOL
     f = 1.0 if along else cos_gamma
-    bR = (s_perp[0] / f, s_perp[1] / f, s_perp[2] / f)
+    g = 1.0 / f
+    bR = (s_perp[0] * g, s_perp[1] * g, s_perp[2] * g)
     b_R[s, 0], b_R[s, 1], b_R[s, 2] = bR
     alpha = math.atan2(_dot(a, _cross(b, bR)), _dot(b, bR))
     flag = 1 if along else 0
     eps = 0.0
     if has_sigma:
-        ratio = math.cos(sigma) / f
+        ratio = math.cos(sigma) / f  # as array.py: acos is ill-conditioned near ratio 1
         eps = 0.0 if along else math.acos(min(max(ratio, -1.0), 1.0))
         if abs(wrap(alpha - eps - alpha_current)) < abs(wrap(alpha + eps - alpha_current)):
             eps = -eps
@@ -400,14 +418,85 @@ def array_reference(a: tuple, b: tuple, s_R: tuple, alpha_current: float, sigma:
     return alpha, eps, flag
 
 
+@njit(cache=True, inline="always")
+def finite(x: float) -> bool:
+    """x is neither NaN nor infinite (inputs.as_float)."""
+    return x - x == 0.0
+
+
+@njit(cache=True, inline="always")
+def unit3(x: float, y: float, z: float) -> tuple:
+    """(ux, uy, uz, nonzero): (x, y, z) / |(x, y, z)|, overflow- and underflow-free, or zeros
+    for the zero vector (inputs.unit_vectors)."""
+    n2 = x * x + y * y + z * z
+    if 1e-290 < n2 < 1e290:
+        f = 1.0 / math.sqrt(n2)
+        return x * f, y * f, z * f, True
+    scale = max(abs(x), abs(y), abs(z))
+    if scale == 0.0:
+        return 0.0, 0.0, 0.0, False
+    x, y, z = x / scale, y / scale, z / scale
+    f = 1.0 / math.sqrt(x * x + y * y + z * z)
+    return x * f, y * f, z * f, True
+
+
+@njit(cache=True, inline="always")
+def _unit_row(a: np.ndarray, j: int, s: int, out: np.ndarray) -> bool:
+    """out[j] = the unit vector of the raw vector a[j, s]; False if not finite or zero."""
+    x, y, z = a[j, s, 0], a[j, s, 1], a[j, s, 2]
+    if not (finite(x) and finite(y) and finite(z)):
+        return False
+    out[j, 0], out[j, 1], out[j, 2], nonzero = unit3(x, y, z)
+    return nonzero
+
+
+@njit(cache=True, inline="always")
+def dcm_defect(C: np.ndarray, s: int) -> tuple:
+    """(largest |C C^T - I| entry, determinant) of C[s] (inputs.dcm); (inf, 0) if not finite."""
+    for i in range(3):
+        for j in range(3):
+            if not finite(C[s, i, j]):
+                return np.inf, 0.0
+    e = 0.0
+    for i in range(3):
+        for j in range(3):
+            g = C[s, i, 0] * C[s, j, 0] + C[s, i, 1] * C[s, j, 1] + C[s, i, 2] * C[s, j, 2]
+            e = max(e, abs(g - (1.0 if i == j else 0.0)))
+    return e, _dot(_vj(C, s, 0), _cross(_vj(C, s, 1), _vj(C, s, 2)))
+
+
+ALIGN, POWER, KEEP_IN, KEEP_OUT = 0, 1, 2, 3
+"""Requirement codes of solve_aligned's `kind` (reference.KIND_CODES)."""
+
+
+@njit(cache=True, inline="always")
+def bounds(kind: int, x: float) -> tuple:
+    """(lo, hi, valid) of the cosine for requirement code `kind` with parameter x: K in [0, 1]
+    (power), theta in [0, pi] rad (cones); the alignment has none (reference._bounds)."""
+    if kind == ALIGN:
+        return 1.0, 1.0, True
+    if kind == POWER:
+        return -x, x, finite(x) and 0.0 <= x <= 1.0
+    valid = finite(x) and 0.0 <= x <= PI
+    if kind == KEEP_IN:
+        return math.cos(x), 2.0, valid
+    return -2.0, math.cos(x), valid
+
+
 @njit(parallel=True, cache=True)
-def solve_aligned(BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma, cap,
-                  RN, DN, psi, q, sigma_RN, cosine, viol, case, conflict, align_err, gamma,
-                  alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count):
-    """The alignment-first problem for a flat batch (N,): requirement 0 is the alignment;
-    U, V (L, N, 3), LO, HI (L, N); ip: index of the first power requirement (-1: none).
-    Fills the outputs (see reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its
-    first min(count, k) intervals (k = sp_start.shape[-1], the rest zero) and its count."""
+def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
+                  RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict, align_err,
+                  gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count, bad):
+    """The alignment-first problem for a flat batch (N,) of raw inputs, validated here.
+
+    Requirement 0 is the alignment; U, V (L, N, 3) raw vectors (any finite non-zero length),
+    PAR (L, N) the K or theta of each requirement, kind (L,) codes (ALIGN, ...); ip: index of
+    the first power requirement (-1: none); b, alpha_c, sigma: raw array inputs; tol: (largest
+    |BN BN^T - I| entry, largest |a . b|) accepted. Fills the outputs (see reference.Reference);
+    level j (1..L-1) goes to sp_*[j - 1]: its first min(count, k) intervals (k =
+    sp_start.shape[-1], the rest zero) and its count. An input that fails its check sets
+    bad[block, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of requirement j;
+    1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and leaves the scenario unsolved."""
     N, L = BN.shape[0], U.shape[0]
     k_out = sp_start.shape[-1]
     for blk in prange((N + BLOCK - 1) // BLOCK):
@@ -416,25 +505,53 @@ def solve_aligned(BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma,
         w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
         w2, w3 = np.empty(2), np.empty(2)
         P = np.empty((3, 3))
+        u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
+        b_B = np.empty((1, 3))
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
-            h1 = _vj(U, 0, s)
-            hR1 = _vj(V, 0, s)
+            err, det = dcm_defect(BN, s)
+            good = err <= tol[0] and det >= 0.0
+            if not good:
+                bad[blk, 0] = 1
+            for j in range(L):
+                ok_u, ok_v = _unit_row(U, j, s, u_B), _unit_row(V, j, s, v_N)
+                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, s])
+                for f, ok in enumerate((ok_u, ok_v, ok_p)):
+                    if not ok:
+                        bad[blk, 1 + 3 * j + f] = 1
+                good = good and ok_u and ok_v and ok_p
+            if has_array:
+                ok_b = _unit_row(b, 0, s, b_B)
+                if ok_b and ip >= 0 and good:
+                    a = _v(u_B, ip)
+                    ab = _dot(a, _v(b_B, 0))
+                    ok_b = abs(ab) <= tol[1]
+                    b_B[0, 0], b_B[0, 1], b_B[0, 2], _ = unit3(
+                        b_B[0, 0] - ab * a[0], b_B[0, 1] - ab * a[1], b_B[0, 2] - ab * a[2])
+                ok_a = finite(alpha_c[s])
+                ok_s = not has_sigma or (finite(sigma[s]) and 0.0 <= sigma[s] <= 0.5 * PI)
+                for f, ok in enumerate((ok_b, ok_a, ok_s)):
+                    if not ok:
+                        bad[blk, 1 + 3 * L + f] = 1
+                good = good and ok_b and ok_a and ok_s
+            if not good:
+                continue
+            h1 = _v(u_B, 0)
+            hR1 = _v(v_N, 0)
             align_frame(BN, s, h1, hR1, P, DN)
             st[0], sp[0] = -PI, PI
             n = 1
             for j in range(1, L):
-                v_D = _mv(DN, s, _vj(V, j, s))
-                u = _vj(U, j, s)
+                v_D = _mv(DN, s, _v(v_N, j))
+                u = _v(u_B, j)
                 mm = _dot(u, h1) * _dot(v_D, h1)
                 p = _dot(u, v_D) - mm
                 qq = _dot(h1, _cross(u, v_D))
-                r, psi0 = math.hypot(p, qq), math.atan2(qq, p)
-                lo, hi = LO[j, s], HI[j, s]
-                case[s, j] = shape_case(mm, r, lo, hi)
-                n, conflict[s, j] = refine(st, sp, n, mm, r, psi0, lo, hi, nst, nsp, w0, w1, w2,
-                                           w3)
-                for i in range(n):
-                    st[i], sp[i] = nst[i], nsp[i]
+                r, psi0 = math.sqrt(p * p + qq * qq), math.atan2(qq, p)
+                widths = half_widths(mm, r, lo[j], hi[j])
+                case[s, j] = shape_case(r, widths)
+                n, conflict[s, j] = refine(st, sp, n, mm, r, psi0, lo[j], hi[j], widths, nst,
+                                           nsp, w0, w1, w2, w3)
+                st, nst, sp, nsp = nst, st, nsp, sp
                 for i in range(k_out):
                     inside = i < n
                     sp_start[j - 1, s, i] = st[i] if inside else 0.0
@@ -442,22 +559,28 @@ def solve_aligned(BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma,
                     sp_valid[j - 1, s, i] = inside
                 sp_count[j - 1, s] = n
             case[s, 0], conflict[s, 0] = 0, False
-            psi[s] = nearest(st, sp, n, nearest_psi(h1, DN, BN, s))
-            prv(h1, psi[s], P)
+            best, cos_best, sin_best = nearest_psi(h1, DN, BN, s)
+            psi[s] = nearest(st, sp, n, best)
+            if psi[s] != best:
+                cos_best, sin_best = math.cos(psi[s]), math.sin(psi[s])
+            prv(h1, cos_best, sin_best, P)
             _premultiply(P, DN, s, RN)
             for j in range(L):
-                c = _dot(_vj(U, j, s), _mv(RN, s, _vj(V, j, s)))
+                c = _dot(_v(u_B, j), _mv(RN, s, _v(v_N, j)))
                 cosine[s, j] = c
-                viol[s, j] = violation(c, LO[j, s], HI[j, s])
+                viol[s, j] = violation(c, lo[j], hi[j])
+                margin[s, j] = min(c - lo[j], hi[j] - c)
             h1_N = _mtv(RN, s, h1)
-            align_err[s] = math.atan2(_norm(_cross(h1_N, hR1)), _dot(h1_N, hR1))
+            sn, c = _norm(_cross(h1_N, hR1)), _dot(h1_N, hR1)
+            # atan2(sn, c) = (sn / c)(1 - (sn / c)^2 / 3 ...): below 1e-8 the quotient is exact
+            align_err[s] = sn / c if sn < 1e-8 * c else math.atan2(sn, c)
             quaternion(RN, s, q, sigma_RN)
             if ip >= 0:
-                a = _vj(U, ip, s)
-                s_R = _mv(RN, s, _vj(V, ip, s))
+                a = _v(u_B, ip)
+                s_R = _mv(RN, s, _v(v_N, ip))
                 gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
-                    alpha[s], eps[s], flag[s] = array_reference(a, _v(b, s), s_R, alpha_c[s],
+                    alpha[s], eps[s], flag[s] = array_reference(a, _v(b_B, 0), s_R, alpha_c[s],
                                                                 sigma[s], has_sigma, b_R, s)
 
 
@@ -471,8 +594,9 @@ def solution_space(m, r, psi0, lo, hi, start, stop, count):
         w0, w1, w2, w3 = np.empty(4), np.empty(4), np.empty(2), np.empty(2)
         st[0], sp[0] = -PI, PI
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
-            count[s], _ = refine(st, sp, 1, m[s], r[s], psi0[s], lo[s], hi[s], start[s], stop[s],
-                                 w0, w1, w2, w3)
+            widths = half_widths(m[s], r[s], lo[s], hi[s])
+            count[s], _ = refine(st, sp, 1, m[s], r[s], psi0[s], lo[s], hi[s], widths, start[s],
+                                 stop[s], w0, w1, w2, w3)
 
 
 @njit(parallel=True, cache=True)
@@ -482,13 +606,7 @@ def dcm_defects(C):
     err = np.zeros(N)
     det = np.zeros(N)
     for s in prange(N):
-        e = 0.0
-        for i in range(3):
-            for j in range(3):
-                g = C[s, i, 0] * C[s, j, 0] + C[s, i, 1] * C[s, j, 1] + C[s, i, 2] * C[s, j, 2]
-                e = max(e, abs(g - (1.0 if i == j else 0.0)))
-        err[s] = e
-        det[s] = _dot(_vj(C, s, 0), _cross(_vj(C, s, 1), _vj(C, s, 2)))
+        err[s], det[s] = dcm_defect(C, s)
     return err.max(), det.min()
 
 
@@ -565,18 +683,7 @@ def unit_rows(a, out):
     returns how many rows are zero (left zero in out)."""
     zero = 0
     for s in prange(a.shape[0]):
-        x, y, z = a[s, 0], a[s, 1], a[s, 2]
-        n2 = x * x + y * y + z * z
-        if 1e-290 < n2 < 1e290:
-            n = math.sqrt(n2)
-            out[s, 0], out[s, 1], out[s, 2] = x / n, y / n, z / n
-            continue
-        scale = max(abs(x), abs(y), abs(z))
-        if scale == 0.0:
-            out[s, 0], out[s, 1], out[s, 2] = 0.0, 0.0, 0.0
+        out[s, 0], out[s, 1], out[s, 2], nonzero = unit3(a[s, 0], a[s, 1], a[s, 2])
+        if not nonzero:
             zero += 1
-            continue
-        x, y, z = x / scale, y / scale, z / scale
-        n = math.sqrt(x * x + y * y + z * z)
-        out[s, 0], out[s, 1], out[s, 2] = x / n, y / n, z / n
     return zero

@@ -34,7 +34,15 @@ from analytic.array import array_reference
 from analytic.choice import VIOLATION_TIE, nearest_psi, refine, violation
 from analytic.coefficients import circle_coefficients
 from analytic.errors import InputError
-from analytic.inputs import angles, as_float, dcm, unit_vectors
+from analytic.inputs import (
+    ORTHONORMAL_TOL,
+    angles,
+    as_float,
+    dcm,
+    matrix_array,
+    unit_vectors,
+    vector_array,
+)
 from analytic.power import incidence
 from analytic.vectors import cross, dot, matvec
 
@@ -44,6 +52,9 @@ PERPENDICULAR_TOL = 1e-6
 """Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
 CHUNK = 32768
 """Scenarios solved per chunk by numpy (bounds memory, keeps the working set in cache)."""
+KIND_CODES = {"align": kernels.ALIGN, "power": kernels.POWER, "keep_in": kernels.KEEP_IN,
+              "keep_out": kernels.KEEP_OUT}
+"""Requirement kinds as the compiled kernel's codes."""
 SPACE_CAPACITY = 6
 """Intervals per scenario and level allocated for the compiled kernel's solution spaces (more
 are allocated when a set needs them)."""
@@ -222,7 +233,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
         if i == ia:
             continue
         m, p, q = circle_coefficients(u, v, h1_B, DN)
-        r, psi0 = np.hypot(p, q), np.arctan2(q, p)
+        r, psi0 = np.sqrt(p * p + q * q), np.arctan2(q, p)  # |p|, |q| <= 2: no overflow
         cases.append(_shape_case(m, r, lo, hi))
         S, conflict = refine(S, m, r, psi0, lo, hi)
         spaces.append(S)
@@ -268,49 +279,161 @@ def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
     return b, alpha, sigma
 
 
-def _solve_compiled(BN: np.ndarray, reqs: list[tuple], array: tuple | None) -> list[dict]:
-    """The alignment-first problem by the compiled kernel: the same dict as `_solve`."""
-    N, L = BN.shape[0], len(reqs)
-    U = np.stack([x[1] for x in reqs])
-    V = np.stack([x[2] for x in reqs])
-    LO = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs]).astype(np.float64)
-    HI = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs]).astype(np.float64)
-    ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), -1)
-    has_array = array is not None and ip >= 0
+def _power_index(requirements: list) -> int:
+    """Index of the first power requirement, -1 without one."""
+    return next((i for i, r in enumerate(requirements) if isinstance(r, Power)), -1)
+
+
+def _parameter(req: object, field: str) -> tuple[object, str]:
+    """The bound parameter of a requirement (K, theta; none for the alignment) and its field."""
+    if isinstance(req, Power):
+        return req.K, f"{field}.K"
+    if isinstance(req, Align):
+        return 0.0, field
+    return req.theta, f"{field}.theta"
+
+
+def _batch(shapes: list[tuple[int, ...]]) -> tuple[tuple[int, ...], int]:
+    """(batch shape, number of scenarios) that the input shapes broadcast to."""
+    try:
+        batch = np.broadcast_shapes(*shapes)
+    except ValueError as exc:
+        raise InputError("requirements", f"batch shapes do not broadcast: {shapes}") from exc
+    N = int(np.prod(batch))
+    if N == 0:
+        raise InputError("BN", f"empty batch (shape {batch}): no scenario to solve")
+    return batch, N
+
+
+def _parse(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
+    """Every input checked and normalised by numpy: (parsed requirements, array, batch, N);
+    the first defect, in the order BN, requirements (bound, u_B, v_N), array, raises."""
+    BN = dcm(BN, "BN")
+    parsed = []
+    for i, req in enumerate(requirements):
+        f = f"requirements[{i}]"
+        lo, hi = _bounds(req, f)
+        parsed.append((req, unit_vectors(req.u_B, f"{f}.u_B"), unit_vectors(req.v_N, f"{f}.v_N"),
+                       lo, hi))
+    arr = None
+    if array is not None:
+        ip = _power_index(requirements)
+        if ip < 0:
+            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
+        arr = _array_inputs(array, parsed[ip][1])
+    shapes = [BN.shape[:-2]] + [x.shape[:-1] for p in parsed for x in p[1:3]]
+    shapes += [np.shape(x) for p in parsed for x in p[3:]]
+    if arr is not None:
+        shapes += [arr[0].shape[:-1], np.shape(arr[1])] + ([] if arr[2] is None
+                                                           else [np.shape(arr[2])])
+    batch, N = _batch(shapes)
+
+    def flat(x: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
+        return np.ascontiguousarray(np.broadcast_to(x, batch + tail).reshape((N, *tail)))
+
+    reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
+    arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
+                                     None if arr[2] is None else flat(arr[2]))
+    return flat(BN, (3, 3)), reqs, arrf, batch
+
+
+def _kernel_field(f: int, requirements: list) -> str:
+    """The input field of solve_aligned's flag column f."""
+    L = len(requirements)
+    if f == 0:
+        return "BN"
+    if f > 3 * L:
+        return ("array.b_B", "array.alpha_current", "array.sigma")[f - 1 - 3 * L]
+    j, k = divmod(f - 1, 3)
+    field = f"requirements[{j}]"
+    return (f"{field}.u_B", f"{field}.v_N", _parameter(requirements[j], field)[1])[k]
+
+
+def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = ()) -> np.ndarray:
+    """x broadcast to batch + tail as a C-contiguous, writable float64 (N, *tail) array: x itself
+    when it already is one (the kernel is compiled for this one array type)."""
+    shape = (*batch, *tail)
+    if x.shape == shape and x.flags.c_contiguous and x.flags.writeable:
+        return x.reshape((-1, *tail))
+    out = np.empty(shape)
+    out[...] = x
+    return out.reshape((-1, *tail))
+
+
+def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
+    """The alignment-first problem by the compiled kernel: (the same dict as `_solve`, batch).
+
+    Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
+    perpendicular) are checked by the kernel, which flags the fields it rejects: InputError
+    names the first (the caller lets `_parse` explain it)."""
+    L = len(requirements)
+    BN = matrix_array(BN, "BN", finite=False)
+    u, v, par = [], [], []
+    for i, r in enumerate(requirements):
+        f = f"requirements[{i}]"
+        u.append(vector_array(r.u_B, f"{f}.u_B", finite=False))
+        v.append(vector_array(r.v_N, f"{f}.v_N", finite=False))
+        par.append(as_float(*_parameter(r, f), finite=False))
+    ip = _power_index(requirements)
+    shapes = [BN.shape[:-2]] + [x.shape[:-1] for x in u + v] + [x.shape for x in par]
+    raw_array = None
+    if array is not None:
+        if ip < 0:
+            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
+        raw_array = (vector_array(array.b_B, "array.b_B", finite=False),
+                     as_float(array.alpha_current, "array.alpha_current", finite=False),
+                     None if array.sigma is None else as_float(array.sigma, "array.sigma",
+                                                               finite=False))
+        shapes += [raw_array[0].shape[:-1]] + [np.shape(x) for x in raw_array[1:]
+                                               if x is not None]
+    batch, N = _batch(shapes)
+    U, V, PAR = np.empty((L, N, 3)), np.empty((L, N, 3)), np.empty((L, N))
+    for j in range(L):
+        U[j].reshape((*batch, 3))[...] = u[j]
+        V[j].reshape((*batch, 3))[...] = v[j]
+        PAR[j].reshape(batch)[...] = par[j]
+    kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
+    has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
     zeros = np.zeros(N)
-    b = array[0] if has_array else np.zeros((N, 3))
-    alpha_c = array[1] if has_array else zeros
-    has_sigma = has_array and array[2] is not None
-    sigma = array[2] if has_sigma else zeros
+    b = _flat_input(raw_array[0], batch, (3,))[None] if has_array else np.zeros((1, N, 3))
+    alpha_c = _flat_input(raw_array[1], batch) if has_array else zeros
+    sigma = _flat_input(raw_array[2], batch) if has_sigma else zeros
+    BNf = _flat_input(BN, batch, (3, 3))
     out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N, 3, 3)), psi=np.empty(N),
                q=np.empty((N, 4)), sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)),
-               violation=np.empty((N, L)), case=np.empty((N, L), np.int8),
-               conflict=np.empty((N, L), bool), alignment_error=np.empty(N),
-               gamma=np.zeros(N), alpha=np.zeros(N), b_R_B=np.zeros((N, 3)),
-               epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
+               violation=np.empty((N, L)), margin=np.empty((N, L)),
+               case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
+               alignment_error=np.empty(N), gamma=np.zeros(N), alpha=np.zeros(N),
+               b_R_B=np.zeros((N, 3)), epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
+    tol = np.array([ORTHONORMAL_TOL, PERPENDICULAR_TOL])
     k = SPACE_CAPACITY
     while True:
         start, stop = np.empty((L - 1, N, k)), np.empty((L - 1, N, k))
         valid, count = np.empty((L - 1, N, k), bool), np.empty((L - 1, N), np.int64)
+        bad = np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
         kernels.solve_aligned(
-            BN, U, V, LO, HI, ip, has_array, b, alpha_c, sigma, has_sigma, 8 + 6 * L,
+            BNf, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, 8 + 6 * L, tol,
             *(out[key] for key in ("RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation",
-                                   "case", "conflict", "alignment_error", "gamma", "alpha",
-                                   "b_R_B", "epsilon", "array_flag")),
-            start, stop, valid, count)
+                                   "margin", "case", "conflict", "alignment_error", "gamma",
+                                   "alpha", "b_R_B", "epsilon", "array_flag")),
+            start, stop, valid, count, bad)
+        rejected = np.flatnonzero(bad.any(axis=0))
+        if rejected.size:
+            raise InputError(_kernel_field(int(rejected[0]), requirements),
+                             "rejected by the compiled input check (not finite, zero, out of "
+                             "range, not orthonormal or not perpendicular)")
         most = int(count.max(initial=1))
         if most <= k:
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     out["spaces"] = [ArcSet(*(x[j, :, :max(1, int(count[j].max()))] for x in (start, stop, valid)))
                      for j in range(L - 1)]
-    out["margin"] = np.minimum(out["cosine"] - LO.T, HI.T - out["cosine"])
     if ip < 0:
         del out["gamma"]
     if not has_array:
         for key in ("alpha", "b_R_B", "epsilon", "array_flag"):
             del out[key]
-    return [out]
+    return out, batch
 
 
 def reference(BN: object, requirements: list, array: ArrayGeometry | None = None) -> Reference:
@@ -331,46 +454,23 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     if not requirements:
         raise InputError("requirements", "empty: at least an alignment is needed")
     ia = _order(requirements)
-    BN = dcm(BN, "BN")
-    parsed = []
-    for i, req in enumerate(requirements):
-        f = f"requirements[{i}]"
-        lo, hi = _bounds(req, f)
-        parsed.append((req, unit_vectors(req.u_B, f"{f}.u_B"), unit_vectors(req.v_N, f"{f}.v_N"),
-                       lo, hi))
-    arr = None
-    if array is not None:
-        ip = next((i for i, r in enumerate(requirements) if isinstance(r, Power)), None)
-        if ip is None:
-            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
-        arr = _array_inputs(array, parsed[ip][1])
-    shapes = [BN.shape[:-2]] + [x.shape[:-1] for p in parsed for x in p[1:3]]
-    shapes += [np.shape(x) for p in parsed for x in p[3:]]
-    if arr is not None:
-        shapes += [arr[0].shape[:-1], np.shape(arr[1])] + ([] if arr[2] is None
-                                                           else [np.shape(arr[2])])
-    try:
-        batch = np.broadcast_shapes(*shapes)
-    except ValueError as exc:
-        raise InputError("requirements", f"batch shapes do not broadcast: {shapes}") from exc
-    N = int(np.prod(batch))
-    if N == 0:
-        raise InputError("BN", f"empty batch (shape {batch}): no scenario to solve")
-
-    def flat(x: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
-        return np.ascontiguousarray(np.broadcast_to(x, batch + tail).reshape((N, *tail)))
-
-    BNf = flat(BN, (3, 3))
-    reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
-    arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
-                                     None if arr[2] is None else flat(arr[2]))
     if compiled and ia == 0:
-        parts = _solve_compiled(BNf, reqs, arrf)
-    else:
-        parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
-                        ia, None if arrf is None else
-                        tuple(None if x is None else x[sl] for x in arrf))
-                 for sl in (slice(s, s + CHUNK) for s in range(0, N, CHUNK))]
+        try:
+            out, batch = _solve_compiled(BN, requirements, array)
+        except InputError:
+            _parse(BN, requirements, array)  # names the first defect in the documented order
+            raise
+        return _result(requirements, [out], batch)
+    BNf, reqs, arrf, batch = _parse(BN, requirements, array)
+    N = BNf.shape[0]
+    parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
+                    ia, None if arrf is None else tuple(None if x is None else x[sl] for x in arrf))
+             for sl in (slice(s, s + CHUNK) for s in range(0, N, CHUNK))]
+    return _result(requirements, parts, batch)
+
+
+def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Reference:
+    """The Reference of a batch solved in flat parts (dicts of `_solve` / `_solve_compiled`)."""
 
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
         if key not in parts[0]:
@@ -396,5 +496,3 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
         epsilon=cat("epsilon"), array_flag=cat("array_flag"),
         supported=np.ones(batch, bool),
     )
-
-

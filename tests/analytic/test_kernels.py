@@ -113,8 +113,14 @@ def _assert_same(fast, slow, BN, h1_B, levels, strict=True) -> int:
             assert getattr(fast, key) is None
             continue
         d = np.abs(np.angle(np.exp(1j * (getattr(fast, key) - getattr(slow, key)))))
-        # the Sun's direction about the drive axis is ill-conditioned by 1 / cos(gamma)
-        assert np.all(d <= 1e-12 * (1 + cond) / np.maximum(np.cos(slow.gamma), 1e-9)), key
+        # the Sun's direction about the drive axis is ill-conditioned by 1 / cos(gamma), and
+        # epsilon = arccos(cos(sigma) / cos(gamma)) by 1 / sin(epsilon): a rounding-level
+        # change delta of the ratio moves it by up to min(delta / sin(epsilon), 2 sqrt(delta))
+        cos_gamma = np.maximum(np.cos(slow.gamma), 1e-9)
+        delta = 1e-15 * (1 + cond) / cos_gamma
+        acos_gap = np.minimum(delta / np.maximum(np.abs(np.sin(slow.epsilon)), 1e-300),
+                              2 * np.sqrt(delta))
+        assert np.all(d <= 1e-12 * (1 + cond) / cos_gamma + acos_gap), key
     assert (fast.array_flag is None and slow.array_flag is None) or np.array_equal(
         fast.array_flag, slow.array_flag)
     g = np.linspace(-np.pi, np.pi, 181)
@@ -153,8 +159,10 @@ def test_kernel_equals_numpy_path_on_the_edge_case_library():
                         _levels(_requirements([s])), strict=False):
             differ.append(s.name)
     # only at tangencies (Delta = 0, critical K) and near-parallel geometry, where the optimum
-    # itself moves by rounding
-    assert all(any(f in name for f in ("Delta0", "Kcrit", "parallel")) for name in differ), differ
+    # itself moves by rounding, and at B = 0, where the two roots are symmetric about psi = 0,
+    # the nearest aligned attitude: an exact tie that rounding breaks
+    assert all(any(f in name for f in ("Delta0", "Kcrit", "parallel", "B0"))
+               for name in differ), differ
 
 
 def test_constant_requirement_keeps_the_nearest_attitude():
