@@ -251,9 +251,10 @@ class ArcSet:
 
 def from_counts(start: np.ndarray, stop: np.ndarray, count: np.ndarray) -> ArcSet:
     """Flat ArcSet (N,) from intervals (N, k) of which the first count[i] are used."""
-    k = max(1, int(count.max(initial=0)))
-    valid = np.arange(k) < count[:, None]
-    return ArcSet(np.where(valid, start[:, :k], 0.0), np.where(valid, stop[:, :k], 0.0), valid)
+    N, k = count.shape[0], max(1, int(count.max(initial=0)))
+    out = np.empty((N, k)), np.empty((N, k)), np.empty((N, k), bool)
+    kernels.compact(start, stop, count, *out)
+    return ArcSet(*out)
 
 
 def concatenate(sets: list[ArcSet]) -> ArcSet:

@@ -4,15 +4,18 @@ BLOCK scenarios), compiled once per machine (cache=True). Angles in rad; sets ar
 
 One implementation: `solution_space` (Algorithms 2 and 3 via choice.solution_space, hence
 power_space and keepout_space), `intersection` (ArcSet.intersection), `closest_to` (Eq. 38,
-choice.closest_to) and `dcm_defects` (inputs.dcm) are the only implementations of those.
+choice.closest_to), `compact` (arcs.from_counts), `dcm_defects` (inputs.dcm) and `unit3`
+(inputs.unit_vectors) are the only implementations of those.
 
 Why a second path exists for the whole problem: `solve_aligned` solves the alignment-first
 order (align, then any sequence of power, keep-in, keep-out, optional array; paper Sections 3
 to 5) scenario by scenario, while the numpy path (reference._solve with arcs and choice) stays
 the general one: it serves the power-first order and is the readable statement of the method.
-The kernel follows it operation for operation (same formulas, tolerances, interval order and
-tie rules); tests/analytic/test_kernels.py checks that the two agree on 1e5 random scenarios and
-the edge-case library, up to rounding-conditioned geometry.
+The kernel follows it step for step (same formulas, tolerances, interval order and tie rules)
+and differs only by rounding: it takes cos and sin of the chosen psi from atan2's arguments when
+the nearest attitude is inside the set, a tiny alignment error as its quotient, and checks the
+inputs itself (reference._solve_compiled). tests/analytic/test_kernels.py checks that the two
+agree on 1e5 random scenarios and the edge-case library, up to rounding-conditioned geometry.
 """
 
 from __future__ import annotations
@@ -610,7 +613,7 @@ def dcm_defects(C):
     return err.max(), det.min()
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def distance(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> float:
     """Circular distance from psi to the set; inf if empty (ArcSet.distance)."""
     x = wrap(psi)
@@ -675,6 +678,19 @@ def intersection(a_start, a_stop, a_valid, b_start, b_stop, b_valid, start, stop
                     start[s, k], stop[s, k] = lo, max(hi, lo)
                     k += 1
         count[s] = k
+
+
+@njit(parallel=True, cache=True)
+def compact(start, stop, count, out_start, out_stop, out_valid):
+    """The first count[s] intervals of row s of start, stop (N, >= k) into out_* (N, k), the
+    rest zero and not valid (arcs.from_counts)."""
+    k = out_start.shape[1]
+    for s in prange(start.shape[0]):
+        for i in range(k):
+            inside = i < count[s]
+            out_start[s, i] = start[s, i] if inside else 0.0
+            out_stop[s, i] = stop[s, i] if inside else 0.0
+            out_valid[s, i] = inside
 
 
 @njit(parallel=True, cache=True)
