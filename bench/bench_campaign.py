@@ -6,12 +6,16 @@ cluster of 2 workers, the runner's own overhead per scenario, and `xcheck run` e
 Every campaign goes through `comparisons.campaign.execute` (the runner: chunks, process pool
 or Dask, JSON Lines result file) with the analytic solver as candidate and the oracle as
 truth. The chunk function is `evaluate_chunk` wrapped to record the seconds the worker spent
-on the chunk, so the wall time splits into work and runner.
+on the chunk, so the wall time splits into work and runner. Before the clock starts, one chunk
+runs in this process so that numba's on-disk cache is current (otherwise the first campaign's
+workers compile the kernels, which only the first campaign pays).
 """
 
 from __future__ import annotations
 
+import os
 import pickle
+import resource
 import subprocess
 import sys
 import tempfile
@@ -39,22 +43,31 @@ def spec(n: int, name: str = "bench") -> CampaignSpec:
     return CampaignSpec(name, (Source("random", {"n": n, "seed": 0}),), ("analytic",))
 
 
+def process_cpu() -> float:
+    """CPU seconds of this process and of its finished children (worker processes)."""
+    mine = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return mine.ru_utime + mine.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, float]:
     """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
-    seconds (wall and CPU, in the workers) and summed oracle seconds (per scenario, as the
-    oracle adapter measured them)."""
+    seconds (wall and CPU, in the workers), CPU seconds of everything (this process, its
+    scheduler, the workers with their start-up) and summed oracle seconds (per scenario, as
+    the oracle adapter measured them)."""
     sp = spec(n)
     scenarios = campaign.build_scenarios(sp)
+    campaign.evaluate_chunk(campaign.make_tasks(sp, scenarios)[0])  # numba cache current
     with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), process_cpu()
         rows, complete = campaign.execute(sp, scenarios, Path(tmp), timed_chunk,
                                           workers=workers, dask=dask)
-        wall = time.perf_counter() - start
+        wall, total_cpu = time.perf_counter() - start, process_cpu() - cpu_start
     if not complete or len(rows) != n:
         raise RuntimeError(f"campaign incomplete: {len(rows)} rows of {n}")
     work = sum({r["chunk"]: r["chunk_seconds"] for r in rows}.values())
     cpu = sum({r["chunk"]: r["chunk_cpu_seconds"] for r in rows}.values())
-    return {"n": n, "wall_s": wall, "work_s": work, "work_cpu_s": cpu,
+    return {"n": n, "wall_s": wall, "work_s": work, "work_cpu_s": cpu, "total_cpu_s": total_cpu,
             "oracle_s": sum(r["truth_seconds"] for r in rows), "rows": rows}
 
 
@@ -103,15 +116,28 @@ def xcheck_run_seconds() -> tuple[float, int]:
     return seconds, done.returncode
 
 
+def share(r: dict[str, float]) -> str:
+    """Cores the machine gave the workers (chunk CPU s / wall s; a speedup cannot exceed its
+    ratio between two runs), chunk CPU per scenario and all CPU per scenario."""
+    return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
+            f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario in chunks, "
+            f"{r['total_cpu_s'] / r['n'] * 1e3:.1f} in all")
+
+
 def main(argv: list[str]) -> int:
     n = int(argv[1]) if len(argv) > 1 else 2000
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     one = run(n, workers=1)
     two = run(n, workers=2)
     dask = run(n, dask="local:2")
     oracle_per = one["oracle_s"] / n
-    print(f"{n} scenarios: 1 worker {one['wall_s']:.1f} s, 2 workers {two['wall_s']:.1f} s "
-          f"({one['wall_s'] / two['wall_s']:.2f}x), Dask local:2 {dask['wall_s']:.1f} s "
-          f"({one['wall_s'] / dask['wall_s']:.2f}x); oracle {oracle_per * 1e3:.1f} ms/scenario")
+    print(f"{n} scenarios, oracle {oracle_per * 1e3:.1f} ms/scenario")
+    print(f"  1 worker      {one['wall_s']:6.1f} s         ({share(one)})")
+    print(f"  2 workers     {two['wall_s']:6.1f} s {one['wall_s'] / two['wall_s']:.2f}x  "
+          f"({share(two)})")
+    print(f"  Dask local:2  {dask['wall_s']:6.1f} s {one['wall_s'] / dask['wall_s']:.2f}x  "
+          f"({share(dask)})")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     over = runner_overhead(one["rows"], n)
     print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})
     seconds, code = xcheck_run_seconds()

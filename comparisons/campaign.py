@@ -18,6 +18,7 @@ torn last line and any partial chunk, and never writes a row twice.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import math
 import multiprocessing
@@ -26,6 +27,7 @@ import sys
 from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -149,6 +151,45 @@ class CampaignResult:
 
 # --- executing chunks -------------------------------------------------------------------------
 
+WORKER_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "VECLIB_MAXIMUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}
+"""Environment of every local worker process (pool and `local:N` Dask): one thread for
+numba, OpenMP and BLAS, so N workers keep to N cores. Set before the worker starts, so before
+it imports numpy or numba. Glibc's malloc keeps its defaults (Dask's pre-spawn default
+MALLOC_TRIM_THRESHOLD_ cost the oracle about 20 % more CPU per scenario)."""
+
+DASK_CONFIG = {
+    "distributed.nanny.pre-spawn-environ": WORKER_ENV,
+    "distributed.worker.profile.enabled": False,
+}
+"""Settings of a `local:N` Dask cluster: the worker environment (also for workers the nanny
+restarts) and no statistical profiler (it samples every worker thread every 10 ms)."""
+
+DASK_BATCH = 4
+"""Chunks per Dask task at most (fewer when that would leave under 8 tasks per worker thread):
+each Dask task costs some milliseconds of scheduler and worker event-loop CPU."""
+
+
+@contextmanager
+def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
+    """Set `env` in os.environ (inherited by processes spawned meanwhile), then restore."""
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
 
 def map_chunks(
     fn: Callable[[Any], Any],
@@ -161,7 +202,8 @@ def map_chunks(
 
     workers: processes of the local pool (None: one per core; 0: run in this process).
     dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
-    `fn` and the tasks must be picklable (module-level function, plain data).
+    `fn` and the tasks must be picklable (module-level function, plain data). Local worker
+    processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each.
     """
     if not tasks:
         return
@@ -174,7 +216,8 @@ def map_chunks(
         context = multiprocessing.get_context("spawn")
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
         try:
-            futures = {pool.submit(fn, task): task for task in tasks}
+            with worker_environment():  # the pool starts its processes in submit
+                futures = {pool.submit(fn, task): task for task in tasks}
             for future in as_completed(futures):
                 yield futures[future], future.result()
         finally:  # on an error or an interrupt, do not run the chunks still queued
@@ -198,18 +241,25 @@ def parse_dask(address: str) -> tuple[str, int | None]:
     return address, None
 
 
+def _run_batch(fn: Callable[[Any], Any], batch: list[Any]) -> list[Any]:
+    return [fn(task) for task in batch]
+
+
 def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
     try:
         from distributed import Client, LocalCluster
         from distributed import as_completed as dask_completed
     except ImportError as exc:  # the dask extra is optional
         raise InputError("dask", "dask[distributed] is not installed") from exc
+    import dask
+
     kind, n = parse_dask(address)
     cluster = None
     if kind == "local":
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-        )
+        with dask.config.set(DASK_CONFIG), worker_environment():
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            )
         client = Client(cluster)
     else:
         try:
@@ -217,10 +267,13 @@ def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
         except OSError as exc:
             raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
     try:
-        futures = client.map(fn, list(tasks), pure=False)
-        owner = {f.key: t for f, t in zip(futures, tasks, strict=True)}
-        for future, result in dask_completed(futures, with_results=True):
-            yield owner[future.key], result
+        slots = sum(client.nthreads().values()) or 1
+        k = max(1, min(DASK_BATCH, len(tasks) // (8 * slots)))
+        batches = [list(tasks[i : i + k]) for i in range(0, len(tasks), k)]
+        futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)
+        owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
+        for future, results in dask_completed(futures, with_results=True):
+            yield from zip(owner[future.key], results, strict=True)
     finally:
         client.close()
         if cluster is not None:

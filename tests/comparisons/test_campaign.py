@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import sys
 
 import numpy as np
 import pytest
@@ -62,6 +64,47 @@ def test_map_chunks_on_a_local_dask_cluster():
     pytest.importorskip("distributed")
     got = dict(campaign.map_chunks(cube, list(range(6)), dask="local:2"))
     assert got == {x: x**3 for x in range(6)}
+
+
+def worker_threads(_: int) -> dict:
+    """What a worker runs with: numba's threads, the thread variables, Dask's profiler."""
+    import numba
+
+    profile = None
+    if "distributed" in sys.modules:
+        import dask
+
+        profile = dask.config.get("distributed.worker.profile.enabled")
+    return {"numba": numba.get_num_threads(), "profile": profile,
+            "env": {k: os.environ.get(k) for k in (*campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_")}}
+
+
+ONE_THREAD_ENV = {**campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_": None}
+
+
+def test_pool_workers_run_one_numerical_thread():
+    before = dict(os.environ)
+    got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], workers=2)]
+    assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
+    assert dict(os.environ) == before  # the runner's own process is left as it was
+
+
+@pytest.mark.dask
+def test_dask_workers_run_one_numerical_thread_without_profiler():
+    pytest.importorskip("distributed")
+    saved = {k: os.environ.get(k) for k in campaign.WORKER_ENV}
+    got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], dask="local:2")]
+    assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
+    assert all(r["profile"] is False for r in got)
+    assert {k: os.environ.get(k) for k in campaign.WORKER_ENV} == saved
+
+
+@pytest.mark.dask
+def test_dask_batches_of_chunks_return_every_result_once():
+    pytest.importorskip("distributed")
+    n = 8 * 2 * campaign.DASK_BATCH + 3  # batches of DASK_BATCH chunks, a shorter last one
+    got = list(campaign.map_chunks(cube, list(range(n)), dask="local:2"))
+    assert sorted(got) == [(x, x**3) for x in range(n)]
 
 
 def test_rows_hold_every_scenario_and_solver_once(tmp_path):
