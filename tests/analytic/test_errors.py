@@ -81,3 +81,74 @@ def test_extreme_magnitudes_normalise(scale):
     # with a subnormal vector too
     ref2 = an.reference(np.eye(3), [an.Align([5e-324, 0, 0], [0, 1, 0])])
     assert ref2.alignment_error <= 1e-15
+
+
+def _batch_with_defect(field: str | None, i: int = 0, n: int = 5000):
+    """A good batch of n alignment-power-keep-out scenarios, every input a full array, with one
+    bad value at scenario i in `field` (none if None)."""
+    rng = np.random.default_rng(3)
+    BN = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    a = np.tile([0.0, 1.0, 0.0], (n, 1))
+    reqs = {"requirements[0].u_B": np.tile([0.0, 0.0, 1.0], (n, 1)),
+            "requirements[0].v_N": rng.normal(size=(n, 3)),
+            "requirements[1].u_B": a, "requirements[1].v_N": rng.normal(size=(n, 3)),
+            "requirements[1].K": np.full(n, 0.2),
+            "requirements[2].u_B": rng.normal(size=(n, 3)),
+            "requirements[2].v_N": rng.normal(size=(n, 3)),
+            "requirements[2].theta": np.full(n, 0.5),
+            "array.b_B": np.tile([1.0, 0.0, 0.0], (n, 1)), "array.alpha_current": np.zeros(n),
+            "array.sigma": np.full(n, 0.3)}
+    bad = {"u_B": 0.0, "v_N": np.nan, "K": 1.5, "theta": 4.0, "b_B": [1.0, 0.1, 0.0],
+           "alpha_current": np.inf, "sigma": 2.0}
+    if field == "BN":
+        BN[i] = 2.0 * np.eye(3)
+    elif field is not None:
+        reqs[field][i] = bad[field.split(".")[-1]]
+    r = reqs
+    requirements = [an.Align(r["requirements[0].u_B"], r["requirements[0].v_N"]),
+                    an.Power(r["requirements[1].u_B"], r["requirements[1].v_N"],
+                             r["requirements[1].K"]),
+                    an.KeepOut(r["requirements[2].u_B"], r["requirements[2].v_N"],
+                               r["requirements[2].theta"])]
+    return BN, requirements, an.ArrayGeometry(r["array.b_B"], r["array.alpha_current"],
+                                              r["array.sigma"])
+
+
+FIELDS = ["BN", "requirements[0].u_B", "requirements[0].v_N", "requirements[1].u_B",
+          "requirements[1].v_N", "requirements[1].K", "requirements[2].u_B",
+          "requirements[2].v_N", "requirements[2].theta", "array.b_B", "array.alpha_current",
+          "array.sigma"]
+
+
+@pytest.mark.parametrize("field", FIELDS)
+def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field):
+    from analytic.reference import _solve_compiled
+
+    problem = _batch_with_defect(field, i=3777)
+    with pytest.raises(an.InputError) as fast:  # the kernel's own check, before numpy's
+        _solve_compiled(*problem)
+    assert fast.value.field == field
+    with pytest.raises(an.InputError) as e:  # the public call: numpy's message
+        an.reference(*problem)
+    assert e.value.field == field
+    assert "compiled" not in str(e.value)
+
+
+def test_good_batch_passes_the_compiled_check():
+    ref = an.reference(*_batch_with_defect(None))
+    assert ref.RN.shape == (5000, 3, 3)
+    assert np.all(np.isfinite(ref.RN)) and np.all(ref.alignment_error <= 1e-12)
+
+
+def test_the_kernel_is_compiled_for_one_signature():
+    from analytic import kernels
+
+    v = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    readonly = np.broadcast_to([0.6, 0.8, 0.0], (2, 3))
+    strided = np.eye(3, 6)[:, ::2]
+    for BN, u in ((np.eye(3), [0, 0, 1]), (np.stack([np.eye(3)] * 2), v),
+                  (np.broadcast_to(np.eye(3), (2, 3, 3)), readonly),
+                  (np.eye(3, dtype=np.float32), strided[0]), (np.eye(3).T, v[0].astype(int))):
+        an.reference(BN, [an.Align(u, [1, 0, 0]), an.Power([0, 1, 0], readonly, 0.1)],
+                     an.ArrayGeometry(strided[0], 0))
+    assert len(kernels.solve_aligned.signatures) == 1
