@@ -12,8 +12,7 @@ order (align, then any sequence of power, keep-in, keep-out, optional array; pap
 to 5) scenario by scenario, while the numpy path (reference._solve with arcs and choice) stays
 the general one: it serves the power-first order and is the readable statement of the method.
 The kernel follows it step for step (same formulas, tolerances, interval order and tie rules)
-and differs only by rounding: it takes cos and sin of the chosen psi from atan2's arguments when
-the nearest attitude is inside the set, a tiny alignment error as its quotient, and checks the
+and differs only by rounding: it takes a tiny alignment error as its quotient, and checks the
 inputs itself (reference._solve_compiled). tests/analytic/test_kernels.py checks that the two
 agree on 1e5 random scenarios and the edge-case library, up to rounding-conditioned geometry.
 """
@@ -345,24 +344,6 @@ def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
 
 
 @njit(cache=True)
-def nearest_psi(h: tuple, DN: np.ndarray, BN: np.ndarray, s: int) -> tuple:
-    """(psi, cos psi, sin psi) maximising trace(PRV(h, psi) DN BN^T) (choice.nearest_psi);
-    the cosine and sine by normalising atan2's arguments (by cos and sin when both vanish)."""
-    m0 = _mv(BN, s, _vj(DN, s, 0))  # row i of M = DN BN^T is BN DN[i]
-    m1 = _mv(BN, s, _vj(DN, s, 1))
-    m2 = _mv(BN, s, _vj(DN, s, 2))
-    Mh = (_dot(m0, h), _dot(m1, h), _dot(m2, h))
-    tr = m0[0] + m1[1] + m2[2]
-    w = h[0] * (m1[2] - m2[1]) + h[1] * (m2[0] - m0[2]) + h[2] * (m0[1] - m1[0])
-    x = tr - _dot(h, Mh)
-    psi = math.atan2(-w, x)
-    rho = math.sqrt(x * x + w * w)
-    if rho == 0.0 or not finite(rho):
-        return psi, math.cos(psi), math.sin(psi)
-    return psi, x / rho, -w / rho
-
-
-@njit(cache=True)
 def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
     """q[s]: scalar-first quaternion, q0 >= 0, of the DCM R[s] by Shepperd's method
     (frames.dcm_to_quat), and sigma[s] = q_vec / (1 + q0) its MRP (frames.quat_to_mrp)."""
@@ -562,11 +543,11 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                     sp_valid[j - 1, s, i] = inside
                 sp_count[j - 1, s] = n
             case[s, 0], conflict[s, 0] = 0, False
-            best, cos_best, sin_best = nearest_psi(h1, DN, BN, s)
-            psi[s] = nearest(st, sp, n, best)
-            if psi[s] != best:
-                cos_best, sin_best = math.cos(psi[s]), math.sin(psi[s])
-            prv(h1, cos_best, sin_best, P)
+            psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
+            if psi[s] == 0.0:
+                prv(h1, 1.0, 0.0, P)
+            else:
+                prv(h1, math.cos(psi[s]), math.sin(psi[s]), P)
             _premultiply(P, DN, s, RN)
             for j in range(L):
                 c = _dot(_v(u_B, j), _mv(RN, s, _v(v_N, j)))

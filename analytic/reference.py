@@ -11,7 +11,10 @@ InputError with field "requirements"):
 Ties: a level whose band misses the set keeps the candidate points (arc ends, extrema) within
 1e-15 (cosine) of its least violation, and a level constant to 1e-12 on the circle keeps the
 whole set (choice.NEAR_TIE, VIOLATION_TIE); after the last level, the point nearest the
-current attitude (largest trace(RN BN^T)).
+current attitude (largest trace(RN BN^T)). DN is the smallest rotation of BN that aligns h1
+(its axis is perpendicular to h1), so that attitude is psi = 0 itself
+(choice.nearest_psi(h1_B, DN, BN) = 0, tests/analytic/test_alignment.py; exactly anti-parallel,
+every psi ties and 0 is taken): the reference is the point of the set nearest psi = 0.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from analytic.alignment import (
 )
 from analytic.arcs import PI, ArcSet, band_half_widths, concatenate
 from analytic.array import array_reference
-from analytic.choice import VIOLATION_TIE, nearest_psi, refine, violation
+from analytic.choice import VIOLATION_TIE, refine, violation
 from analytic.coefficients import circle_coefficients
 from analytic.errors import InputError
 from analytic.inputs import (
@@ -238,7 +241,7 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
         S, conflict = refine(S, m, r, psi0, lo, hi)
         spaces.append(S)
         conflicts.append(conflict)
-    psi = S.nearest(nearest_psi(h1_B, DN, BN))
+    psi = S.nearest(np.zeros(N))  # psi = 0: the aligned attitude nearest BN (module doc)
     RN = aligned_attitude(DN, h1_B, psi)
     align_case = np.full(N, Case.ALIGNED, np.int8)
     if ia == 1:

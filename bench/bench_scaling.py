@@ -171,7 +171,7 @@ STAGES = {
     "alignment (Eq. 7 frame, aligned attitude)": ("align_frame", "aligned_attitude", "_tilt"),
     "coefficients (m, p, q)": ("circle_coefficients",),
     "spaces (bands, intersections, Eq. 38 subsets)": ("refine", "_shape_case", "circle"),
-    "choice (nearest point, tie-break)": ("nearest", "nearest_psi"),
+    "choice (nearest point, tie-break)": ("nearest",),
     "array and incidence": ("array_reference", "incidence"),
     "evaluation (cosines, violations, errors)": (
         "violation", "alignment_error", "einsum", "stack", "full", "broadcast_to"),

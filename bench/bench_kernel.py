@@ -1,0 +1,129 @@
+"""Where the compiled kernel's time goes: `analytic.kernels.solve_aligned` cut after each stage.
+
+    .venv/bin/python bench/bench_kernel.py [N]      (default N = 1,000,000)
+
+The kernel's own source is compiled again with `if stage < k: continue` inserted before stage
+k (at the anchors of STAGES), so stage k's cost is the CPU time of the kernel run up to it
+minus the run up to the stage before: a profile of the real code, not of a rewrite. One thread
+(numba.set_num_threads(1)), CPU seconds (time.process_time, best of 5), outputs allocated once
+(page faults are not in these figures), on the target-1 scenarios of bench_scaling (align,
+power with K = 0, keep-out; no array: the array stage costs 0 here). Nothing is asserted; an
+anchor missing from the source stops the benchmark (the kernel changed: update STAGES).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+from bench_scaling import DISTINCT, analytic_problem, basilisk_scenarios, tiled
+
+import analytic as an
+from analytic import kernels
+
+STAGES = [
+    ("input checks (finite, non-zero, in range, orthonormal, perpendicular)",
+     "            err, det = dcm_defect(BN, s)\n"),
+    ("Eq. (7) frame DN (align_frame)", "            h1 = _v(u_B, 0)\n"),
+    ("sinusoid coefficients m, r, psi0 per level", "            st[0], sp[0] = -PI, PI\n"),
+    ("band half-widths and case per level", "                widths = half_widths"),
+    ("refine: band, intersection, least violation per level",
+     "                n, conflict[s, j] = refine"),
+    ("solution spaces written out per level", "                st, nst, sp, nsp = "),
+    ("tie-break: nearest psi, PRV, RN = PRV DN", "            case[s, 0], conflict[s, 0] = "),
+    ("cosines, violations, margins", "            for j in range(L):\n                c = _dot"),
+    ("alignment error", "            h1_N = _mtv(RN, s, h1)\n"),
+    ("quaternion and MRP", "            quaternion(RN, s, q, sigma_RN)\n"),
+    ("incidence gamma and Section 5 array", "            if ip >= 0:\n"),
+]
+"""(stage, the source line it starts at), in the kernel's order; the last stage runs to the end
+of the scenario loop. Before the first: the loop itself and the per-block workspaces."""
+
+
+def staged_kernel() -> object:
+    """solve_aligned as `staged(stage, ...)`: the scenario (or level) loop skips everything from
+    STAGES[k] on when stage <= k, so staged(k) runs the first k stages."""
+    src = Path(kernels.__file__).read_text().replace("cache=True", "cache=False")
+    start = src.index("@njit(parallel=True, cache=False)\ndef solve_aligned")
+    stop = src.index("\n@njit", start + 1)
+    body = src[start:stop].replace("def solve_aligned(BN,", "def staged(stage, BN,")
+    for k, (name, anchor) in enumerate(STAGES):
+        if body.count(anchor) != 1:
+            raise SystemExit(f"anchor of stage {name!r} not found once in solve_aligned")
+        indent = anchor[:len(anchor) - len(anchor.lstrip())]
+        body = body.replace(anchor, f"{indent}if stage <= {k}:\n{indent}    continue\n{anchor}")
+    path = Path(tempfile.mkdtemp()) / "staged_kernel.py"
+    path.write_text(src[:stop] + "\n" + body + "\n")
+    spec = importlib.util.spec_from_file_location("staged_kernel", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.staged
+
+
+def kernel_arguments(n: int) -> tuple:
+    """The arguments that analytic.reference passes to solve_aligned for n target-1 scenarios."""
+    captured = []
+    real = kernels.solve_aligned
+
+    def capture(*args: object) -> None:
+        captured.append(args)
+        real(*args)
+
+    kernels.solve_aligned = capture
+    try:
+        an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)))
+    finally:
+        kernels.solve_aligned = real
+    return captured[-1]
+
+
+def cpu_seconds(run: object, repeats: int = 5) -> float:
+    """Least CPU seconds of `repeats` calls."""
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.process_time()
+        run()
+        best = min(best, time.process_time() - start)
+    return best
+
+
+def stage_costs(n: int) -> dict[str, float]:
+    """CPU ns per scenario of each stage (one thread), and of the whole kernel and one atan2."""
+    numba.set_num_threads(1)
+    args = kernel_arguments(n)
+    staged = staged_kernel()
+    staged(0, *args)
+    previous = cpu_seconds(lambda: staged(0, *args))
+    out = {"scenario loop and workspaces": previous / n * 1e9}
+    for k, (name, _) in enumerate(STAGES):
+        staged(k + 1, *args)
+        t = cpu_seconds(lambda k=k: staged(k + 1, *args))
+        out[name] = (t - previous) / n * 1e9
+        previous = t
+    out["whole kernel (solve_aligned itself)"] = cpu_seconds(
+        lambda: kernels.solve_aligned(*args)) / n * 1e9
+    x = np.random.default_rng(0).uniform(-1, 1, n)
+    atan2_loop(x)
+    out["for scale: one atan2 per scenario"] = cpu_seconds(lambda: atan2_loop(x)) / n * 1e9
+    return out
+
+
+@numba.njit
+def atan2_loop(x: np.ndarray) -> float:
+    total = 0.0
+    for i in range(x.shape[0]):
+        total += np.arctan2(x[i], 0.5)
+    return total
+
+
+if __name__ == "__main__":
+    size = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+    costs = stage_costs(size)
+    print(f"solve_aligned by stage, {size:,} target-1 scenarios, one thread, CPU ns/scenario:")
+    for name, ns in costs.items():
+        print(f"  {name:72s} {ns:7.1f}")
