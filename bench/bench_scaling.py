@@ -78,7 +78,8 @@ def _rss_mb() -> float:
 
 
 def child_reference(n: int, repeats: int) -> dict[str, float]:
-    """(run in a child) analytic.reference on n scenarios: best seconds of `repeats`, RSS (MB)
+    """(run in a child) analytic.reference on n scenarios: best seconds of `repeats`, the first
+    call's seconds and its system CPU seconds (page faults of fresh memory), RSS (MB)
     before the call and peak RSS of the process, the reference DCM and MRP included; and, as
     a floor, the best seconds of one numpy elementwise pass over the batch (x * y into an
     existing array of n float64)."""
@@ -86,11 +87,14 @@ def child_reference(n: int, repeats: int) -> dict[str, float]:
     an.reference(*analytic_problem(tiled(sc, 1000)))
     BN, reqs = analytic_problem(tiled(sc, n))
     before = _rss_mb()
-    seconds = best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats)
+    times = os.times()
+    first = best_of(lambda: an.reference(BN, reqs).sigma_RN, 1)
+    first_sys = os.times().system - times.system
+    seconds = min(first, best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats - 1))
     x, y, z = (np.asarray(BN[:, 0, i]) * 1.0 for i in range(3))
     one_pass = best_of(lambda: np.multiply(x, y, out=z), 5)
-    return {"n": n, "seconds": seconds, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb(),
-            "pass_s": one_pass}
+    return {"n": n, "seconds": seconds, "first_s": first, "first_sys_s": first_sys,
+            "rss_before_mb": before, "peak_rss_mb": peak_rss_mb(), "pass_s": one_pass}
 
 
 def spaces_inputs(n: int) -> tuple[np.ndarray, ...]:
@@ -149,7 +153,8 @@ def _available_mb() -> float:
 
 def batch_growth(sizes: list[int]) -> dict:
     """analytic.reference seconds against batch size (one child per size, ascending; best of
-    3 up to 1e5, of 2 up to 1e6, one run above) and the line fit
+    3 up to 1e5, of 2 above: the first call of a 1e7 batch touches some 9 GB of memory new to
+    the process, which this virtual machine backs slowly, in system time) and the line fit
     seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
     linearly from the previous one, exceeds 60 % of the memory available now is skipped (the
     machine is shared) and listed in `skipped`."""
@@ -158,7 +163,7 @@ def batch_growth(sizes: list[int]) -> dict:
         if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.6 * _available_mb():
             skipped.append(n)
             continue
-        repeats = 3 if n <= 100_000 else 2 if n <= 1_000_000 else 1
+        repeats = 3 if n <= 100_000 else 2
         runs.append(in_child("bench_scaling", "child_reference", n, repeats))
     fixed, per = linear_fit([r["n"] for r in runs], [r["seconds"] for r in runs])
     return {"runs": runs, "skipped": skipped, "fixed_s": fixed, "per_scenario_s": per}

@@ -25,9 +25,9 @@ from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
 FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
-        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 2, "census": 80}
+        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 5, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
-         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 1, "census": 40}
+         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 2, "census": 40}
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
@@ -43,6 +43,7 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
     out.update(basilisk_s=bsk, reference=ref, spaces=spaces, growth=growth)
     per = ref["seconds"] / n
     per_n = {r["n"]: r["seconds"] / r["n"] for r in growth["runs"]}
+    run_of = {r["n"]: r for r in growth["runs"]}
     n_max = max(per_n)
     return [
         Row(f"1. analytic reference, {n:,} scenarios, per scenario", per * 1e6, "us",
@@ -61,7 +62,9 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
                if growth["skipped"] else "") + ": fixed overhead (line fit)",
             growth["fixed_s"] * 1e3, "ms"),
         Row("3. per-scenario cost (line fit)", growth["per_scenario_s"] * 1e6, "us"),
-        Row(f"3. linearity: cost per scenario at {n_max:,} / at 100,000", per_n[n_max] * 1e6,
+        Row(f"3. linearity: cost per scenario at {n_max:,} / at 100,000 (first call at "
+            f"{n_max:,}: {run_of[n_max]['first_s'] / n_max * 1e6:.3g} us, "
+            f"{run_of[n_max]['first_sys_s']:.3g} s system time)", per_n[n_max] * 1e6,
             "us", per_n[100_000] * 1e6, "us", per_n[n_max] / per_n[100_000],
             TARGETS["linearity"], "<="),
     ]
