@@ -94,7 +94,15 @@ def cpu_seconds(run: object, repeats: int = 5) -> float:
 
 def stage_costs(n: int) -> dict[str, float]:
     """CPU ns per scenario of each stage (one thread), and of the whole kernel and one atan2."""
+    threads = numba.get_num_threads()
     numba.set_num_threads(1)
+    try:
+        return _stage_costs(n)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def _stage_costs(n: int) -> dict[str, float]:
     args = kernel_arguments(n)
     staged = staged_kernel()
     staged(0, *args)

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 import bench_campaign
+import bench_kernel
 import bench_scaling
 import numpy as np
 from bench_basilisk import time_scenarios
@@ -28,6 +29,8 @@ FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 
         "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 5, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
          "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 2, "census": 40}
+ROUNDS = 3
+"""Target 1: rounds of (Basilisk, analytic child) measured alternately; the best of each."""
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
@@ -36,8 +39,15 @@ TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
 def analytic_rows(size: dict, out: dict) -> list[Row]:
     """Targets 1 to 3 (analytic): speed against Basilisk, rates, memory, growth."""
     n = size["batch"]
-    bsk = time_scenarios(bench_scaling.DISTINCT)
-    ref = in_child("bench_scaling", "child_reference", n, size["repeats"])
+    bsk_rounds, ref_rounds = [], []
+    for _ in range(ROUNDS):  # interleaved: a slow spell of the shared machine hits both alike
+        bsk_rounds.append(time_scenarios(bench_scaling.DISTINCT))
+        ref_rounds.append(in_child("bench_scaling", "child_reference", n, size["repeats"]))
+    bsk = min(bsk_rounds)
+    ref = min(ref_rounds, key=lambda r: r["seconds"])
+    out.update(basilisk_rounds_s=bsk_rounds, reference_rounds_s=[r["seconds"] for r in ref_rounds])
+    rounds_ref = ", ".join(f"{r['seconds'] / n * 1e6:.3g}" for r in ref_rounds)
+    rounds_bsk = ", ".join(f"{b * 1e6:.3g}" for b in bsk_rounds)
     spaces = in_child("bench_scaling", "child_spaces", n, size["repeats"])
     growth = bench_scaling.batch_growth(size["growth"])
     out.update(basilisk_s=bsk, reference=ref, spaces=spaces, growth=growth)
@@ -46,7 +56,8 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
     run_of = {r["n"]: r for r in growth["runs"]}
     n_max = max(per_n)
     return [
-        Row(f"1. analytic reference, {n:,} scenarios, per scenario", per * 1e6, "us",
+        Row(f"1. analytic reference, {n:,} scenarios, per scenario (best of {ROUNDS} rounds "
+            f"interleaved with Basilisk's: {rounds_ref} us; {rounds_bsk} us)", per * 1e6, "us",
             bsk * 1e6, "us Basilisk/call", bsk / per, TARGETS["speedup_basilisk"], ">="),
         Row("1. analytic reference rate (one call)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
@@ -141,14 +152,18 @@ def profiles(size: dict, out: dict) -> str:
     verdict = bench_scaling.oracle_profile(
         bench_scaling.verdict_problems(bench_scaling.verdict_scenarios(size["verdicts"])))
     parts = bench_scaling.spaces_parts(size["profile_batch"])
+    kernel = bench_kernel.stage_costs(size["profile_batch"])
     census = bench_scaling.level_census(size["census"])
     out.update(analytic_profile=stages, analytic_top=top, oracle_profile=verdict,
-               spaces_parts=parts, level_census=census)
+               spaces_parts=parts, level_census=census, kernel_stages_ns=kernel)
     total = stages["total (profiled)"]
     lines = [f"analytic.reference on {size['profile_batch']:,} scenarios (cProfile):"]
     lines += [f"  {k:62s} {v:8.4f} s {v / total:6.1%}" for k, v in stages.items()]
     lines.append("  functions with the most own time:")
     lines += [f"    {k:60s} {v:8.4f} s {v / total:6.1%}" for k, v in top]
+    lines.append(f"the compiled kernel by stage (bench_kernel.py), {size['profile_batch']:,} "
+                 "scenarios, one thread, CPU ns per scenario:")
+    lines += [f"  {k:72s} {v:7.1f}" for k, v in kernel.items()]
     spaces_total = sum(parts.values())
     lines.append(f"solution spaces (target 2) on {size['profile_batch']:,} scenarios, by part:")
     lines += [f"  {k:62s} {v:8.4f} s {v / spaces_total:6.1%}" for k, v in parts.items()]
