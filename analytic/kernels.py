@@ -468,22 +468,26 @@ def bounds(kind: int, x: float) -> tuple:
 
 
 @njit(parallel=True, cache=True)
-def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
-                  RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict, align_err,
-                  gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count, bad):
-    """The alignment-first problem for a flat batch (N,) of raw inputs, validated here.
+def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
+                  cap, tol, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
+                  align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count,
+                  bad):
+    """The alignment-first problem for scenarios s0 .. s0 + n_chunk - 1 of a flat batch (N,) of raw
+    inputs, validated here.
 
-    Requirement 0 is the alignment; U, V (L, N, 3) raw vectors (any finite non-zero length),
-    PAR (L, N) the K or theta of each requirement, kind (L,) codes (ALIGN, ...); ip: index of
-    the first power requirement (-1: none); b, alpha_c, sigma: raw array inputs; tol: (largest
-    |BN BN^T - I| entry, largest |a . b|) accepted. Fills the outputs (see reference.Reference);
-    level j (1..L-1) goes to sp_*[j - 1]: its first min(count, k) intervals (k =
-    sp_start.shape[-1], the rest zero) and its count. An input that fails its check sets
-    bad[block, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of requirement j;
-    1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and leaves the scenario unsolved."""
-    N, L = BN.shape[0], U.shape[0]
+    Requirement 0 is the alignment. U, V (L, >= n_chunk, 3) raw vectors (any finite non-zero length)
+    and PAR (L, >= n_chunk) the K or theta of each requirement hold those scenarios only (row c is
+    scenario s0 + c); every other input and output is the whole batch's. kind (L,) codes
+    (ALIGN, ...); ip: index of the first power requirement (-1: none); b, alpha_c, sigma: raw
+    array inputs; tol: (largest |BN BN^T - I| entry, largest |a . b|) accepted. Fills the
+    outputs (see reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first
+    min(count, k) intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that
+    fails its check sets bad[block of the chunk, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B,
+    v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and
+    leaves the scenario unsolved."""
+    L = U.shape[0]
     k_out = sp_start.shape[-1]
-    for blk in prange((N + BLOCK - 1) // BLOCK):
+    for blk in prange((n_chunk + BLOCK - 1) // BLOCK):
         st, sp = np.empty(cap), np.empty(cap)
         nst, nsp = np.empty(cap), np.empty(cap)
         w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
@@ -491,14 +495,15 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
         P = np.empty((3, 3))
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
-        for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
+        for c in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
+            s = s0 + c
             err, det = dcm_defect(BN, s)
             good = err <= tol[0] and det >= 0.0
             if not good:
                 bad[blk, 0] = 1
             for j in range(L):
-                ok_u, ok_v = _unit_row(U, j, s, u_B), _unit_row(V, j, s, v_N)
-                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, s])
+                ok_u, ok_v = _unit_row(U, j, c, u_B), _unit_row(V, j, c, v_N)
+                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, c])
                 for f, ok in enumerate((ok_u, ok_v, ok_p)):
                     if not ok:
                         bad[blk, 1 + 3 * j + f] = 1

@@ -55,6 +55,9 @@ PERPENDICULAR_TOL = 1e-6
 """Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
 CHUNK = 32768
 """Scenarios solved per chunk by numpy (bounds memory, keeps the working set in cache)."""
+COMPILED_CHUNK = 65536
+"""Scenarios per call of the compiled kernel: their requirement vectors are gathered into one
+buffer of this size (reused: no fresh memory, and the copy stays in cache)."""
 KIND_CODES = {"align": kernels.ALIGN, "power": kernels.POWER, "keep_in": kernels.KEEP_IN,
               "keep_out": kernels.KEEP_OUT}
 """Requirement kinds as the compiled kernel's codes."""
@@ -390,11 +393,8 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
         shapes += [raw_array[0].shape[:-1]] + [np.shape(x) for x in raw_array[1:]
                                                if x is not None]
     batch, N = _batch(shapes)
-    U, V, PAR = np.empty((L, N, 3)), np.empty((L, N, 3)), np.empty((L, N))
-    for j in range(L):
-        U[j].reshape((*batch, 3))[...] = u[j]
-        V[j].reshape((*batch, 3))[...] = v[j]
-        PAR[j].reshape(batch)[...] = par[j]
+    u, v = ([np.broadcast_to(x, (*batch, 3)).reshape(N, 3) for x in w] for w in (u, v))
+    par = [np.broadcast_to(x, batch).reshape(N) for x in par]
     kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
     has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
     zeros = np.zeros(N)
@@ -409,17 +409,25 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
                alignment_error=np.empty(N), gamma=np.zeros(N), alpha=np.zeros(N),
                b_R_B=np.zeros((N, 3)), epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
     tol = np.array([ORTHONORMAL_TOL, PERPENDICULAR_TOL])
+    C = min(N, COMPILED_CHUNK)
+    U, V, PAR = np.empty((L, C, 3)), np.empty((L, C, 3)), np.empty((L, C))
+    bad = np.zeros(((C + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
     k = SPACE_CAPACITY
     while True:
         start, stop = np.empty((L - 1, N, k)), np.empty((L - 1, N, k))
         valid, count = np.empty((L - 1, N, k), bool), np.empty((L - 1, N), np.int64)
-        bad = np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
-        kernels.solve_aligned(
-            BNf, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, 8 + 6 * L, tol,
-            *(out[key] for key in ("RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation",
-                                   "margin", "case", "conflict", "alignment_error", "gamma",
-                                   "alpha", "b_R_B", "epsilon", "array_flag")),
-            start, stop, valid, count, bad)
+        for s0 in range(0, N, C):
+            n = min(C, N - s0)
+            for j in range(L):  # a chunk of the requirement vectors, copied while in cache
+                U[j, :n], V[j, :n], PAR[j, :n] = u[j][s0:s0 + n], v[j][s0:s0 + n], par[j][
+                    s0:s0 + n]
+            kernels.solve_aligned(
+                s0, n, BNf, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
+                8 + 6 * L, tol, *(out[key] for key in (
+                    "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
+                    "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
+                    "array_flag")),
+                start, stop, valid, count, bad)
         rejected = np.flatnonzero(bad.any(axis=0))
         if rejected.size:
             raise InputError(_kernel_field(int(rejected[0]), requirements),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -120,11 +122,13 @@ FIELDS = ["BN", "requirements[0].u_B", "requirements[0].v_N", "requirements[1].u
           "array.sigma"]
 
 
+@pytest.mark.parametrize("chunk", [65536, 1000])
 @pytest.mark.parametrize("field", FIELDS)
-def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field):
+def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, chunk, monkeypatch):
     from analytic.reference import _solve_compiled
 
-    problem = _batch_with_defect(field, i=3777)
+    monkeypatch.setattr(importlib.import_module("analytic.reference"), "COMPILED_CHUNK", chunk)
+    problem = _batch_with_defect(field, i=3777)  # with chunk 1000: in the fourth kernel call
     with pytest.raises(an.InputError) as fast:  # the kernel's own check, before numpy's
         _solve_compiled(*problem)
     assert fast.value.field == field
@@ -134,10 +138,17 @@ def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field):
     assert "compiled" not in str(e.value)
 
 
-def test_good_batch_passes_the_compiled_check():
+def test_good_batch_passes_the_compiled_check(monkeypatch):
     ref = an.reference(*_batch_with_defect(None))
     assert ref.RN.shape == (5000, 3, 3)
     assert np.all(np.isfinite(ref.RN)) and np.all(ref.alignment_error <= 1e-12)
+    # solved in kernel calls of 999 scenarios (the last one short): the same result
+    monkeypatch.setattr(importlib.import_module("analytic.reference"), "COMPILED_CHUNK", 999)
+    chunked = an.reference(*_batch_with_defect(None))
+    for key in ("RN", "psi", "cosine", "case", "conflict", "alignment_error", "alpha"):
+        assert np.array_equal(getattr(chunked, key), getattr(ref, key)), key
+    for A, B in zip(chunked.spaces, ref.spaces, strict=True):
+        assert np.array_equal(A.start, B.start) and np.array_equal(A.valid, B.valid)
 
 
 def test_the_kernel_is_compiled_for_one_signature():
