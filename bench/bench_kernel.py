@@ -13,6 +13,7 @@ anchor missing from the source stops the benchmark (the kernel changed: update S
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import sys
 import tempfile
@@ -51,7 +52,7 @@ def staged_kernel() -> object:
     src = Path(kernels.__file__).read_text().replace("cache=True", "cache=False")
     start = src.index("@njit(parallel=True, cache=False)\ndef solve_aligned")
     stop = src.index("\n@njit", start + 1)
-    body = src[start:stop].replace("def solve_aligned(BN,", "def staged(stage, BN,")
+    body = src[start:stop].replace("def solve_aligned(", "def staged(stage, ", 1)
     for k, (name, anchor) in enumerate(STAGES):
         if body.count(anchor) != 1:
             raise SystemExit(f"anchor of stage {name!r} not found once in solve_aligned")
@@ -74,11 +75,13 @@ def kernel_arguments(n: int) -> tuple:
         captured.append(args)
         real(*args)
 
+    module = importlib.import_module("analytic.reference")
+    chunk, module.COMPILED_CHUNK = module.COMPILED_CHUNK, n  # one call over the whole batch
     kernels.solve_aligned = capture
     try:
         an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)))
     finally:
-        kernels.solve_aligned = real
+        kernels.solve_aligned, module.COMPILED_CHUNK = real, chunk
     return captured[-1]
 
 
