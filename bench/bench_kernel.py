@@ -7,8 +7,11 @@ k (at the anchors of STAGES), so stage k's cost is the CPU time of the kernel ru
 minus the run up to the stage before: a profile of the real code, not of a rewrite. One thread
 (numba.set_num_threads(1)), CPU seconds (time.process_time, best of 5), outputs allocated once
 (page faults are not in these figures), on the target-1 scenarios of bench_scaling (align,
-power with K = 0, keep-out; no array: the array stage costs 0 here). Nothing is asserted; an
-anchor missing from the source stops the benchmark (the kernel changed: update STAGES).
+power with K = 0, keep-out; no array: the array stage costs 0 here). Each cut is compiled and
+optimised on its own, so differences below about 20 ns are noise (negative ones too: cutting
+later stages can change how LLVM lays out earlier ones); the whole kernel is timed as it is.
+Nothing is asserted; an anchor missing from the source stops the benchmark (the kernel
+changed: update STAGES).
 """
 
 from __future__ import annotations
