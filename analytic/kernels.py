@@ -476,8 +476,8 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
     inputs, validated here.
 
     Requirement 0 is the alignment. U, V (L, >= n_chunk, 3) raw vectors (any finite non-zero length)
-    and PAR (L, >= n_chunk) the K or theta of each requirement hold those scenarios only (row c is
-    scenario s0 + c); every other input and output is the whole batch's. kind (L,) codes
+    and PAR (L, >= n_chunk) the K or theta of each requirement hold those scenarios only (row r is
+    scenario s0 + r); every other input and output is the whole batch's. kind (L,) codes
     (ALIGN, ...); ip: index of the first power requirement (-1: none); b, alpha_c, sigma: raw
     array inputs; tol: (largest |BN BN^T - I| entry, largest |a . b|) accepted. Fills the
     outputs (see reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first
@@ -495,15 +495,15 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
         P = np.empty((3, 3))
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
-        for c in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
-            s = s0 + c
+        for row in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
+            s = s0 + row
             err, det = dcm_defect(BN, s)
             good = err <= tol[0] and det >= 0.0
             if not good:
                 bad[blk, 0] = 1
             for j in range(L):
-                ok_u, ok_v = _unit_row(U, j, c, u_B), _unit_row(V, j, c, v_N)
-                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, c])
+                ok_u, ok_v = _unit_row(U, j, row, u_B), _unit_row(V, j, row, v_N)
+                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, row])
                 for f, ok in enumerate((ok_u, ok_v, ok_p)):
                     if not ok:
                         bad[blk, 1 + 3 * j + f] = 1

@@ -312,8 +312,9 @@ def _batch(shapes: list[tuple[int, ...]]) -> tuple[tuple[int, ...], int]:
 
 
 def _parse(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
-    """Every input checked and normalised by numpy: (parsed requirements, array, batch, N);
-    the first defect, in the order BN, requirements (bound, u_B, v_N), array, raises."""
+    """Every input checked and normalised by numpy, flat: (BN (N, 3, 3), [(requirement, u_B,
+    v_N, lo, hi)], array inputs or None, batch shape); the first defect, in the order BN,
+    requirements (bound, u_B, v_N), array, raises."""
     BN = dcm(BN, "BN")
     parsed = []
     for i, req in enumerate(requirements):
