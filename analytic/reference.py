@@ -261,8 +261,8 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
                violation=violation(cos, lo, hi), margin=np.minimum(cos - lo, hi - cos),
                case=np.stack(cases, -1), conflict=np.stack(conflicts, -1),
                alignment_error=alignment_error(RN, h1_B, hR1_N))
-    ip = next((i for i, x in enumerate(reqs) if isinstance(x[0], Power)), None)
-    if ip is not None:
+    ip = _power_index([x[0] for x in reqs])
+    if ip >= 0:
         s_R = matvec(RN, reqs[ip][2])
         out["gamma"] = incidence(reqs[ip][1], s_R)
         if array is not None:
@@ -285,9 +285,12 @@ def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
     return b, alpha, sigma
 
 
-def _power_index(requirements: list) -> int:
-    """Index of the first power requirement, -1 without one."""
-    return next((i for i, r in enumerate(requirements) if isinstance(r, Power)), -1)
+def _power_index(requirements: list, array: ArrayGeometry | None = None) -> int:
+    """Index of the first power requirement, -1 without one (InputError if `array` needs it)."""
+    ip = next((i for i, r in enumerate(requirements) if isinstance(r, Power)), -1)
+    if array is not None and ip < 0:
+        raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
+    return ip
 
 
 def _parameter(req: object, field: str) -> tuple[object, str]:
@@ -324,19 +327,16 @@ def _parse(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple
                        lo, hi))
     arr = None
     if array is not None:
-        ip = _power_index(requirements)
-        if ip < 0:
-            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
-        arr = _array_inputs(array, parsed[ip][1])
+        arr = _array_inputs(array, parsed[_power_index(requirements, array)][1])
     shapes = [BN.shape[:-2]] + [x.shape[:-1] for p in parsed for x in p[1:3]]
     shapes += [np.shape(x) for p in parsed for x in p[3:]]
     if arr is not None:
         shapes += [arr[0].shape[:-1], np.shape(arr[1])] + ([] if arr[2] is None
                                                            else [np.shape(arr[2])])
-    batch, N = _batch(shapes)
+    batch, _ = _batch(shapes)
 
     def flat(x: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
-        return np.ascontiguousarray(np.broadcast_to(x, batch + tail).reshape((N, *tail)))
+        return _flat_input(x, batch, tail)
 
     reqs = [(r, flat(u, (3,)), flat(v, (3,)), flat(lo), flat(hi)) for r, u, v, lo, hi in parsed]
     arrf = None if arr is None else (flat(arr[0], (3,)), flat(arr[1]),
@@ -360,7 +360,8 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
     """x broadcast to batch + tail as a C-contiguous, writable float64 (N, *tail) array: x itself
     when it already is one (the kernel is compiled for this one array type)."""
     shape = (*batch, *tail)
-    if x.shape == shape and x.flags.c_contiguous and x.flags.writeable:
+    if (x.shape == shape and x.dtype == np.float64 and x.flags.c_contiguous
+            and x.flags.writeable):
         return x.reshape((-1, *tail))
     out = np.empty(shape)
     out[...] = x
@@ -381,12 +382,10 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
         u.append(vector_array(r.u_B, f"{f}.u_B", finite=False))
         v.append(vector_array(r.v_N, f"{f}.v_N", finite=False))
         par.append(as_float(*_parameter(r, f), finite=False))
-    ip = _power_index(requirements)
+    ip = _power_index(requirements, array)
     shapes = [BN.shape[:-2]] + [x.shape[:-1] for x in u + v] + [x.shape for x in par]
     raw_array = None
     if array is not None:
-        if ip < 0:
-            raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
         raw_array = (vector_array(array.b_B, "array.b_B", finite=False),
                      as_float(array.alpha_current, "array.alpha_current", finite=False),
                      None if array.sigma is None else as_float(array.sigma, "array.sigma",
