@@ -63,7 +63,7 @@ def half_widths(m: float, r: float, lo: float, hi: float) -> tuple:
         x_lo = -2.0 if lo <= m else 2.0
         x_hi = 2.0 if m <= hi else -2.0
     a1 = _acos_clipped(x_lo)
-    a2 = _acos_clipped(x_hi)
+    a2 = a1 if x_hi == x_lo else _acos_clipped(x_hi)  # lo = hi: power with K = 0
     return a1, a2, (x_lo <= 1.0) and (x_hi >= -1.0) and (a2 <= a1)
 
 
@@ -221,6 +221,10 @@ def refine(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: flo
     return least_violating(st, sp, n, m, r, psi0, lo, hi, ost, osp, w0, w1), True
 
 
+CIRCLE, CONSTANT = 7, 8
+"""reference.Case codes of the two cases whose band does not depend on psi0 (the largest)."""
+
+
 @njit(cache=True)
 def shape_case(r: float, widths: tuple) -> int:
     """Case code of the band alone, widths = half_widths(m, r, lo, hi) (reference._shape_case,
@@ -228,23 +232,23 @@ def shape_case(r: float, widths: tuple) -> int:
     a1, a2, ok = widths
     joined = a2 == 0 or a1 == PI
     if 2.0 * r <= VIOLATION_TIE:
-        return 8
+        return CONSTANT
     if not ok:
         return 2
     if a2 == 0 and a1 == PI:
-        return 7
+        return CIRCLE
     if a1 == a2:
         return 3 if joined else 4
     return 5 if joined else 6
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _v(a: np.ndarray, s: int) -> tuple:
     """Row s of a (N, 3)."""
     return a[s, 0], a[s, 1], a[s, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vj(a: np.ndarray, j: int, s: int) -> tuple:
     """Vector (j, s) of a (L, N, 3)."""
     return a[j, s, 0], a[j, s, 1], a[j, s, 2]
@@ -265,7 +269,7 @@ def _norm(x: tuple) -> float:
     return math.sqrt(_dot(x, x))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mv(M: np.ndarray, s: int, x: tuple) -> tuple:
     """M[s] x, M (N, 3, 3)."""
     return (M[s, 0, 0] * x[0] + M[s, 0, 1] * x[1] + M[s, 0, 2] * x[2],
@@ -273,7 +277,15 @@ def _mv(M: np.ndarray, s: int, x: tuple) -> tuple:
             M[s, 2, 0] * x[0] + M[s, 2, 1] * x[1] + M[s, 2, 2] * x[2])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _mv3(M: np.ndarray, x: tuple) -> tuple:
+    """M x, M (3, 3)."""
+    return (M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2],
+            M[1, 0] * x[0] + M[1, 1] * x[1] + M[1, 2] * x[2],
+            M[2, 0] * x[0] + M[2, 1] * x[1] + M[2, 2] * x[2])
+
+
+@njit(cache=True, inline="always")
 def _mtv(M: np.ndarray, s: int, x: tuple) -> tuple:
     """M[s]^T x, M (N, 3, 3)."""
     return (M[s, 0, 0] * x[0] + M[s, 1, 0] * x[1] + M[s, 2, 0] * x[2],
@@ -303,7 +315,7 @@ def _perpendicular(u: tuple) -> tuple:
     return w[0] / n, w[1] / n, w[2] / n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def prv(e: tuple, c: float, s: float, out: np.ndarray) -> None:
     """PRV(e, phi) (paper Eq. 10) from c = cos(phi), s = sin(phi) into out
     (frames.prv_cos_sin_to_dcm)."""
@@ -316,19 +328,19 @@ def prv(e: tuple, c: float, s: float, out: np.ndarray) -> None:
     out[1, 2], out[2, 1] = kyz + s * x, kyz - s * x
 
 
-@njit(cache=True)
-def _premultiply(P: np.ndarray, A: np.ndarray, s: int, out: np.ndarray) -> None:
-    """out[s] = P A[s] (3 x 3)."""
+@njit(cache=True, inline="always")
+def _premultiply(P: np.ndarray, A: np.ndarray, out: np.ndarray, s: int) -> None:
+    """out[s] = P A (3 x 3)."""
     for i in range(3):
         for j in range(3):
-            out[s, i, j] = P[i, 0] * A[s, 0, j] + P[i, 1] * A[s, 1, j] + P[i, 2] * A[s, 2, j]
+            out[s, i, j] = P[i, 0] * A[0, j] + P[i, 1] * A[1, j] + P[i, 2] * A[2, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
                 DN: np.ndarray) -> None:
-    """DN[s] of paper Eq. (7), by (cos, sin) of the angle from the dot and cross products and
-    an exactly perpendicular axis (alignment.align_frame); P: scratch 3 x 3."""
+    """DN (3 x 3) of paper Eq. (7) for BN[s], by (cos, sin) of the angle from the dot and cross
+    products and an exactly perpendicular axis (alignment.align_frame); P: scratch 3 x 3."""
     h1_N = _mtv(BN, s, h1)
     n_N = _cross(h1_N, hR1)
     sn, c = _norm(n_N), _dot(h1_N, hR1)
@@ -340,10 +352,10 @@ def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
     prv(e, c * f, sn * f, P)
     for i in range(3):
         for j in range(3):
-            DN[s, i, j] = BN[s, i, 0] * P[0, j] + BN[s, i, 1] * P[1, j] + BN[s, i, 2] * P[2, j]
+            DN[i, j] = BN[s, i, 0] * P[0, j] + BN[s, i, 1] * P[1, j] + BN[s, i, 2] * P[2, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
     """q[s]: scalar-first quaternion, q0 >= 0, of the DCM R[s] by Shepperd's method
     (frames.dcm_to_quat), and sigma[s] = q_vec / (1 + q0) its MRP (frames.quat_to_mrp)."""
@@ -375,7 +387,7 @@ def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
         sigma[s, k] = q[s, k + 1] * g
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def array_reference(a: tuple, b: tuple, s_R: tuple, alpha_current: float, sigma: float,
                     has_sigma: bool, b_R: np.ndarray, s: int) -> tuple:
     """(alpha, epsilon, flag) of paper Eqs. (39, 40, 42, 43), b_R[s] filled
@@ -469,9 +481,9 @@ def bounds(kind: int, x: float) -> tuple:
 
 @njit(parallel=True, cache=True)
 def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
-                  cap, tol, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
-                  align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count,
-                  bad):
+                  cap, tol, diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case,
+                  conflict, align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid,
+                  sp_count, bad):
     """The alignment-first problem for scenarios s0 .. s0 + n_chunk - 1 of a flat batch (N,) of raw
     inputs, validated here.
 
@@ -484,7 +496,8 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
     min(count, k) intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that
     fails its check sets bad[block of the chunk, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B,
     v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and
-    leaves the scenario unsolved."""
+    leaves the scenario unsolved. Without diagnostics, DN and sp_* are not written (they may
+    then be empty)."""
     L = U.shape[0]
     k_out = sp_start.shape[-1]
     for blk in prange((n_chunk + BLOCK - 1) // BLOCK):
@@ -492,7 +505,7 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
         nst, nsp = np.empty(cap), np.empty(cap)
         w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
         w2, w3 = np.empty(2), np.empty(2)
-        P = np.empty((3, 3))
+        P, D = np.empty((3, 3)), np.empty((3, 3))
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
         for row in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
@@ -526,34 +539,39 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
                 continue
             h1 = _v(u_B, 0)
             hR1 = _v(v_N, 0)
-            align_frame(BN, s, h1, hR1, P, DN)
+            align_frame(BN, s, h1, hR1, P, D)
+            if diagnostics:
+                DN[s] = D
             st[0], sp[0] = -PI, PI
             n = 1
             for j in range(1, L):
-                v_D = _mv(DN, s, _v(v_N, j))
+                v_D = _mv3(D, _v(v_N, j))
                 u = _v(u_B, j)
                 mm = _dot(u, h1) * _dot(v_D, h1)
                 p = _dot(u, v_D) - mm
                 qq = _dot(h1, _cross(u, v_D))
-                r, psi0 = math.sqrt(p * p + qq * qq), math.atan2(qq, p)
+                r = math.sqrt(p * p + qq * qq)
                 widths = half_widths(mm, r, lo[j], hi[j])
                 case[s, j] = shape_case(r, widths)
+                # the phase psi0 matters to neither the whole circle nor a constant level
+                psi0 = 0.0 if case[s, j] >= CIRCLE else math.atan2(qq, p)
                 n, conflict[s, j] = refine(st, sp, n, mm, r, psi0, lo[j], hi[j], widths, nst,
                                            nsp, w0, w1, w2, w3)
                 st, nst, sp, nsp = nst, st, nsp, sp
-                for i in range(k_out):
-                    inside = i < n
-                    sp_start[j - 1, s, i] = st[i] if inside else 0.0
-                    sp_stop[j - 1, s, i] = sp[i] if inside else 0.0
-                    sp_valid[j - 1, s, i] = inside
-                sp_count[j - 1, s] = n
+                if diagnostics:
+                    for i in range(k_out):
+                        inside = i < n
+                        sp_start[j - 1, s, i] = st[i] if inside else 0.0
+                        sp_stop[j - 1, s, i] = sp[i] if inside else 0.0
+                        sp_valid[j - 1, s, i] = inside
+                    sp_count[j - 1, s] = n
             case[s, 0], conflict[s, 0] = 0, False
             psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
             if psi[s] == 0.0:
                 prv(h1, 1.0, 0.0, P)
             else:
                 prv(h1, math.cos(psi[s]), math.sin(psi[s]), P)
-            _premultiply(P, DN, s, RN)
+            _premultiply(P, D, RN, s)
             for j in range(L):
                 c = _dot(_v(u_B, j), _mv(RN, s, _v(v_N, j)))
                 cosine[s, j] = c

@@ -148,7 +148,8 @@ class Reference:
 
     RN, sigma_RN, q_RN (scalar first): the reference attitude; DN: the Eq. (7) frame; psi: the
     angle on the circle RN = PRV(h1_B, psi) DN. spaces: one ArcSet per requirement other than
-    the alignment, in priority order: the feasible set on the circle after that level.
+    the alignment, in priority order: the feasible set on the circle after that level. DN and
+    spaces are the diagnostics: None when `reference` was called with diagnostics=False.
     (..., n): cosine c, violation, margin (min(c - lo, hi - c), positive inside), holds,
     case (Case codes), conflict (the level's band missed the set of the levels above: Eq. 38).
     gamma: achieved incidence arcsin|a . s| of the first power requirement (None without one);
@@ -160,9 +161,9 @@ class Reference:
     RN: np.ndarray
     sigma_RN: np.ndarray
     q_RN: np.ndarray
-    DN: np.ndarray
+    DN: np.ndarray | None
     psi: np.ndarray
-    spaces: tuple[ArcSet, ...]
+    spaces: tuple[ArcSet, ...] | None
     cosine: np.ndarray
     violation: np.ndarray
     margin: np.ndarray
@@ -228,7 +229,8 @@ def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np
     return frames.prv_to_dcm(n, -phi) @ RN
 
 
-def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> dict:
+def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None,
+           diagnostics: bool) -> dict:
     """Flat batch (N,): reqs = [(req, u_B, v_N, lo, hi)], ia = index of the alignment."""
     h1_B, hR1_N = reqs[ia][1], reqs[ia][2]
     DN = align_frame(BN, h1_B, hR1_N)
@@ -257,7 +259,8 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None) -> d
     cos = np.stack([dot(u, matvec(RN, v)) for _, u, v, _, _ in reqs], -1)
     lo = np.stack([np.broadcast_to(x[3], (N,)) for x in reqs], -1)
     hi = np.stack([np.broadcast_to(x[4], (N,)) for x in reqs], -1)
-    out = dict(RN=RN, DN=DN, psi=psi, spaces=spaces, cosine=cos,
+    out = dict(RN=RN, DN=DN if diagnostics else None, psi=psi,
+               spaces=spaces if diagnostics else None, cosine=cos,
                violation=violation(cos, lo, hi), margin=np.minimum(cos - lo, hi - cos),
                case=np.stack(cases, -1), conflict=np.stack(conflicts, -1),
                alignment_error=alignment_error(RN, h1_B, hR1_N))
@@ -368,7 +371,8 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
     return out.reshape((-1, *tail))
 
 
-def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
+def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
+                    diagnostics: bool) -> tuple:
     """The alignment-first problem by the compiled kernel: (the same dict as `_solve`, batch).
 
     Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
@@ -402,7 +406,8 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
     alpha_c = _flat_input(raw_array[1], batch) if has_array else zeros
     sigma = _flat_input(raw_array[2], batch) if has_sigma else zeros
     BNf = _flat_input(BN, batch, (3, 3))
-    out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N, 3, 3)), psi=np.empty(N),
+    out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N if diagnostics else 0, 3, 3)),
+               psi=np.empty(N),
                q=np.empty((N, 4)), sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)),
                violation=np.empty((N, L)), margin=np.empty((N, L)),
                case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
@@ -412,10 +417,10 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
     C = min(N, COMPILED_CHUNK)
     U, V, PAR = np.empty((L, C, 3)), np.empty((L, C, 3)), np.empty((L, C))
     bad = np.zeros(((C + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
-    k = SPACE_CAPACITY
+    k, n_sp = SPACE_CAPACITY, N if diagnostics else 0
     while True:
-        start, stop = np.empty((L - 1, N, k)), np.empty((L - 1, N, k))
-        valid, count = np.empty((L - 1, N, k), bool), np.empty((L - 1, N), np.int64)
+        start, stop = np.empty((L - 1, n_sp, k)), np.empty((L - 1, n_sp, k))
+        valid, count = np.empty((L - 1, n_sp, k), bool), np.empty((L - 1, n_sp), np.int64)
         for s0 in range(0, N, C):
             n = min(C, N - s0)
             for j in range(L):  # a chunk of the requirement vectors, copied while in cache
@@ -423,7 +428,7 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
                     s0:s0 + n]
             kernels.solve_aligned(
                 s0, n, BNf, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
-                8 + 6 * L, tol, *(out[key] for key in (
+                8 + 6 * L, tol, diagnostics, *(out[key] for key in (
                     "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
                     "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
                     "array_flag")),
@@ -438,7 +443,9 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     out["spaces"] = [ArcSet(*(x[j, :, :max(1, int(count[j].max()))] for x in (start, stop, valid)))
-                     for j in range(L - 1)]
+                     for j in range(L - 1)] if diagnostics else None
+    if not diagnostics:
+        out["DN"] = None
     if ip < 0:
         del out["gamma"]
     if not has_array:
@@ -447,19 +454,22 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None)
     return out, batch
 
 
-def reference(BN: object, requirements: list, array: ArrayGeometry | None = None) -> Reference:
+def reference(BN: object, requirements: list, array: ArrayGeometry | None = None, *,
+              diagnostics: bool = True) -> Reference:
     """The analytic reference for every scenario of a batch (paper Sections 3 to 5).
 
     BN (..., 3, 3) current attitude [BN]; requirements: Align, Power, KeepIn, KeepOut in
     priority order, fields broadcasting with BN's batch shape (vectors normalised on the way
-    in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis).
-    The alignment-first order runs the compiled kernels (analytic.kernels); others numpy.
+    in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis);
+    diagnostics: also the solution spaces and DN (False leaves them None: what a guidance loop
+    uses comes faster, with less memory). The alignment-first order runs the compiled kernels
+    (analytic.kernels); others numpy.
     """
-    return _reference(BN, requirements, array, compiled=True)
+    return _reference(BN, requirements, array, compiled=True, diagnostics=diagnostics)
 
 
 def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
-               compiled: bool) -> Reference:
+               compiled: bool, diagnostics: bool = True) -> Reference:
     """`reference`, by the compiled kernels where they apply, or by numpy alone."""
     requirements = list(requirements)
     if not requirements:
@@ -467,7 +477,7 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     ia = _order(requirements)
     if compiled and ia == 0:
         try:
-            out, batch = _solve_compiled(BN, requirements, array)
+            out, batch = _solve_compiled(BN, requirements, array, diagnostics)
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise
@@ -475,7 +485,8 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     BNf, reqs, arrf, batch = _parse(BN, requirements, array)
     N = BNf.shape[0]
     parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
-                    ia, None if arrf is None else tuple(None if x is None else x[sl] for x in arrf))
+                    ia, None if arrf is None else tuple(None if x is None else x[sl] for x in arrf),
+                    diagnostics)
              for sl in (slice(s, s + CHUNK) for s in range(0, N, CHUNK))]
     return _result(requirements, parts, batch)
 
@@ -484,7 +495,7 @@ def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Re
     """The Reference of a batch solved in flat parts (dicts of `_solve` / `_solve_compiled`)."""
 
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
-        if key not in parts[0]:
+        if parts[0].get(key) is None:
             return None
         if len(parts) == 1:
             return parts[0][key].reshape(batch + tail)
@@ -494,9 +505,9 @@ def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Re
     RN = cat("RN", (3, 3))
     q = cat("q", (4,)) if "q" in parts[0] else frames.dcm_to_quat(RN)
     sigma_RN = cat("sigma_RN", (3,)) if "sigma_RN" in parts[0] else frames.quat_to_mrp(q)
-    spaces = tuple((parts[0]["spaces"][j] if len(parts) == 1 else
-                    concatenate([p["spaces"][j] for p in parts])).reshape(batch)
-                   for j in range(n - 1))
+    spaces = None if parts[0]["spaces"] is None else tuple(
+        (parts[0]["spaces"][j] if len(parts) == 1 else
+         concatenate([p["spaces"][j] for p in parts])).reshape(batch) for j in range(n - 1))
     return Reference(
         kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),

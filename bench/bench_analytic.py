@@ -70,6 +70,7 @@ def main(n: int, n_basilisk: int) -> None:
     t_jit_sp = first_call(an.power_space, *np.zeros((3, 10)), np.zeros(10))
     t_base, _ = timed(lambda: BN @ BN)
     t_ref, peak = timed(an.reference, BN, reqs, array)
+    t_lean, peak_lean = timed(lambda: an.reference(BN, reqs, array, diagnostics=False))
     rng = np.random.default_rng(2)
     A, B, C, D, E, F = rng.uniform(-1, 1, (6, n))
     K, Q = rng.uniform(0, 0.5, n), rng.uniform(-1, 1, n)
@@ -85,9 +86,10 @@ def main(n: int, n_basilisk: int) -> None:
     print(f"first call (JIT compile or cache load): reference {t_jit:.2f} s, "
           f"spaces {t_jit_sp:.2f} s (not in the rates)")
     print(f"baseline batched 3x3 matmul : {n / t_base:14,.0f} /s")
-    print(f"analytic.reference          : {n / t_ref:14,.0f} /s  "
-          f"= {n / t_ref / TARGET_REFERENCE:.3f} x target 5e6/s, "
-          f"{t_ref / t_base:.0f} x baseline time; peak {peak:,.0f} MB (target < 2000)")
+    for name, t, mb in (("analytic.reference          ", t_ref, peak),
+                        ("  diagnostics=False         ", t_lean, peak_lean)):
+        print(f"{name}: {n / t:14,.0f} /s  = {n / t / TARGET_REFERENCE:.3f} x target 5e6/s, "
+              f"{t / t_base:.0f} x baseline time; peak {mb:,.0f} MB (target < 2000)")
     print(f"spaces + intersection + Eq38: {n / t_sp:14,.0f} /s  "
           f"= {n / t_sp / TARGET_SPACES:.3f} x target 2e6/s; peak {peak_sp:,.0f} MB")
     if n_basilisk > 0:
@@ -96,7 +98,8 @@ def main(n: int, n_basilisk: int) -> None:
         rate_bsk = basilisk_rate(n_basilisk)
         print(f"Basilisk oneAxisSolarArrayPoint: {rate_bsk:14,.0f} /s ({1e6 / rate_bsk:.2f} us a "
               f"call, {n_basilisk:,} calls); analytic.reference = "
-              f"{n / t_ref / rate_bsk:.1f} x Basilisk (target >= 35)")
+              f"{n / t_ref / rate_bsk:.1f} x Basilisk, {n / t_lean / rate_bsk:.1f} x without "
+              "diagnostics (target >= 35)")
 
 
 def profile(n: int) -> None:

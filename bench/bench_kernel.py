@@ -34,11 +34,13 @@ STAGES = [
     ("input checks (finite, non-zero, in range, orthonormal, perpendicular)",
      "            err, det = dcm_defect(BN, s)\n"),
     ("Eq. (7) frame DN (align_frame)", "            h1 = _v(u_B, 0)\n"),
-    ("sinusoid coefficients m, r, psi0 per level", "            st[0], sp[0] = -PI, PI\n"),
-    ("band half-widths and case per level", "                widths = half_widths"),
+    ("sinusoid coefficients m, r per level", "            st[0], sp[0] = -PI, PI\n"),
+    ("band half-widths, case, phase psi0 (if it matters) per level",
+     "                widths = half_widths"),
     ("refine: band, intersection, least violation per level",
      "                n, conflict[s, j] = refine"),
-    ("solution spaces written out per level", "                st, nst, sp, nsp = "),
+    ("solution spaces written out per level (diagnostics only: none here)",
+     "                st, nst, sp, nsp = "),
     ("tie-break: nearest psi, PRV, RN = PRV DN", "            case[s, 0], conflict[s, 0] = "),
     ("cosines, violations, margins", "            for j in range(L):\n                c = _dot"),
     ("alignment error", "            h1_N = _mtv(RN, s, h1)\n"),
@@ -53,7 +55,7 @@ def staged_kernel() -> object:
     """solve_aligned as `staged(stage, ...)`: the scenario (or level) loop skips everything from
     STAGES[k] on when stage <= k, so staged(k) runs the first k stages."""
     src = Path(kernels.__file__).read_text().replace("cache=True", "cache=False")
-    start = src.index("@njit(parallel=True, cache=False)\ndef solve_aligned")
+    start = src.rindex("\n@njit", 0, src.index("\ndef solve_aligned(")) + 1
     stop = src.index("\n@njit", start + 1)
     body = src[start:stop].replace("def solve_aligned(", "def staged(stage, ", 1)
     for k, (name, anchor) in enumerate(STAGES):
@@ -70,7 +72,8 @@ def staged_kernel() -> object:
 
 
 def kernel_arguments(n: int) -> tuple:
-    """The arguments that analytic.reference passes to solve_aligned for n target-1 scenarios."""
+    """The arguments that analytic.reference passes to solve_aligned for n target-1 scenarios
+    (diagnostics=False, as target 1 is timed)."""
     captured = []
     real = kernels.solve_aligned
 
@@ -82,7 +85,8 @@ def kernel_arguments(n: int) -> tuple:
     chunk, module.COMPILED_CHUNK = module.COMPILED_CHUNK, n  # one call over the whole batch
     kernels.solve_aligned = capture
     try:
-        an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)))
+        an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)),
+                     diagnostics=False)
     finally:
         kernels.solve_aligned, module.COMPILED_CHUNK = real, chunk
     return captured[-1]

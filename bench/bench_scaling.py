@@ -77,24 +77,35 @@ def _rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def child_reference(n: int, repeats: int) -> dict[str, float]:
-    """(run in a child) analytic.reference on n scenarios: best seconds of `repeats`, the first
-    call's seconds and its system CPU seconds (page faults of fresh memory), RSS (MB)
-    before the call and peak RSS of the process, the reference DCM and MRP included; and, as
-    a floor, the best seconds of one numpy elementwise pass over the batch (x * y into an
-    existing array of n float64)."""
+def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, float]:
+    """(run in a child) analytic.reference on n scenarios as target 1 times it: diagnostics off
+    (alignment, power, keep-out choice, RN, quaternion, MRP, psi, cosines, violations, margins,
+    cases, incidence; the solution spaces and DN are not kept). Its best seconds of `repeats`,
+    the first call's seconds and system CPU seconds (page faults of fresh memory), RSS (MB)
+    before the call and the peak RSS of the process after it; as a floor, the best seconds of
+    one numpy elementwise pass over the batch (x * y into an existing array of n float64).
+    With `full`, also the whole Reference (diagnostics on, every field accessed): its best
+    seconds and the peak RSS after it."""
     sc = basilisk_scenarios(DISTINCT)
-    an.reference(*analytic_problem(tiled(sc, 1000)))
+    an.reference(*analytic_problem(tiled(sc, 1000)), diagnostics=False)
     BN, reqs = analytic_problem(tiled(sc, n))
     before = _rss_mb()
     times = os.times()
-    first = best_of(lambda: an.reference(BN, reqs).sigma_RN, 1)
+
+    def lean() -> object:
+        return an.reference(BN, reqs, diagnostics=False).sigma_RN
+
+    first = best_of(lean, 1)
     first_sys = os.times().system - times.system
-    seconds = min(first, best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats - 1))
+    seconds = min(first, best_of(lean, repeats - 1))
+    out = {"n": n, "seconds": seconds, "first_s": first, "first_sys_s": first_sys,
+           "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
+    if full:
+        out["full_s"] = best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats)
+        out["full_peak_rss_mb"] = peak_rss_mb()
     x, y, z = (np.asarray(BN[:, 0, i]) * 1.0 for i in range(3))
-    one_pass = best_of(lambda: np.multiply(x, y, out=z), 5)
-    return {"n": n, "seconds": seconds, "first_s": first, "first_sys_s": first_sys,
-            "rss_before_mb": before, "peak_rss_mb": peak_rss_mb(), "pass_s": one_pass}
+    out["pass_s"] = best_of(lambda: np.multiply(x, y, out=z), 5)
+    return out
 
 
 def spaces_inputs(n: int) -> tuple[np.ndarray, ...]:
@@ -152,9 +163,10 @@ def _available_mb() -> float:
 
 
 def batch_growth(sizes: list[int]) -> dict:
-    """analytic.reference seconds against batch size (one child per size, ascending; best of
-    3 up to 1e5, of 2 above: the first call of a 1e7 batch touches some 9 GB of memory new to
-    the process, which this virtual machine backs slowly, in system time) and the line fit
+    """analytic.reference seconds (as target 1 times it) against batch size (one child per
+    size, ascending; best of 7 up to 1e5, of 4 above: the first calls of a 1e7 batch fault in
+    gigabytes of memory new to the process, which this virtual machine backs slowly, in system
+    time that falls from call to call) and the line fit
     seconds = fixed + per_scenario * n. A size whose peak memory, extrapolated
     linearly from the previous one, exceeds 60 % of the memory available now is skipped (the
     machine is shared) and listed in `skipped`."""
@@ -163,7 +175,7 @@ def batch_growth(sizes: list[int]) -> dict:
         if runs and runs[-1]["peak_rss_mb"] * n / runs[-1]["n"] > 0.6 * _available_mb():
             skipped.append(n)
             continue
-        repeats = 3 if n <= 100_000 else 2
+        repeats = 7 if n <= 100_000 else 4
         runs.append(in_child("bench_scaling", "child_reference", n, repeats))
     fixed, per = linear_fit([r["n"] for r in runs], [r["seconds"] for r in runs])
     return {"runs": runs, "skipped": skipped, "fixed_s": fixed, "per_scenario_s": per}

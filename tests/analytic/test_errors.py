@@ -130,7 +130,7 @@ def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, chunk
     monkeypatch.setattr(importlib.import_module("analytic.reference"), "COMPILED_CHUNK", chunk)
     problem = _batch_with_defect(field, i=3777)  # with chunk 1000: in the fourth kernel call
     with pytest.raises(an.InputError) as fast:  # the kernel's own check, before numpy's
-        _solve_compiled(*problem)
+        _solve_compiled(*problem, diagnostics=True)
     assert fast.value.field == field
     with pytest.raises(an.InputError) as e:  # the public call: numpy's message
         an.reference(*problem)

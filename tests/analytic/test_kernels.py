@@ -142,6 +142,18 @@ def test_kernel_equals_numpy_path_on_random_scenarios(rng):
     assert ties <= 10
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+def test_without_diagnostics_every_other_output_is_the_same(rng, compiled):
+    BN, reqs, array = _random_problem(rng, 20_000)
+    full = _reference(BN, reqs, array, compiled=compiled)
+    lean = _reference(BN, reqs, array, compiled=compiled, diagnostics=False)
+    assert lean.DN is None and lean.spaces is None
+    assert full.DN.shape == (20_000, 3, 3) and len(full.spaces) == 3
+    for key, value in vars(full).items():
+        if key not in ("DN", "spaces", "kinds"):
+            np.testing.assert_array_equal(getattr(lean, key), value, err_msg=key)
+
+
 def test_kernel_equals_numpy_path_on_the_edge_case_library():
     edge_cases = pytest.importorskip("comparisons.edge_cases")
     from comparisons.solvers.analytic import _array, _requirements
