@@ -5,9 +5,10 @@
 The kernel's own source is compiled again with `if stage < k: continue` inserted before stage
 k (at the anchors of STAGES), so stage k's cost is the CPU time of the kernel run up to it
 minus the run up to the stage before: a profile of the real code, not of a rewrite. One thread
-(numba.set_num_threads(1)), CPU seconds (time.process_time, best of 5), outputs allocated once
-(page faults are not in these figures), on the target-1 scenarios of bench_scaling (align,
-power with K = 0, keep-out; no array: the array stage costs 0 here). Each cut is compiled and
+(numba.set_num_threads(1)), CPU seconds (time.process_time, best of 3 interleaved rounds of 2
+calls of every cut), outputs allocated once (page faults are not in these figures), on the
+target-1 scenarios of bench_scaling (align, power with K = 0, keep-out; diagnostics off; no
+array: the array stage costs 0 here). Each cut is compiled and
 optimised on its own, so differences below about 20 ns are noise (negative ones too: cutting
 later stages can change how LLVM lays out earlier ones); the whole kernel is timed as it is.
 Nothing is asserted; an anchor missing from the source stops the benchmark (the kernel
@@ -112,22 +113,25 @@ def stage_costs(n: int) -> dict[str, float]:
         numba.set_num_threads(threads)
 
 
-def _stage_costs(n: int) -> dict[str, float]:
+def _stage_costs(n: int, rounds: int = 3) -> dict[str, float]:
     args = kernel_arguments(n)
     staged = staged_kernel()
-    staged(0, *args)
-    previous = cpu_seconds(lambda: staged(0, *args))
-    out = {"scenario loop and workspaces": previous / n * 1e9}
-    for k, (name, _) in enumerate(STAGES):
-        staged(k + 1, *args)
-        t = cpu_seconds(lambda k=k: staged(k + 1, *args))
-        out[name] = (t - previous) / n * 1e9
-        previous = t
-    out["whole kernel (solve_aligned itself)"] = cpu_seconds(
-        lambda: kernels.solve_aligned(*args)) / n * 1e9
+    runs = [lambda k=k: staged(k, *args) for k in range(len(STAGES) + 1)]
+    runs.append(lambda: kernels.solve_aligned(*args))
     x = np.random.default_rng(0).uniform(-1, 1, n)
-    atan2_loop(x)
-    out["for scale: one atan2 per scenario"] = cpu_seconds(lambda: atan2_loop(x)) / n * 1e9
+    runs.append(lambda: atan2_loop(x))
+    for run in runs:
+        run()  # compiles
+    best = [float("inf")] * len(runs)
+    for _ in range(rounds):  # interleaved: a slow spell of the machine hits every cut alike
+        for i, run in enumerate(runs):
+            best[i] = min(best[i], cpu_seconds(run, 2))
+    ns = [t / n * 1e9 for t in best]
+    out = {"scenario loop and workspaces": ns[0]}
+    for k, (name, _) in enumerate(STAGES):
+        out[name] = ns[k + 1] - ns[k]
+    out["whole kernel (solve_aligned itself)"] = ns[-2]
+    out["for scale: one atan2 per scenario"] = ns[-1]
     return out
 
 
