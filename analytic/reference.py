@@ -465,7 +465,9 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     uses comes faster, with less memory). The alignment-first order runs the compiled kernels
     (analytic.kernels); others numpy.
     """
-    return _reference(BN, requirements, array, compiled=True, diagnostics=diagnostics)
+    if not isinstance(diagnostics, bool | np.bool_):
+        raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")
+    return _reference(BN, requirements, array, compiled=True, diagnostics=bool(diagnostics))
 
 
 def _reference(BN: object, requirements: list, array: ArrayGeometry | None,

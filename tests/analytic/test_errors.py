@@ -45,6 +45,13 @@ def test_bad_attitude(BN):
     assert e.value.field == "BN"
 
 
+@pytest.mark.parametrize("value", ["no", 0, None])
+def test_diagnostics_must_be_a_bool(value):
+    with pytest.raises(an.InputError) as e:
+        an.reference(np.eye(3), [ALIGN, POWER], diagnostics=value)
+    assert e.value.field == "diagnostics"
+
+
 def test_empty_batch():
     with pytest.raises(an.InputError) as e:
         an.reference(np.zeros((0, 3, 3)), [an.Align(np.zeros((0, 3)), [1, 0, 0])])
