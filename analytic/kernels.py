@@ -270,27 +270,48 @@ def _norm(x: tuple) -> float:
 
 
 @njit(cache=True, inline="always")
-def _mv(M: np.ndarray, s: int, x: tuple) -> tuple:
-    """M[s] x, M (N, 3, 3)."""
-    return (M[s, 0, 0] * x[0] + M[s, 0, 1] * x[1] + M[s, 0, 2] * x[2],
-            M[s, 1, 0] * x[0] + M[s, 1, 1] * x[1] + M[s, 1, 2] * x[2],
-            M[s, 2, 0] * x[0] + M[s, 2, 1] * x[1] + M[s, 2, 2] * x[2])
+def _m9(a: np.ndarray, s: int) -> tuple:
+    """a[s] (N, 3, 3) as a row-major 9-tuple (matrices stay in registers in the kernel)."""
+    return (a[s, 0, 0], a[s, 0, 1], a[s, 0, 2], a[s, 1, 0], a[s, 1, 1], a[s, 1, 2],
+            a[s, 2, 0], a[s, 2, 1], a[s, 2, 2])
 
 
 @njit(cache=True, inline="always")
-def _mv3(M: np.ndarray, x: tuple) -> tuple:
-    """M x, M (3, 3)."""
-    return (M[0, 0] * x[0] + M[0, 1] * x[1] + M[0, 2] * x[2],
-            M[1, 0] * x[0] + M[1, 1] * x[1] + M[1, 2] * x[2],
-            M[2, 0] * x[0] + M[2, 1] * x[1] + M[2, 2] * x[2])
+def _store9(M: tuple, out: np.ndarray, s: int) -> None:
+    """out[s] (N, 3, 3) = the row-major 9-tuple M."""
+    for i in range(3):
+        for j in range(3):
+            out[s, i, j] = M[3 * i + j]
 
 
 @njit(cache=True, inline="always")
-def _mtv(M: np.ndarray, s: int, x: tuple) -> tuple:
-    """M[s]^T x, M (N, 3, 3)."""
-    return (M[s, 0, 0] * x[0] + M[s, 1, 0] * x[1] + M[s, 2, 0] * x[2],
-            M[s, 0, 1] * x[0] + M[s, 1, 1] * x[1] + M[s, 2, 1] * x[2],
-            M[s, 0, 2] * x[0] + M[s, 1, 2] * x[1] + M[s, 2, 2] * x[2])
+def _mv(M: tuple, x: tuple) -> tuple:
+    """M x, M a row-major 9-tuple."""
+    return (M[0] * x[0] + M[1] * x[1] + M[2] * x[2],
+            M[3] * x[0] + M[4] * x[1] + M[5] * x[2],
+            M[6] * x[0] + M[7] * x[1] + M[8] * x[2])
+
+
+@njit(cache=True, inline="always")
+def _mtv(M: tuple, x: tuple) -> tuple:
+    """M^T x, M a row-major 9-tuple."""
+    return (M[0] * x[0] + M[3] * x[1] + M[6] * x[2],
+            M[1] * x[0] + M[4] * x[1] + M[7] * x[2],
+            M[2] * x[0] + M[5] * x[1] + M[8] * x[2])
+
+
+@njit(cache=True, inline="always")
+def _mm(A: tuple, B: tuple) -> tuple:
+    """A B, row-major 9-tuples."""
+    return (A[0] * B[0] + A[1] * B[3] + A[2] * B[6],
+            A[0] * B[1] + A[1] * B[4] + A[2] * B[7],
+            A[0] * B[2] + A[1] * B[5] + A[2] * B[8],
+            A[3] * B[0] + A[4] * B[3] + A[5] * B[6],
+            A[3] * B[1] + A[4] * B[4] + A[5] * B[7],
+            A[3] * B[2] + A[4] * B[5] + A[5] * B[8],
+            A[6] * B[0] + A[7] * B[3] + A[8] * B[6],
+            A[6] * B[1] + A[7] * B[4] + A[8] * B[7],
+            A[6] * B[2] + A[7] * B[5] + A[8] * B[8])
 
 
 @njit(cache=True)
@@ -316,32 +337,22 @@ def _perpendicular(u: tuple) -> tuple:
 
 
 @njit(cache=True, inline="always")
-def prv(e: tuple, c: float, s: float, out: np.ndarray) -> None:
-    """PRV(e, phi) (paper Eq. 10) from c = cos(phi), s = sin(phi) into out
+def prv(e: tuple, c: float, s: float) -> tuple:
+    """PRV(e, phi) (paper Eq. 10) from c = cos(phi), s = sin(phi), as a row-major 9-tuple
     (frames.prv_cos_sin_to_dcm)."""
     k = 1.0 - c
     x, y, z = e[0], e[1], e[2]
-    out[0, 0], out[1, 1], out[2, 2] = c + k * x * x, c + k * y * y, c + k * z * z
     kxy, kxz, kyz = k * x * y, k * x * z, k * y * z
-    out[0, 1], out[1, 0] = kxy + s * z, kxy - s * z
-    out[0, 2], out[2, 0] = kxz - s * y, kxz + s * y
-    out[1, 2], out[2, 1] = kyz + s * x, kyz - s * x
+    return (c + k * x * x, kxy + s * z, kxz - s * y,
+            kxy - s * z, c + k * y * y, kyz + s * x,
+            kxz + s * y, kyz - s * x, c + k * z * z)
 
 
 @njit(cache=True, inline="always")
-def _premultiply(P: np.ndarray, A: np.ndarray, out: np.ndarray, s: int) -> None:
-    """out[s] = P A (3 x 3)."""
-    for i in range(3):
-        for j in range(3):
-            out[s, i, j] = P[i, 0] * A[0, j] + P[i, 1] * A[1, j] + P[i, 2] * A[2, j]
-
-
-@njit(cache=True, inline="always")
-def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
-                DN: np.ndarray) -> None:
-    """DN (3 x 3) of paper Eq. (7) for BN[s], by (cos, sin) of the angle from the dot and cross
-    products and an exactly perpendicular axis (alignment.align_frame); P: scratch 3 x 3."""
-    h1_N = _mtv(BN, s, h1)
+def align_frame(BN: tuple, h1: tuple, hR1: tuple) -> tuple:
+    """DN of paper Eq. (7) for BN (row-major 9-tuples), by (cos, sin) of the angle from the dot
+    and cross products and an exactly perpendicular axis (alignment.align_frame)."""
+    h1_N = _mtv(BN, h1)
     n_N = _cross(h1_N, hR1)
     sn, c = _norm(n_N), _dot(h1_N, hR1)
     f = 1.0 / math.sqrt(c * c + sn * sn)
@@ -349,19 +360,14 @@ def align_frame(BN: np.ndarray, s: int, h1: tuple, hR1: tuple, P: np.ndarray,
     eh = _dot(e, h1_N)
     e = _unit_or_perpendicular((e[0] - eh * h1_N[0], e[1] - eh * h1_N[1],
                                 e[2] - eh * h1_N[2]), h1_N)
-    prv(e, c * f, sn * f, P)
-    for i in range(3):
-        for j in range(3):
-            DN[i, j] = BN[s, i, 0] * P[0, j] + BN[s, i, 1] * P[1, j] + BN[s, i, 2] * P[2, j]
+    return _mm(BN, prv(e, c * f, sn * f))
 
 
 @njit(cache=True, inline="always")
-def quaternion(R: np.ndarray, s: int, q: np.ndarray, sigma: np.ndarray) -> None:
-    """q[s]: scalar-first quaternion, q0 >= 0, of the DCM R[s] by Shepperd's method
-    (frames.dcm_to_quat), and sigma[s] = q_vec / (1 + q0) its MRP (frames.quat_to_mrp)."""
-    c00, c01, c02 = R[s, 0, 0], R[s, 0, 1], R[s, 0, 2]
-    c10, c11, c12 = R[s, 1, 0], R[s, 1, 1], R[s, 1, 2]
-    c20, c21, c22 = R[s, 2, 0], R[s, 2, 1], R[s, 2, 2]
+def quaternion(R: tuple, q: np.ndarray, sigma: np.ndarray, s: int) -> None:
+    """q[s]: scalar-first quaternion, q0 >= 0, of the DCM R (row-major 9-tuple) by Shepperd's
+    method (frames.dcm_to_quat), and sigma[s] = q_vec / (1 + q0) its MRP (frames.quat_to_mrp)."""
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = R
     tr = c00 + c11 + c22
     d = (1 + tr, 1 + 2 * c00 - tr, 1 + 2 * c11 - tr, 1 + 2 * c22 - tr)
     u01, u02, u03 = c12 - c21, c20 - c02, c01 - c10
@@ -505,7 +511,6 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
         nst, nsp = np.empty(cap), np.empty(cap)
         w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
         w2, w3 = np.empty(2), np.empty(2)
-        P, D = np.empty((3, 3)), np.empty((3, 3))
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
         for row in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
@@ -539,13 +544,13 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
                 continue
             h1 = _v(u_B, 0)
             hR1 = _v(v_N, 0)
-            align_frame(BN, s, h1, hR1, P, D)
+            D = align_frame(_m9(BN, s), h1, hR1)
             if diagnostics:
-                DN[s] = D
+                _store9(D, DN, s)
             st[0], sp[0] = -PI, PI
             n = 1
             for j in range(1, L):
-                v_D = _mv3(D, _v(v_N, j))
+                v_D = _mv(D, _v(v_N, j))
                 u = _v(u_B, j)
                 mm = _dot(u, h1) * _dot(v_D, h1)
                 p = _dot(u, v_D) - mm
@@ -568,23 +573,23 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
             case[s, 0], conflict[s, 0] = 0, False
             psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
             if psi[s] == 0.0:
-                prv(h1, 1.0, 0.0, P)
+                R = _mm(prv(h1, 1.0, 0.0), D)
             else:
-                prv(h1, math.cos(psi[s]), math.sin(psi[s]), P)
-            _premultiply(P, D, RN, s)
+                R = _mm(prv(h1, math.cos(psi[s]), math.sin(psi[s])), D)
+            _store9(R, RN, s)
             for j in range(L):
-                c = _dot(_v(u_B, j), _mv(RN, s, _v(v_N, j)))
+                c = _dot(_v(u_B, j), _mv(R, _v(v_N, j)))
                 cosine[s, j] = c
                 viol[s, j] = violation(c, lo[j], hi[j])
                 margin[s, j] = min(c - lo[j], hi[j] - c)
-            h1_N = _mtv(RN, s, h1)
+            h1_N = _mtv(R, h1)
             sn, c = _norm(_cross(h1_N, hR1)), _dot(h1_N, hR1)
             # atan2(sn, c) = (sn / c)(1 - (sn / c)^2 / 3 ...): below 1e-8 the quotient is exact
             align_err[s] = sn / c if sn < 1e-8 * c else math.atan2(sn, c)
-            quaternion(RN, s, q, sigma_RN)
+            quaternion(R, q, sigma_RN, s)
             if ip >= 0:
                 a = _v(u_B, ip)
-                s_R = _mv(RN, s, _v(v_N, ip))
+                s_R = _mv(R, _v(v_N, ip))
                 gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
                     alpha[s], eps[s], flag[s] = array_reference(a, _v(b_B, 0), s_R, alpha_c[s],

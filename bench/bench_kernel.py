@@ -44,8 +44,8 @@ STAGES = [
      "                st, nst, sp, nsp = "),
     ("tie-break: nearest psi, PRV, RN = PRV DN", "            case[s, 0], conflict[s, 0] = "),
     ("cosines, violations, margins", "            for j in range(L):\n                c = _dot"),
-    ("alignment error", "            h1_N = _mtv(RN, s, h1)\n"),
-    ("quaternion and MRP", "            quaternion(RN, s, q, sigma_RN)\n"),
+    ("alignment error", "            h1_N = _mtv(R, h1)\n"),
+    ("quaternion and MRP", "            quaternion(R, q, sigma_RN, s)\n"),
     ("incidence gamma and Section 5 array", "            if ip >= 0:\n"),
 ]
 """(stage, the source line it starts at), in the kernel's order; the last stage runs to the end
