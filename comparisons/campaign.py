@@ -167,9 +167,11 @@ MALLOC_TRIM_THRESHOLD_ cost the oracle about 20 % more CPU per scenario)."""
 DASK_CONFIG = {
     "distributed.nanny.pre-spawn-environ": WORKER_ENV,
     "distributed.worker.profile.enabled": False,
+    "distributed.worker.preload": ["comparisons.dask_worker"],
 }
 """Settings of a `local:N` Dask cluster: the worker environment (also for workers the nanny
-restarts) and no statistical profiler (it samples every worker thread every 10 ms)."""
+restarts), no statistical profiler (it samples every worker thread every 10 ms) and the
+worker set-up of `comparisons.dask_worker` (a longer GIL switch interval)."""
 
 DASK_BATCH = 4
 """Chunks per Dask task at most (fewer when that would leave under 8 tasks per worker thread):

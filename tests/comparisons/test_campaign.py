@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from comparisons import campaign, generators
+from comparisons import campaign, dask_worker, generators
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
@@ -67,7 +67,8 @@ def test_map_chunks_on_a_local_dask_cluster():
 
 
 def worker_threads(_: int) -> dict:
-    """What a worker runs with: numba's threads, the thread variables, Dask's profiler."""
+    """What a worker runs with: numba's threads, the thread variables, Dask's profiler, the
+    GIL switch interval."""
     import numba
 
     profile = None
@@ -76,6 +77,7 @@ def worker_threads(_: int) -> dict:
 
         profile = dask.config.get("distributed.worker.profile.enabled")
     return {"numba": numba.get_num_threads(), "profile": profile,
+            "switch": sys.getswitchinterval(),
             "env": {k: os.environ.get(k) for k in (*campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_")}}
 
 
@@ -86,6 +88,7 @@ def test_pool_workers_run_one_numerical_thread():
     before = dict(os.environ)
     got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], workers=2)]
     assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
+    assert all(r["switch"] == pytest.approx(0.005) for r in got)  # default: one thread
     assert dict(os.environ) == before  # the runner's own process is left as it was
 
 
@@ -96,6 +99,7 @@ def test_dask_workers_run_one_numerical_thread_without_profiler():
     got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], dask="local:2")]
     assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
     assert all(r["profile"] is False for r in got)
+    assert all(r["switch"] == pytest.approx(dask_worker.SWITCH_INTERVAL) for r in got)
     assert {k: os.environ.get(k) for k in campaign.WORKER_ENV} == saved
 
 
