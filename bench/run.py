@@ -29,7 +29,7 @@ FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 
         "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 5, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
          "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 2, "census": 40}
-ROUNDS = 3
+ROUNDS = 5
 """Target 1: rounds of (Basilisk, analytic child) measured alternately; the best of each."""
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
