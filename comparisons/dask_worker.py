@@ -9,7 +9,8 @@ SWITCH_INTERVAL = 0.05
 """Seconds (CPython's default is 0.005) a thread may hold the GIL while another waits for it.
 A Dask worker runs its task in one thread while its event loop wakes in another (ticks,
 heartbeats, monitors); a longer interval means fewer forced switches away from the oracle.
-Interleaved campaign rounds: 0.4 to 9 % less task-thread CPU per scenario (docs/performance.md)."""
+Interleaved campaign rounds: 0.8 to 9 % less task-thread CPU per scenario in five of six
+pairs (docs/performance.md)."""
 
 
 def dask_setup(worker: object) -> None:
