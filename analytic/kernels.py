@@ -572,10 +572,7 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
                     sp_count[j - 1, s] = n
             case[s, 0], conflict[s, 0] = 0, False
             psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
-            if psi[s] == 0.0:
-                R = _mm(prv(h1, 1.0, 0.0), D)
-            else:
-                R = _mm(prv(h1, math.cos(psi[s]), math.sin(psi[s])), D)
+            R = D if psi[s] == 0.0 else _mm(prv(h1, math.cos(psi[s]), math.sin(psi[s])), D)
             _store9(R, RN, s)
             for j in range(L):
                 c = _dot(_v(u_B, j), _mv(R, _v(v_N, j)))

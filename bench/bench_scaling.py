@@ -84,8 +84,8 @@ def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, float
     the first call's seconds and system CPU seconds (page faults of fresh memory), RSS (MB)
     before the call and the peak RSS of the process after it; as a floor, the best seconds of
     one numpy elementwise pass over the batch (x * y into an existing array of n float64).
-    With `full`, also the whole Reference (diagnostics on, every field accessed): its best
-    seconds and the peak RSS after it."""
+    With `full`, also the whole Reference (diagnostics on): its best seconds and the peak RSS
+    after it."""
     sc = basilisk_scenarios(DISTINCT)
     an.reference(*analytic_problem(tiled(sc, 1000)), diagnostics=False)
     BN, reqs = analytic_problem(tiled(sc, n))
@@ -199,18 +199,18 @@ STAGES = {
 
 
 def analytic_profile(n: int) -> tuple[dict[str, float], list[tuple[str, float]]]:
-    """Seconds per stage of analytic.reference on n target-1 scenarios, and the functions with
-    the most own time (cProfile).
+    """Seconds per stage of analytic.reference on n target-1 scenarios (diagnostics off, as
+    target 1 is timed), and the functions with the most own time (cProfile).
 
     The functions of analytic/reference.py that are not stages themselves (reference, _solve,
     the chunk loop) are orchestrators: each call they make is counted, by its cumulative time,
     in the stage of the callee (STAGES, by name; "other callees" otherwise), and their own
     time (numpy written inline) in a row of its own. Nothing is counted twice."""
     BN, reqs = analytic_problem(tiled(basilisk_scenarios(DISTINCT), n))
-    an.reference(BN, reqs)
+    an.reference(BN, reqs, diagnostics=False)
     prof = cProfile.Profile()
     start = time.perf_counter()
-    prof.runcall(an.reference, BN, reqs)
+    prof.runcall(an.reference, BN, reqs, diagnostics=False)
     total = time.perf_counter() - start
     stats = pstats.Stats(prof).stats
     stage_of = {name: stage for stage, names in STAGES.items() for name in names}

@@ -45,6 +45,7 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
         ref_rounds.append(in_child("bench_scaling", "child_reference", n, size["repeats"], True))
     bsk = min(bsk_rounds)
     ref = min(ref_rounds, key=lambda r: r["seconds"])
+    full = min(ref_rounds, key=lambda r: r["full_s"])  # its own best round
     out.update(basilisk_rounds_s=bsk_rounds, reference_rounds_s=[r["seconds"] for r in ref_rounds])
     rounds_ref = ", ".join(f"{r['seconds'] / n * 1e6:.3g}" for r in ref_rounds)
     rounds_bsk = ", ".join(f"{b * 1e6:.3g}" for b in bsk_rounds)
@@ -62,8 +63,8 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
         Row("1. analytic reference rate (one call)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
         Row("1. the whole Reference (diagnostics: solution spaces and DN too), per scenario "
-            f"(peak RSS {ref['full_peak_rss_mb']:.0f} MB)", ref["full_s"] / n * 1e6, "us",
-            bsk * 1e6, "us Basilisk/call", bsk * n / ref["full_s"]),
+            f"(peak RSS {full['full_peak_rss_mb']:.0f} MB)", full["full_s"] / n * 1e6, "us",
+            bsk * 1e6, "us Basilisk/call", bsk * n / full["full_s"]),
         Row("1. analytic reference in numpy elementwise passes over the batch",
             ref["seconds"] / ref["pass_s"], "passes", ref["pass_s"] * 1e3, "ms one pass"),
         Row("1. peak RSS of the child process (inputs included)", ref["peak_rss_mb"], "MB",
