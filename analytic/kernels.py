@@ -32,6 +32,9 @@ NEAR_TIE = 1e-15  # choice.NEAR_TIE
 PARALLEL_TOL = 1e-12  # array.PARALLEL_TOL
 BLOCK = 512
 """Scenarios per parallel task (one workspace allocation per block)."""
+MAX_LEVELS = 8
+"""Requirements (the alignment included) that solve_aligned takes: its requirement inputs are
+tuples of this fixed length, so that it is compiled once for every count up to it."""
 
 @njit(cache=True, inline="always")
 def wrap(x: float) -> float:
@@ -485,43 +488,61 @@ def bounds(kind: int, x: float) -> tuple:
     return -2.0, math.cos(x), valid
 
 
-@njit(parallel=True, cache=True)
-def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
-                  cap, tol, diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case,
-                  conflict, align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid,
-                  sp_count, bad):
-    """The alignment-first problem for scenarios s0 .. s0 + n_chunk - 1 of a flat batch (N,) of raw
-    inputs, validated here.
+@njit(cache=True, inline="always")
+def _gather(src: np.ndarray, first: int, out: np.ndarray) -> None:
+    """out[r] = row first + r of src (N, k), or its one row when src is (1, k) (an input that
+    is the same for every scenario)."""
+    step = 1 if src.shape[0] > 1 else 0
+    for r in range(out.shape[0]):
+        for i in range(out.shape[1]):
+            out[r, i] = src[(first + r) * step, i]
 
-    Requirement 0 is the alignment. U, V (L, >= n_chunk, 3) raw vectors (any finite non-zero length)
-    and PAR (L, >= n_chunk) the K or theta of each requirement hold those scenarios only (row r is
-    scenario s0 + r); every other input and output is the whole batch's. kind (L,) codes
-    (ALIGN, ...); ip: index of the first power requirement (-1: none); b, alpha_c, sigma: raw
-    array inputs; tol: (largest |BN BN^T - I| entry, largest |a . b|) accepted. Fills the
-    outputs (see reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first
-    min(count, k) intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that
-    fails its check sets bad[block of the chunk, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B,
-    v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and
-    leaves the scenario unsolved. Without diagnostics, DN and sp_* are not written (they may
+
+@njit(parallel=True, cache=True)
+def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
+                  diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
+                  align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count,
+                  bad):
+    """The alignment-first problem for a flat batch (N,) of raw inputs, validated here.
+
+    Requirement 0 is the alignment; L = len(kind) requirements, at most MAX_LEVELS. U, V, PAR:
+    tuples of MAX_LEVELS arrays, entry j < L the raw vectors u_B, v_N (any finite non-zero
+    length; (N, 3), or (1, 3) when the same for every scenario) and the K or theta ((N, 1) or
+    (1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN, ...); ip:
+    index of the first power requirement (-1: none); b (1, N, 3), alpha_c, sigma (N,): raw array
+    inputs (read only with has_array, has_sigma); tol: (largest |BN BN^T - I| entry,
+    largest |a . b|) accepted. Fills the outputs (see reference.Reference); level j (1..L-1)
+    goes to sp_*[j - 1]: its first min(count, k) intervals (k = sp_start.shape[-1], the rest
+    zero) and its count. An input that fails its check sets bad[block, field] (field 0 BN;
+    1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B,
+    alpha_current, sigma) and leaves the scenario unsolved. Without diagnostics, DN and sp_*
+    are not written, nor gamma without power, nor the array outputs without an array (they may
     then be empty)."""
-    L = U.shape[0]
+    N, L = BN.shape[0], kind.shape[0]
     k_out = sp_start.shape[-1]
-    for blk in prange((n_chunk + BLOCK - 1) // BLOCK):
+    for blk in prange((N + BLOCK - 1) // BLOCK):
         st, sp = np.empty(cap), np.empty(cap)
         nst, nsp = np.empty(cap), np.empty(cap)
         w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
         w2, w3 = np.empty(2), np.empty(2)
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
-        for row in range(blk * BLOCK, min(n_chunk, (blk + 1) * BLOCK)):
-            s = s0 + row
+        first = blk * BLOCK
+        rows = min(N, first + BLOCK) - first
+        Ub, Vb, Pb = np.empty((L, rows, 3)), np.empty((L, rows, 3)), np.empty((L, rows, 1))
+        for j in range(L):  # this block's requirement inputs, gathered into the cache
+            _gather(U[j], first, Ub[j])
+            _gather(V[j], first, Vb[j])
+            _gather(PAR[j], first, Pb[j])
+        for row in range(rows):
+            s = first + row
             err, det = dcm_defect(BN, s)
             good = err <= tol[0] and det >= 0.0
             if not good:
                 bad[blk, 0] = 1
             for j in range(L):
-                ok_u, ok_v = _unit_row(U, j, row, u_B), _unit_row(V, j, row, v_N)
-                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j, row])
+                ok_u, ok_v = _unit_row(Ub, j, row, u_B), _unit_row(Vb, j, row, v_N)
+                lo[j], hi[j], ok_p = bounds(kind[j], Pb[j, row, 0])
                 for f, ok in enumerate((ok_u, ok_v, ok_p)):
                     if not ok:
                         bad[blk, 1 + 3 * j + f] = 1
@@ -589,8 +610,9 @@ def solve_aligned(s0, n_chunk, BN, U, V, PAR, kind, ip, has_array, b, alpha_c, s
                 s_R = _mv(R, _v(v_N, ip))
                 gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
-                    alpha[s], eps[s], flag[s] = array_reference(a, _v(b_B, 0), s_R, alpha_c[s],
-                                                                sigma[s], has_sigma, b_R, s)
+                    alpha[s], eps[s], flag[s] = array_reference(
+                        a, _v(b_B, 0), s_R, alpha_c[s], sigma[s] if has_sigma else 0.0,
+                        has_sigma, b_R, s)
 
 
 @njit(parallel=True, cache=True)

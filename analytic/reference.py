@@ -19,6 +19,7 @@ every psi ties and 0 is taken): the reference is the point of the set nearest ps
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -55,9 +56,6 @@ PERPENDICULAR_TOL = 1e-6
 """Largest |a . b| accepted for the array zero direction b and drive axis a (unit vectors)."""
 CHUNK = 32768
 """Scenarios solved per chunk by numpy (bounds memory, keeps the working set in cache)."""
-COMPILED_CHUNK = 65536
-"""Scenarios per call of the compiled kernel: their requirement vectors are gathered into one
-buffer of this size (reused: no fresh memory, and the copy stays in cache)."""
 KIND_CODES = {"align": kernels.ALIGN, "power": kernels.POWER, "keep_in": kernels.KEEP_IN,
               "keep_out": kernels.KEEP_OUT}
 """Requirement kinds as the compiled kernel's codes."""
@@ -371,6 +369,14 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
     return out.reshape((-1, *tail))
 
 
+def _kernel_rows(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
+    """A requirement input as solve_aligned takes it: (N, *tail) as `_flat_input`, or its one
+    row (1, *tail) when it is the same for the whole batch (a constant is not copied N times)."""
+    if x.size == math.prod(tail):
+        return np.array(x.reshape((1, *tail)), np.float64)
+    return _flat_input(x, batch, tail)
+
+
 def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
                     diagnostics: bool) -> tuple:
     """The alignment-first problem by the compiled kernel: (the same dict as `_solve`, batch).
@@ -397,42 +403,37 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
         shapes += [raw_array[0].shape[:-1]] + [np.shape(x) for x in raw_array[1:]
                                                if x is not None]
     batch, N = _batch(shapes)
-    u, v = ([np.broadcast_to(x, (*batch, 3)).reshape(N, 3) for x in w] for w in (u, v))
-    par = [np.broadcast_to(x, batch).reshape(N) for x in par]
+    pad = kernels.MAX_LEVELS - L
+    U = tuple(_kernel_rows(x, batch, (3,)) for x in u) + (np.zeros((1, 3)),) * pad
+    V = tuple(_kernel_rows(x, batch, (3,)) for x in v) + (np.zeros((1, 3)),) * pad
+    PAR = tuple(_kernel_rows(x[..., None], batch, (1,)) for x in par) + (np.zeros((1, 1)),) * pad
     kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
     has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
-    zeros = np.zeros(N)
-    b = _flat_input(raw_array[0], batch, (3,))[None] if has_array else np.zeros((1, N, 3))
-    alpha_c = _flat_input(raw_array[1], batch) if has_array else zeros
-    sigma = _flat_input(raw_array[2], batch) if has_sigma else zeros
-    BNf = _flat_input(BN, batch, (3, 3))
+    b = _flat_input(raw_array[0], batch, (3,))[None] if has_array else np.zeros((1, 1, 3))
+    alpha_c = _flat_input(raw_array[1], batch) if has_array else np.zeros(1)
+    sigma = _flat_input(raw_array[2], batch) if has_sigma else np.zeros(1)
+    n_gamma, n_array = (N if ip >= 0 else 0), (N if has_array else 0)
     out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N if diagnostics else 0, 3, 3)),
                psi=np.empty(N),
                q=np.empty((N, 4)), sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)),
                violation=np.empty((N, L)), margin=np.empty((N, L)),
                case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
-               alignment_error=np.empty(N), gamma=np.zeros(N), alpha=np.zeros(N),
-               b_R_B=np.zeros((N, 3)), epsilon=np.zeros(N), array_flag=np.zeros(N, np.int8))
+               alignment_error=np.empty(N), gamma=np.empty(n_gamma), alpha=np.empty(n_array),
+               b_R_B=np.empty((n_array, 3)), epsilon=np.empty(n_array),
+               array_flag=np.empty(n_array, np.int8))
     tol = np.array([ORTHONORMAL_TOL, PERPENDICULAR_TOL])
-    C = min(N, COMPILED_CHUNK)
-    U, V, PAR = np.empty((L, C, 3)), np.empty((L, C, 3)), np.empty((L, C))
-    bad = np.zeros(((C + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
+    bad = np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
     k, n_sp = SPACE_CAPACITY, N if diagnostics else 0
     while True:
         start, stop = np.empty((L - 1, n_sp, k)), np.empty((L - 1, n_sp, k))
         valid, count = np.empty((L - 1, n_sp, k), bool), np.empty((L - 1, n_sp), np.int64)
-        for s0 in range(0, N, C):
-            n = min(C, N - s0)
-            for j in range(L):  # a chunk of the requirement vectors, copied while in cache
-                U[j, :n], V[j, :n], PAR[j, :n] = u[j][s0:s0 + n], v[j][s0:s0 + n], par[j][
-                    s0:s0 + n]
-            kernels.solve_aligned(
-                s0, n, BNf, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma,
-                8 + 6 * L, tol, diagnostics, *(out[key] for key in (
-                    "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
-                    "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
-                    "array_flag")),
-                start, stop, valid, count, bad)
+        kernels.solve_aligned(
+            _flat_input(BN, batch, (3, 3)), U, V, PAR, kind, ip, has_array, b, alpha_c, sigma,
+            has_sigma, 8 + 6 * L, tol, diagnostics, *(out[key] for key in (
+                "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
+                "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
+                "array_flag")),
+            start, stop, valid, count, bad)
         rejected = np.flatnonzero(bad.any(axis=0))
         if rejected.size:
             raise InputError(_kernel_field(int(rejected[0]), requirements),
@@ -462,8 +463,8 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     priority order, fields broadcasting with BN's batch shape (vectors normalised on the way
     in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis);
     diagnostics: also the solution spaces and DN (False leaves them None: what a guidance loop
-    uses comes faster, with less memory). The alignment-first order runs the compiled kernels
-    (analytic.kernels); others numpy.
+    uses comes faster, with less memory). The alignment-first order of up to
+    kernels.MAX_LEVELS requirements runs the compiled kernels (analytic.kernels); others numpy.
     """
     if not isinstance(diagnostics, bool | np.bool_):
         raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")
@@ -477,7 +478,7 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     if not requirements:
         raise InputError("requirements", "empty: at least an alignment is needed")
     ia = _order(requirements)
-    if compiled and ia == 0:
+    if compiled and ia == 0 and len(requirements) <= kernels.MAX_LEVELS:
         try:
             out, batch = _solve_compiled(BN, requirements, array, diagnostics)
         except InputError:

@@ -17,7 +17,6 @@ changed: update STAGES).
 
 from __future__ import annotations
 
-import importlib
 import importlib.util
 import sys
 import tempfile
@@ -82,14 +81,12 @@ def kernel_arguments(n: int) -> tuple:
         captured.append(args)
         real(*args)
 
-    module = importlib.import_module("analytic.reference")
-    chunk, module.COMPILED_CHUNK = module.COMPILED_CHUNK, n  # one call over the whole batch
     kernels.solve_aligned = capture
     try:
         an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)),
                      diagnostics=False)
     finally:
-        kernels.solve_aligned, module.COMPILED_CHUNK = real, chunk
+        kernels.solve_aligned = real
     return captured[-1]
 
 
@@ -127,7 +124,7 @@ def _stage_costs(n: int, rounds: int = 3) -> dict[str, float]:
         for i, run in enumerate(runs):
             best[i] = min(best[i], cpu_seconds(run, 2))
     ns = [t / n * 1e9 for t in best]
-    out = {"scenario loop and workspaces": ns[0]}
+    out = {"scenario loop, workspaces, the block's inputs gathered": ns[0]}
     for k, (name, _) in enumerate(STAGES):
         out[name] = ns[k + 1] - ns[k]
     out["whole kernel (solve_aligned itself)"] = ns[-2]

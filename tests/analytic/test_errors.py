@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 import pytest
 
@@ -129,13 +127,12 @@ FIELDS = ["BN", "requirements[0].u_B", "requirements[0].v_N", "requirements[1].u
           "array.sigma"]
 
 
-@pytest.mark.parametrize("chunk", [65536, 1000])
+@pytest.mark.parametrize("i", [0, 3777, 4999])  # first, deep in the eighth block, last
 @pytest.mark.parametrize("field", FIELDS)
-def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, chunk, monkeypatch):
+def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, i):
     from analytic.reference import _solve_compiled
 
-    monkeypatch.setattr(importlib.import_module("analytic.reference"), "COMPILED_CHUNK", chunk)
-    problem = _batch_with_defect(field, i=3777)  # with chunk 1000: in the fourth kernel call
+    problem = _batch_with_defect(field, i=i)
     with pytest.raises(an.InputError) as fast:  # the kernel's own check, before numpy's
         _solve_compiled(*problem, diagnostics=True)
     assert fast.value.field == field
@@ -145,16 +142,19 @@ def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, chunk
     assert "compiled" not in str(e.value)
 
 
-def test_good_batch_passes_the_compiled_check(monkeypatch):
+def test_good_batch_passes_the_compiled_check():
     ref = an.reference(*_batch_with_defect(None))
     assert ref.RN.shape == (5000, 3, 3)
     assert np.all(np.isfinite(ref.RN)) and np.all(ref.alignment_error <= 1e-12)
-    # solved in kernel calls of 999 scenarios (the last one short): the same result
-    monkeypatch.setattr(importlib.import_module("analytic.reference"), "COMPILED_CHUNK", 999)
-    chunked = an.reference(*_batch_with_defect(None))
+    # the inputs that are the same for every scenario given once (the kernel reads their one
+    # row for every scenario): the same result
+    BN, reqs, _ = _batch_with_defect(None)
+    once = [an.Align([0.0, 0.0, 1.0], reqs[0].v_N), an.Power([0.0, 1.0, 0.0], reqs[1].v_N, 0.2),
+            an.KeepOut(reqs[2].u_B, reqs[2].v_N, 0.5)]
+    same = an.reference(BN, once, an.ArrayGeometry([1.0, 0.0, 0.0], 0.0, 0.3))
     for key in ("RN", "psi", "cosine", "case", "conflict", "alignment_error", "alpha"):
-        assert np.array_equal(getattr(chunked, key), getattr(ref, key)), key
-    for A, B in zip(chunked.spaces, ref.spaces, strict=True):
+        assert np.array_equal(getattr(same, key), getattr(ref, key)), key
+    for A, B in zip(same.spaces, ref.spaces, strict=True):
         assert np.array_equal(A.start, B.start) and np.array_equal(A.valid, B.valid)
 
 
@@ -169,4 +169,29 @@ def test_the_kernel_is_compiled_for_one_signature():
                   (np.eye(3, dtype=np.float32), strided[0]), (np.eye(3).T, v[0].astype(int))):
         an.reference(BN, [an.Align(u, [1, 0, 0]), an.Power([0, 1, 0], readonly, 0.1)],
                      an.ArrayGeometry(strided[0], 0))
+    cones = [an.KeepOut(u, [0, 1, 0], 0.1 * k) for k in range(kernels.MAX_LEVELS - 1)]
+    for L in range(1, kernels.MAX_LEVELS + 1):  # any number of requirements up to the fixed one
+        an.reference(np.eye(3), [an.Align([0, 0, 1], v), *cones[:L - 1]], diagnostics=L % 2 == 0)
     assert len(kernels.solve_aligned.signatures) == 1
+
+
+def test_more_requirements_than_the_kernel_takes_go_to_numpy():
+    """A ninth requirement that always holds (a keep-out cone of angle 0) leaves the other
+    eight levels as the kernel solves them."""
+    from analytic import kernels
+
+    rng = np.random.default_rng(5)
+    n = 300
+    BN = an.frames.mrp_to_dcm(rng.uniform(-0.4, 0.4, (n, 3)))
+    h1 = np.array([0.0, 0.0, 1.0])
+    s_N = rng.normal(size=(n, 3))
+    reqs = [an.Align(h1, rng.normal(size=(n, 3))), an.Power([0, 1, 0], s_N, 0.2)]
+    reqs += [an.KeepOut(rng.normal(size=(n, 3)), s_N, 0.3) for _ in range(kernels.MAX_LEVELS - 2)]
+    assert len(reqs) == kernels.MAX_LEVELS
+    eight = an.reference(BN, reqs)
+    nine = an.reference(BN, [*reqs, an.KeepOut(h1, np.cross(s_N, [1.0, 0, 0]), 0.0)])
+    assert nine.violation.shape == (n, kernels.MAX_LEVELS + 1)
+    assert np.all(nine.holds[:, -1])
+    np.testing.assert_allclose(nine.RN, eight.RN, atol=1e-12)
+    assert np.array_equal(nine.case[:, :-1], eight.case)
+    assert np.array_equal(nine.conflict[:, :-1], eight.conflict)

@@ -1,0 +1,37 @@
+"""Set-up run in the local worker processes of a campaign: the process pool's initializer
+(`pool_setup`) and the preload of a `local:N` Dask cluster (`dask_setup`, `dask_teardown`;
+campaign.DASK_CONFIG preloads this module, also into workers that the nanny restarts)."""
+
+from __future__ import annotations
+
+import atexit
+import gc
+import sys
+
+SWITCH_INTERVAL = 0.05
+"""Seconds (CPython's default is 0.005) a thread may hold the GIL while another waits for it.
+A Dask worker runs its task in one thread while its event loop wakes in another (ticks,
+heartbeats, monitors); a longer interval means fewer forced switches away from the oracle.
+Interleaved campaign rounds: 0.8 to 9 % less task-thread CPU per scenario in five of six
+pairs (docs/performance.md)."""
+
+
+def pool_setup() -> None:
+    """The pool's initializer: freeze the garbage collector when the worker exits.
+
+    A worker that has run the oracle holds CasADi, cvxpy and IPOPT objects; collecting them
+    one last time at interpreter exit took 0.7 s per pool (measured: shutdown of 2 workers
+    0.75 s, frozen 0.07 s), which the campaign's wall time pays. Frozen objects are still
+    freed by reference counting; the process is exiting either way."""
+    atexit.register(gc.freeze)
+
+
+def dask_setup(worker: object) -> None:
+    """Dask's preload hook: called once when the worker starts."""
+    sys.setswitchinterval(SWITCH_INTERVAL)
+
+
+def dask_teardown(worker: object) -> None:
+    """Dask's preload hook at worker close: freeze the collector, as `pool_setup` does (closing
+    a cluster of 2 workers that ran the oracle: 0.91 s, frozen 0.09 s)."""
+    gc.freeze()
