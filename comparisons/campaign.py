@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from comparisons import worker
 from comparisons.errors import InputError
 
 MANIFEST = "manifest.json"
@@ -167,15 +168,26 @@ MALLOC_TRIM_THRESHOLD_ cost the oracle about 20 % more CPU per scenario)."""
 DASK_CONFIG = {
     "distributed.nanny.pre-spawn-environ": WORKER_ENV,
     "distributed.worker.profile.enabled": False,
-    "distributed.worker.preload": ["comparisons.dask_worker"],
+    "distributed.worker.preload": ["comparisons.worker"],
 }
 """Settings of a `local:N` Dask cluster: the worker environment (also for workers the nanny
 restarts), no statistical profiler (it samples every worker thread every 10 ms) and the
-worker set-up of `comparisons.dask_worker` (a longer GIL switch interval)."""
+worker set-up of `comparisons.worker` (a longer GIL switch interval, a quick exit)."""
 
 DASK_BATCH = 4
 """Chunks per Dask task at most (fewer when that would leave under 8 tasks per worker thread):
 each Dask task costs some milliseconds of scheduler and worker event-loop CPU."""
+
+
+def dask_batches(tasks: Sequence[Any], slots: int) -> list[list[Any]]:
+    """The tasks in order, grouped for Dask: batches of up to DASK_BATCH chunks, then the last
+    DASK_BATCH * slots chunks one per task, so that the workers run out of work at nearly the
+    same time (a batch of 4 oracle chunks takes about a second; a worker left idle while the
+    other finishes one costs half of that on average)."""
+    k = max(1, min(DASK_BATCH, len(tasks) // (8 * slots)))
+    split = max(0, len(tasks) - k * slots)
+    return ([list(tasks[i : min(i + k, split)]) for i in range(0, split, k)]
+            + [[t] for t in tasks[split:]])
 
 
 @contextmanager
@@ -216,7 +228,8 @@ def map_chunks(
             yield task, fn(task)
     else:
         context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                   initializer=worker.pool_setup)
         try:
             with worker_environment():  # the pool starts its processes in submit
                 futures = {pool.submit(fn, task): task for task in tasks}
@@ -270,8 +283,7 @@ def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
             raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
     try:
         slots = sum(client.nthreads().values()) or 1
-        k = max(1, min(DASK_BATCH, len(tasks) // (8 * slots)))
-        batches = [list(tasks[i : i + k]) for i in range(0, len(tasks), k)]
+        batches = dask_batches(tasks, slots)
         futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)
         owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
         for future, results in dask_completed(futures, with_results=True):

@@ -5,12 +5,15 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
 import sys
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
-from comparisons import campaign, dask_worker, generators
+from comparisons import campaign, generators, worker
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
@@ -99,7 +102,7 @@ def test_dask_workers_run_one_numerical_thread_without_profiler():
     got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], dask="local:2")]
     assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
     assert all(r["profile"] is False for r in got)
-    assert all(r["switch"] == pytest.approx(dask_worker.SWITCH_INTERVAL) for r in got)
+    assert all(r["switch"] == pytest.approx(worker.SWITCH_INTERVAL) for r in got)
     assert {k: os.environ.get(k) for k in campaign.WORKER_ENV} == saved
 
 
@@ -109,6 +112,36 @@ def test_dask_batches_of_chunks_return_every_result_once():
     n = 8 * 2 * campaign.DASK_BATCH + 3  # batches of DASK_BATCH chunks, a shorter last one
     got = list(campaign.map_chunks(cube, list(range(n)), dask="local:2"))
     assert sorted(got) == [(x, x**3) for x in range(n)]
+
+
+@given(st.integers(0, 400), st.integers(1, 8))
+def test_dask_batches_keep_order_and_end_in_single_chunks(n, slots):
+    tasks = list(range(n))
+    batches = campaign.dask_batches(tasks, slots)
+    assert [t for b in batches for t in b] == tasks
+    sizes = [len(b) for b in batches]
+    assert all(1 <= k <= campaign.DASK_BATCH for k in sizes)
+    assert sizes == sorted(sizes, reverse=True)
+    tail = min(n, slots * max(sizes, default=1))  # one whole batch per worker thread
+    assert sizes[len(sizes) - tail:] == [1] * tail
+
+
+def exit_freeze_count(setup: str) -> int:
+    """gc.get_freeze_count() as the interpreter exits, after `setup` (Python source) ran: the
+    atexit handler registered first runs last."""
+    code = ("import atexit, gc\n"
+            "atexit.register(lambda: print(gc.get_freeze_count()))\n"
+            f"from comparisons import worker\n{setup}\n"
+            "held = [[i] for i in range(1000)]\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return int(out.stdout.split()[-1])
+
+
+def test_pool_and_dask_workers_exit_with_the_collector_frozen():
+    assert exit_freeze_count("pass") == 0
+    assert exit_freeze_count("worker.pool_setup()") >= 1000
+    assert exit_freeze_count("worker.dask_teardown(None)") >= 1000
 
 
 def test_rows_hold_every_scenario_and_solver_once(tmp_path):
