@@ -51,8 +51,9 @@ def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarr
     n_N = cross(h1_N, hR1_N)
     sin_phi, cos_phi = norm(n_N), dot(h1_N, hR1_N)
     f = 1.0 / np.sqrt(cos_phi * cos_phi + sin_phi * sin_phi)
-    e_N, _ = safe_unit(n_N, lambda: perpendicular(h1_N))
-    e_N, _ = safe_unit(e_N - dot(e_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
+    # the axis: n_N made exactly perpendicular to h1_N (rounding leaves it slightly off when h1
+    # and hR1 are nearly parallel), then normalised once
+    e_N, _ = safe_unit(n_N - dot(n_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
     return BN @ prv_cos_sin_to_dcm(e_N, cos_phi * f, sin_phi * f)
 
 

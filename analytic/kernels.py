@@ -359,10 +359,9 @@ def align_frame(BN: tuple, h1: tuple, hR1: tuple) -> tuple:
     n_N = _cross(h1_N, hR1)
     sn, c = _norm(n_N), _dot(h1_N, hR1)
     f = 1.0 / math.sqrt(c * c + sn * sn)
-    e = _unit_or_perpendicular(n_N, h1_N)
-    eh = _dot(e, h1_N)
-    e = _unit_or_perpendicular((e[0] - eh * h1_N[0], e[1] - eh * h1_N[1],
-                                e[2] - eh * h1_N[2]), h1_N)
+    nh = _dot(n_N, h1_N)  # the axis: n_N made exactly perpendicular to h1_N, then normalised
+    e = _unit_or_perpendicular((n_N[0] - nh * h1_N[0], n_N[1] - nh * h1_N[1],
+                                n_N[2] - nh * h1_N[2]), h1_N)
     return _mm(BN, prv(e, c * f, sn * f))
 
 
