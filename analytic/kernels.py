@@ -319,14 +319,12 @@ def _mm(A: tuple, B: tuple) -> tuple:
 
 @njit(cache=True)
 def _unit_or_perpendicular(v: tuple, h: tuple) -> tuple:
-    """v / |v| overflow-free, or for v = 0 a unit vector perpendicular to unit h
+    """v / |v| overflow-free (`unit3`), or for v = 0 a unit vector perpendicular to unit h
     (alignment.safe_unit with alignment.perpendicular as the fallback)."""
-    scale = max(abs(v[0]), abs(v[1]), abs(v[2]))
-    if scale == 0.0:
+    x, y, z, nonzero = unit3(v[0], v[1], v[2])
+    if not nonzero:
         return _perpendicular(h)
-    w = (v[0] / scale, v[1] / scale, v[2] / scale)
-    n = math.sqrt(max(_dot(w, w), 1e-300))
-    return w[0] / n, w[1] / n, w[2] / n
+    return x, y, z
 
 
 @njit(cache=True)
