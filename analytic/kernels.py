@@ -48,6 +48,14 @@ def wrap(x: float) -> float:
 
 
 @njit(cache=True, inline="always")
+def small_atan2(y: float, x: float) -> float:
+    """atan2(y, x) for y >= 0, as the quotient y / x where that is below 1e-8: atan2 is
+    (y / x)(1 - (y / x)^2 / 3 ...), so there the quotient is exact to rounding, and a libm call
+    is saved (the alignment error and the incidence at full power are almost always there)."""
+    return y / x if y < 1e-8 * x else math.atan2(y, x)
+
+
+@njit(cache=True, inline="always")
 def _acos_clipped(x: float) -> float:
     """arccos(clip(x, -1, 1)); the clipped ends without a libm call (acos(-1) = pi exactly)."""
     if x <= -1.0:
@@ -599,13 +607,12 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 margin[s, j] = min(c - lo[j], hi[j] - c)
             h1_N = _mtv(R, h1)
             sn, c = _norm(_cross(h1_N, hR1)), _dot(h1_N, hR1)
-            # atan2(sn, c) = (sn / c)(1 - (sn / c)^2 / 3 ...): below 1e-8 the quotient is exact
-            align_err[s] = sn / c if sn < 1e-8 * c else math.atan2(sn, c)
+            align_err[s] = small_atan2(sn, c)
             quaternion(R, q, sigma_RN, s)
             if ip >= 0:
                 a = _v(u_B, ip)
                 s_R = _mv(R, _v(v_N, ip))
-                gamma[s] = math.atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
+                gamma[s] = small_atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
                     alpha[s], eps[s], flag[s] = array_reference(
                         a, _v(b_B, 0), s_R, alpha_c[s], sigma[s] if has_sigma else 0.0,
