@@ -451,9 +451,11 @@ def unit3(x: float, y: float, z: float) -> tuple:
 
 
 @njit(cache=True, inline="always")
-def _unit_row(a: np.ndarray, j: int, s: int, out: np.ndarray) -> bool:
-    """out[j] = the unit vector of the raw vector a[j, s]; False if not finite or zero."""
-    x, y, z = a[j, s, 0], a[j, s, 1], a[j, s, 2]
+def _unit_row(a: np.ndarray, s: int, out: np.ndarray, j: int) -> bool:
+    """out[j] = the unit vector of the raw vector a[s], or of a[0] when a (1, 3) holds one
+    vector for every scenario; False if not finite or zero."""
+    r = s if a.shape[0] > 1 else 0
+    x, y, z = a[r, 0], a[r, 1], a[r, 2]
     if not (finite(x) and finite(y) and finite(z)):
         return False
     out[j, 0], out[j, 1], out[j, 2], nonzero = unit3(x, y, z)
@@ -493,16 +495,6 @@ def bounds(kind: int, x: float) -> tuple:
     return -2.0, math.cos(x), valid
 
 
-@njit(cache=True, inline="always")
-def _gather(src: np.ndarray, first: int, out: np.ndarray) -> None:
-    """out[r] = row first + r of src (N, k), or its one row when src is (1, k) (an input that
-    is the same for every scenario)."""
-    step = 1 if src.shape[0] > 1 else 0
-    for r in range(out.shape[0]):
-        for i in range(out.shape[1]):
-            out[r, i] = src[(first + r) * step, i]
-
-
 @njit(parallel=True, cache=True)
 def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
                   diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
@@ -514,7 +506,7 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
     tuples of MAX_LEVELS arrays, entry j < L the raw vectors u_B, v_N (any finite non-zero
     length; (N, 3), or (1, 3) when the same for every scenario) and the K or theta ((N, 1) or
     (1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN, ...); ip:
-    index of the first power requirement (-1: none); b (1, N, 3), alpha_c, sigma (N,): raw array
+    index of the first power requirement (-1: none); b (N, 3), alpha_c, sigma (N,): raw array
     inputs (read only with has_array, has_sigma); tol: (largest |BN BN^T - I| entry,
     largest |a . b|) accepted. Fills the outputs (see reference.Reference); level j (1..L-1)
     goes to sp_*[j - 1]: its first min(count, k) intervals (k = sp_start.shape[-1], the rest
@@ -532,28 +524,21 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
         w2, w3 = np.empty(2), np.empty(2)
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
-        first = blk * BLOCK
-        rows = min(N, first + BLOCK) - first
-        Ub, Vb, Pb = np.empty((L, rows, 3)), np.empty((L, rows, 3)), np.empty((L, rows, 1))
-        for j in range(L):  # this block's requirement inputs, gathered into the cache
-            _gather(U[j], first, Ub[j])
-            _gather(V[j], first, Vb[j])
-            _gather(PAR[j], first, Pb[j])
-        for row in range(rows):
-            s = first + row
+        for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
             err, det = dcm_defect(BN, s)
             good = err <= tol[0] and det >= 0.0
             if not good:
                 bad[blk, 0] = 1
             for j in range(L):
-                ok_u, ok_v = _unit_row(Ub, j, row, u_B), _unit_row(Vb, j, row, v_N)
-                lo[j], hi[j], ok_p = bounds(kind[j], Pb[j, row, 0])
+                ok_u, ok_v = _unit_row(U[j], s, u_B, j), _unit_row(V[j], s, v_N, j)
+                P = PAR[j]
+                lo[j], hi[j], ok_p = bounds(kind[j], P[s if P.shape[0] > 1 else 0, 0])
                 for f, ok in enumerate((ok_u, ok_v, ok_p)):
                     if not ok:
                         bad[blk, 1 + 3 * j + f] = 1
                 good = good and ok_u and ok_v and ok_p
             if has_array:
-                ok_b = _unit_row(b, 0, s, b_B)
+                ok_b = _unit_row(b, s, b_B, 0)
                 if ok_b and ip >= 0 and good:
                     a = _v(u_B, ip)
                     ab = _dot(a, _v(b_B, 0))

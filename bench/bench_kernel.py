@@ -124,7 +124,7 @@ def _stage_costs(n: int, rounds: int = 3) -> dict[str, float]:
         for i, run in enumerate(runs):
             best[i] = min(best[i], cpu_seconds(run, 2))
     ns = [t / n * 1e9 for t in best]
-    out = {"scenario loop, workspaces, the block's inputs gathered": ns[0]}
+    out = {"scenario loop and workspaces": ns[0]}
     for k, (name, _) in enumerate(STAGES):
         out[name] = ns[k + 1] - ns[k]
     out["whole kernel (solve_aligned itself)"] = ns[-2]
