@@ -455,8 +455,13 @@ def test_exact_rate_matches_finite_differences_on_random_timelines(seed):
     def vec():
         return tuple(rng.normal(size=3))
 
+    # K = 0 (two points) or K >= 1e-3: the stencil (+-2 h, h = 1e-4 s) must move the attitude
+    # far less than the power level's arcs are wide. With K = 7e-5 (seed 164) the arcs were
+    # 1.4e-4 rad wide, and h = 1e-3 s at 0.14 rad/s crossed them: the difference missed the
+    # exact rate by 16 %, while h = 1e-4 s matched it to 4e-12 rad/s.
     reqs = [Requirement("align", vec(), vec()),
-            Requirement("power", vec(), vec(), K=float(rng.choice([0.0, rng.uniform(0, 0.5)])))]
+            Requirement("power", vec(), vec(),
+                        K=float(rng.choice([0.0, rng.uniform(1e-3, 0.5)])))]
     if rng.random() < 0.6:
         axis = reqs[1].inertial_N if rng.random() < 0.5 else vec()
         reqs.append(Requirement(str(rng.choice(["keep_out", "keep_in"])), vec(), axis,
@@ -477,7 +482,7 @@ def test_exact_rate_matches_finite_differences_on_random_timelines(seed):
     steps = np.array([k for k in range(1, 40) if ref.rate_exact[k] and k not in near])
     if len(steps) == 0:
         return
-    fd = T.fd_omega(tl, ref, 1e-3, 4, steps)
+    fd = T.fd_omega(tl, ref, 1e-4, 4, steps)
     w = np.linalg.norm(ref.omega_RN_N[steps], axis=1)
     assert np.all(np.linalg.norm(fd - ref.omega_RN_N[steps], axis=1) <= 1e-6 * (1 + w))
 
