@@ -219,3 +219,11 @@ def test_solution_space_kernel_equals_refine_from_the_circle(rng):
     assert np.all((d[nonempty] == 0) | ~inside[nonempty])
     assert np.all(inside[nonempty] | (d[nonempty] > 0) | (np.abs(c - lo[:, None]) < 1e-6)[
         nonempty] | (np.abs(c - hi[:, None]) < 1e-6)[nonempty])
+
+
+def test_the_kernel_tolerances_are_those_of_the_numpy_path():
+    """kernels.py cannot import the modules that import it; its copies must not drift."""
+    from analytic import arcs, array, choice, kernels
+
+    assert (kernels.PSI_TOL, kernels.VIOLATION_TIE, kernels.NEAR_TIE, kernels.PARALLEL_TOL) == (
+        arcs.PSI_TOL, choice.VIOLATION_TIE, choice.NEAR_TIE, array.PARALLEL_TOL)
