@@ -128,7 +128,7 @@ def intersect(st: np.ndarray, sp: np.ndarray, n: int, bst: np.ndarray, bsp: np.n
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contains(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> bool:
     """Membership of psi with PSI_TOL slack (ArcSet.contains)."""
     x = wrap(psi)
@@ -164,7 +164,7 @@ def violation(c: float, lo: float, hi: float) -> float:
     return max(0.0, max(lo - c, c - hi))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def points(x: np.ndarray, n: int, ost: np.ndarray, osp: np.ndarray) -> int:
     """Zero-length arcs at x[:n] (wrapped; sorted in place), merged within PSI_TOL
     (ArcSet.points)."""
@@ -185,7 +185,7 @@ def points(x: np.ndarray, n: int, ost: np.ndarray, osp: np.ndarray) -> int:
     return k + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: float,
                     lo: float, hi: float, ost: np.ndarray, osp: np.ndarray, cand: np.ndarray,
                     v: np.ndarray) -> int:
@@ -198,13 +198,16 @@ def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, 
     for i in range(n):
         cand[k] = sp[i]
         k += 1
+    ends = k
     for e in (psi0, psi0 + PI):
         if contains(st, sp, n, e):
             cand[k] = e
             k += 1
     best = np.inf
     for i in range(k):
-        v[i] = violation(m + r * math.cos(cand[i] - psi0), lo, hi)
+        # at the extrema psi0 and psi0 + pi the cosine is 1 and -1 exactly (libm's too)
+        c = math.cos(cand[i] - psi0) if i < ends else (1.0 if cand[i] == psi0 else -1.0)
+        v[i] = violation(m + r * c, lo, hi)
         best = min(best, v[i])
     slack = best + NEAR_TIE
     j = 0
