@@ -454,10 +454,16 @@ def unit3(x: float, y: float, z: float) -> tuple:
 
 
 @njit(cache=True, inline="always")
+def _row(a: np.ndarray, s: int) -> int:
+    """The row of input a that holds scenario s: s, or 0 when a has one row for every scenario."""
+    return s if a.shape[0] > 1 else 0
+
+
+@njit(cache=True, inline="always")
 def _unit_row(a: np.ndarray, s: int, out: np.ndarray, j: int) -> bool:
-    """out[j] = the unit vector of the raw vector a[s], or of a[0] when a (1, 3) holds one
-    vector for every scenario; False if not finite or zero."""
-    r = s if a.shape[0] > 1 else 0
+    """out[j] = the unit vector of the raw vector of scenario s in a (`_row`); False if not
+    finite or zero."""
+    r = _row(a, s)
     x, y, z = a[r, 0], a[r, 1], a[r, 2]
     if not (finite(x) and finite(y) and finite(z)):
         return False
@@ -534,8 +540,7 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 bad[blk, 0] = 1
             for j in range(L):
                 ok_u, ok_v = _unit_row(U[j], s, u_B, j), _unit_row(V[j], s, v_N, j)
-                P = PAR[j]
-                lo[j], hi[j], ok_p = bounds(kind[j], P[s if P.shape[0] > 1 else 0, 0])
+                lo[j], hi[j], ok_p = bounds(kind[j], PAR[j][_row(PAR[j], s), 0])
                 for f, ok in enumerate((ok_u, ok_v, ok_p)):
                     if not ok:
                         bad[blk, 1 + 3 * j + f] = 1

@@ -180,10 +180,10 @@ each Dask task costs some milliseconds of scheduler and worker event-loop CPU.""
 
 
 def dask_batches(tasks: Sequence[Any], slots: int) -> list[list[Any]]:
-    """The tasks in order, grouped for Dask: batches of up to DASK_BATCH chunks, then the last
-    DASK_BATCH * slots chunks one per task, so that the workers run out of work at nearly the
-    same time (a batch of 4 oracle chunks takes about a second; a worker left idle while the
-    other finishes one costs half of that on average)."""
+    """The tasks in order, grouped for Dask: batches of k chunks (DASK_BATCH, fewer for a short
+    campaign), then the last k * slots chunks one per task, so that the workers run out of
+    work at nearly the same time (a batch of 4 oracle chunks takes about a second; a worker
+    left idle while the other finishes one costs half of that on average)."""
     k = max(1, min(DASK_BATCH, len(tasks) // (8 * slots)))
     split = max(0, len(tasks) - k * slots)
     return ([list(tasks[i : min(i + k, split)]) for i in range(0, split, k)]
