@@ -12,9 +12,10 @@ order (align, then any sequence of power, keep-in, keep-out, optional array; pap
 to 5) scenario by scenario, while the numpy path (reference._solve with arcs and choice) stays
 the general one: it serves the power-first order and is the readable statement of the method.
 The kernel follows it step for step (same formulas, tolerances, interval order and tie rules)
-and differs only by rounding: it takes a tiny alignment error as its quotient, and checks the
-inputs itself (reference._solve_compiled). tests/analytic/test_kernels.py checks that the two
-agree on 1e5 random scenarios and the edge-case library, up to rounding-conditioned geometry.
+and differs only by rounding: it takes a tiny alignment error or incidence as its quotient
+(`small_atan2`), and checks the inputs itself (reference._solve_compiled).
+tests/analytic/test_kernels.py checks that the two agree on 1e5 random scenarios and the
+edge-case library, up to rounding-conditioned geometry.
 """
 
 from __future__ import annotations
@@ -263,9 +264,9 @@ def _v(a: np.ndarray, s: int) -> tuple:
 
 
 @njit(cache=True, inline="always")
-def _vj(a: np.ndarray, j: int, s: int) -> tuple:
-    """Vector (j, s) of a (L, N, 3)."""
-    return a[j, s, 0], a[j, s, 1], a[j, s, 2]
+def _matrix_row(a: np.ndarray, s: int, i: int) -> tuple:
+    """Row i of the matrix a[s], a (N, 3, 3)."""
+    return a[s, i, 0], a[s, i, 1], a[s, i, 2]
 
 
 @njit(cache=True)
@@ -483,7 +484,8 @@ def dcm_defect(C: np.ndarray, s: int) -> tuple:
         for j in range(3):
             g = C[s, i, 0] * C[s, j, 0] + C[s, i, 1] * C[s, j, 1] + C[s, i, 2] * C[s, j, 2]
             e = max(e, abs(g - (1.0 if i == j else 0.0)))
-    return e, _dot(_vj(C, s, 0), _cross(_vj(C, s, 1), _vj(C, s, 2)))
+    return e, _dot(_matrix_row(C, s, 0), _cross(_matrix_row(C, s, 1),
+                                                _matrix_row(C, s, 2)))
 
 
 ALIGN, POWER, KEEP_IN, KEEP_OUT = 0, 1, 2, 3
@@ -515,14 +517,15 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
     tuples of MAX_LEVELS arrays, entry j < L the raw vectors u_B, v_N (any finite non-zero
     length; (N, 3), or (1, 3) when the same for every scenario) and the K or theta ((N, 1) or
     (1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN, ...); ip:
-    index of the first power requirement (-1: none); b (N, 3), alpha_c, sigma (N,): raw array
-    inputs (read only with has_array, has_sigma); tol: (largest |BN BN^T - I| entry,
-    largest |a . b|) accepted. Fills the outputs (see reference.Reference); level j (1..L-1)
-    goes to sp_*[j - 1]: its first min(count, k) intervals (k = sp_start.shape[-1], the rest
-    zero) and its count. An input that fails its check sets bad[block, field] (field 0 BN;
-    1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B,
-    alpha_current, sigma) and leaves the scenario unsolved. Without diagnostics, DN and sp_*
-    are not written, nor gamma without power, nor the array outputs without an array (they may
+    index of the first power requirement (-1: none); b ((N, 3) or (1, 3), as U), alpha_c,
+    sigma (N,): raw array inputs (read only with has_array, has_sigma); tol: (largest
+    |BN BN^T - I| entry, largest |a . b|) accepted. Fills the outputs (see
+    reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first min(count, k)
+    intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that fails its
+    check sets bad[block, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of
+    requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and leaves the scenario
+    unsolved. Without diagnostics, DN and sp_* are not written, nor gamma without power, nor
+    the array outputs without an array (they may
     then be empty)."""
     N, L = BN.shape[0], kind.shape[0]
     k_out = sp_start.shape[-1]

@@ -370,8 +370,9 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
 
 
 def _kernel_rows(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
-    """A requirement input as solve_aligned takes it: (N, *tail) as `_flat_input`, or its one
-    row (1, *tail) when it is the same for the whole batch (a constant is not copied N times)."""
+    """A vector or parameter input as solve_aligned takes it: (N, *tail) as `_flat_input`, or
+    its one row (1, *tail) when it is the same for the whole batch (a constant is not copied N
+    times)."""
     if x.size == math.prod(tail):
         return np.array(x.reshape((1, *tail)), np.float64)
     return _flat_input(x, batch, tail)
@@ -409,7 +410,7 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
     PAR = tuple(_kernel_rows(x[..., None], batch, (1,)) for x in par) + (np.zeros((1, 1)),) * pad
     kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
     has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
-    b = _flat_input(raw_array[0], batch, (3,)) if has_array else np.zeros((1, 3))
+    b = _kernel_rows(raw_array[0], batch, (3,)) if has_array else np.zeros((1, 3))
     alpha_c = _flat_input(raw_array[1], batch) if has_array else np.zeros(1)
     sigma = _flat_input(raw_array[2], batch) if has_sigma else np.zeros(1)
     n_gamma, n_array = (N if ip >= 0 else 0), (N if has_array else 0)
