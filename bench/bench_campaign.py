@@ -71,6 +71,22 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
             "oracle_s": sum(r["truth_seconds"] for r in rows), "rows": rows}
 
 
+CONFIGS = {"one": {"workers": 1}, "two": {"workers": 2}, "dask": {"dask": "local:2"}}
+"""The campaigns of target 5: 1 and 2 pool workers, a Dask cluster of 2 local workers."""
+
+
+def best_rounds(n: int, rounds: int = 2) -> dict[str, dict[str, Any]]:
+    """Each of CONFIGS `rounds` times, in alternating order (one, two, dask, then dask, two,
+    one, ...) so that a slow spell of the shared machine does not always fall on the same
+    one; per configuration its fastest run, with the walls of all its runs in "walls_s"."""
+    runs: dict[str, list[dict[str, Any]]] = {k: [] for k in CONFIGS}
+    for i in range(rounds):
+        for name in (list(CONFIGS) if i % 2 == 0 else list(reversed(CONFIGS))):
+            runs[name].append(run(n, **CONFIGS[name]))
+    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
+            for name, rs in runs.items()}
+
+
 def runner_overhead(rows: list[dict[str, Any]], n: int) -> dict[str, float]:
     """Seconds per scenario of the runner's own work on these rows: chunking, serialisation
     (pickling each task and its rows, as the pool and Dask do) and result files (append with
@@ -127,11 +143,11 @@ def share(r: dict[str, float]) -> str:
 def main(argv: list[str]) -> int:
     n = int(argv[1]) if len(argv) > 1 else 2000
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    one = run(n, workers=1)
-    two = run(n, workers=2)
-    dask = run(n, dask="local:2")
+    best = best_rounds(n)
+    one, two, dask = best["one"], best["two"], best["dask"]
     oracle_per = one["oracle_s"] / n
     print(f"{n} scenarios, oracle {oracle_per * 1e3:.1f} ms/scenario")
+    print(f"best of {len(one['walls_s'])} alternating rounds each")
     print(f"  1 worker      {one['wall_s']:6.1f} s         ({share(one)})")
     print(f"  2 workers     {two['wall_s']:6.1f} s {one['wall_s'] / two['wall_s']:.2f}x  "
           f"({share(two)})")

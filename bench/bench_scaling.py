@@ -24,6 +24,7 @@ import numpy as np
 from bench_basilisk import random_problems
 from common import (
     best_of,
+    call_seconds,
     in_child,
     linear_fit,
     package_seconds,
@@ -77,13 +78,14 @@ def _rss_mb() -> float:
         return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, float]:
+def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, object]:
     """(run in a child) analytic.reference on n scenarios as target 1 times it: diagnostics off
     (alignment, power, keep-out choice, RN, quaternion, MRP, psi, cosines, violations, margins,
-    cases, incidence; the solution spaces and DN are not kept). Its best seconds of `repeats`,
-    the first call's seconds and system CPU seconds (page faults of fresh memory), RSS (MB)
-    before the call and the peak RSS of the process after it; as a floor, the best seconds of
-    one numpy elementwise pass over the batch (x * y into an existing array of n float64).
+    cases, incidence; the solution spaces and DN are not kept). Its best seconds of `repeats`
+    calls and the seconds of each ("calls_s"), the first call's seconds and system CPU seconds
+    (page faults of fresh memory), RSS (MB) before the call and the peak RSS of the process
+    after it; as a floor, the best seconds of one numpy elementwise pass over the batch
+    (x * y into an existing array of n float64).
     With `full`, also the whole Reference (diagnostics on): its best seconds and the peak RSS
     after it."""
     sc = basilisk_scenarios(DISTINCT)
@@ -97,9 +99,9 @@ def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, float
 
     first = best_of(lean, 1)
     first_sys = os.times().system - times.system
-    seconds = min(first, best_of(lean, repeats - 1))
-    out = {"n": n, "seconds": seconds, "first_s": first, "first_sys_s": first_sys,
-           "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
+    calls = [first, *call_seconds(lean, repeats - 1)]
+    out = {"n": n, "seconds": min(calls), "calls_s": calls, "first_s": first,
+           "first_sys_s": first_sys, "rss_before_mb": before, "peak_rss_mb": peak_rss_mb()}
     if full:
         out["full_s"] = best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats)
         out["full_peak_rss_mb"] = peak_rss_mb()

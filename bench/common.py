@@ -22,14 +22,19 @@ BENCH = Path(__file__).resolve().parent
 ROOT = BENCH.parent
 
 
-def best_of(run: Callable[[], object], repeats: int) -> float:
-    """Smallest wall time (s) of `repeats` calls of `run` (the least disturbed by other load)."""
-    best = math.inf
+def call_seconds(run: Callable[[], object], repeats: int) -> list[float]:
+    """Wall time (s) of each of `repeats` calls of `run`."""
+    seconds = []
     for _ in range(repeats):
         start = time.perf_counter()
         run()
-        best = min(best, time.perf_counter() - start)
-    return best
+        seconds.append(time.perf_counter() - start)
+    return seconds
+
+
+def best_of(run: Callable[[], object], repeats: int) -> float:
+    """Smallest wall time (s) of `repeats` calls of `run` (the least disturbed by other load)."""
+    return min(call_seconds(run, repeats), default=math.inf)
 
 
 def peak_rss_mb() -> float:

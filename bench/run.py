@@ -26,9 +26,11 @@ from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
 FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
-        "verdicts": 10, "campaign": 2000, "profile_batch": 200_000, "repeats": 5, "census": 80}
+        "verdicts": 10, "campaign": 2000, "campaign_rounds": 2, "profile_batch": 200_000,
+        "repeats": 5, "reference_calls": 8, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
-         "verdicts": 4, "campaign": 160, "profile_batch": 50_000, "repeats": 2, "census": 40}
+         "verdicts": 4, "campaign": 160, "campaign_rounds": 1, "profile_batch": 50_000,
+         "repeats": 2, "reference_calls": 2, "census": 40}
 ROUNDS = 5
 """Target 1: rounds of (Basilisk, analytic child) measured alternately; the best of each."""
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
@@ -42,12 +44,14 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
     bsk_rounds, ref_rounds = [], []
     for _ in range(ROUNDS):  # interleaved: a slow spell of the shared machine hits both alike
         bsk_rounds.append(time_scenarios(bench_scaling.DISTINCT))
-        ref_rounds.append(in_child("bench_scaling", "child_reference", n, size["repeats"], True))
+        ref_rounds.append(in_child("bench_scaling", "child_reference", n,
+                                   size["reference_calls"], True))
     bsk = min(bsk_rounds)
     ref = min(ref_rounds, key=lambda r: r["seconds"])
     full = min(ref_rounds, key=lambda r: r["full_s"])  # its own best round
     out.update(basilisk_rounds_s=bsk_rounds, reference_rounds_s=[r["seconds"] for r in ref_rounds])
     rounds_ref = ", ".join(f"{r['seconds'] / n * 1e6:.3g}" for r in ref_rounds)
+    median = float(np.median([s for r in ref_rounds for s in r["calls_s"]])) / n
     rounds_bsk = ", ".join(f"{b * 1e6:.3g}" for b in bsk_rounds)
     spaces = in_child("bench_scaling", "child_spaces", n, size["repeats"])
     growth = bench_scaling.batch_growth(size["growth"])
@@ -60,7 +64,8 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
         Row(f"1. analytic reference, {n:,} scenarios, per scenario (best of {ROUNDS} rounds "
             f"interleaved with Basilisk's: {rounds_ref} us; {rounds_bsk} us)", per * 1e6, "us",
             bsk * 1e6, "us Basilisk/call", bsk / per, TARGETS["speedup_basilisk"], ">="),
-        Row("1. analytic reference rate (one call)", n / ref["seconds"], "/s",
+        Row(f"1. analytic reference rate (one call; the median of all {ROUNDS} x "
+            f"{size['reference_calls']} calls: {1.0 / median:.3g}/s)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
         Row("1. the whole Reference (diagnostics: solution spaces and DN too), per scenario "
             f"(peak RSS {full['full_peak_rss_mb']:.0f} MB)", full["full_s"] / n * 1e6, "us",
@@ -116,9 +121,8 @@ def oracle_rows(size: dict, out: dict) -> list[Row]:
 def campaign_rows(size: dict, out: dict) -> list[Row]:
     """Targets 5 (campaign throughput, runner overhead) and 6 (xcheck run)."""
     n = size["campaign"]
-    one = bench_campaign.run(n, workers=1)
-    two = bench_campaign.run(n, workers=2)
-    dask = bench_campaign.run(n, dask="local:2")
+    best = bench_campaign.best_rounds(n, size["campaign_rounds"])
+    one, two, dask = best["one"], best["two"], best["dask"]
     oracle_per = one["oracle_s"] / n
     over = bench_campaign.runner_overhead(one["rows"], n)
     runner = sum(over.values())
@@ -127,10 +131,12 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
                          for k, r in (("one", one), ("two", two), ("dask", dask))},
                runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
     def share(r: dict) -> str:
-        """Cores the machine gave the workers (CPU s in chunks / wall s) and CPU per scenario:
-        with other load on the machine, the speedup cannot exceed the ratio of the former."""
+        """Cores the machine gave the workers (CPU s in chunks / wall s), CPU per scenario and
+        the walls of all rounds: with other load on the machine, the speedup cannot exceed the
+        ratio of the first."""
         return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
-                f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario")
+                f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, rounds "
+                + ", ".join(f"{w:.1f}" for w in r["walls_s"]) + " s")
 
     return [
         Row(f"5. campaign {n} scenarios, 2 local workers ({share(two)}; 1 worker: {share(one)})",

@@ -69,17 +69,22 @@ def test_map_chunks_on_a_local_dask_cluster():
     assert got == {x: x**3 for x in range(6)}
 
 
+QUIET_KEYS = ("distributed.admin.tick.interval", "distributed.admin.system-monitor.interval",
+              "distributed.worker.memory.monitor-interval", "distributed.scheduler.work-stealing")
+
+
 def worker_threads(_: int) -> dict:
-    """What a worker runs with: numba's threads, the thread variables, Dask's profiler, the
-    GIL switch interval."""
+    """What a worker runs with: numba's threads, the thread variables, Dask's profiler and
+    monitor intervals, the GIL switch interval."""
     import numba
 
-    profile = None
+    profile, quiet = None, None
     if "distributed" in sys.modules:
         import dask
 
         profile = dask.config.get("distributed.worker.profile.enabled")
-    return {"numba": numba.get_num_threads(), "profile": profile,
+        quiet = {k: dask.config.get(k) for k in QUIET_KEYS}
+    return {"numba": numba.get_num_threads(), "profile": profile, "quiet": quiet,
             "switch": sys.getswitchinterval(),
             "env": {k: os.environ.get(k) for k in (*campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_")}}
 
@@ -102,6 +107,7 @@ def test_dask_workers_run_one_numerical_thread_without_profiler():
     got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], dask="local:2")]
     assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
     assert all(r["profile"] is False for r in got)
+    assert all(r["quiet"] == {k: campaign.DASK_CONFIG[k] for k in QUIET_KEYS} for r in got)
     assert all(r["switch"] == pytest.approx(worker.SWITCH_INTERVAL) for r in got)
     assert {k: os.environ.get(k) for k in campaign.WORKER_ENV} == saved
 
