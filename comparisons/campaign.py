@@ -178,8 +178,8 @@ DASK_CONFIG = {
 restarts), no statistical profiler (it samples every worker thread every 10 ms), the worker
 set-up of `comparisons.worker` (a longer GIL switch interval, a quick exit), and fewer
 wake-ups of every event loop on the two cores the workers need: the loop-health tick (20 ms
-by default), the system and memory monitors (0.5 s, 0.1 s) and work stealing (a 100 ms
-scheduler callback; tasks wait on the scheduler until a worker is free anyway). These cut
+by default), the system and memory monitors (0.5 s, 0.1 s) and work stealing (a scheduler
+callback every second; tasks wait on the scheduler until a worker is free anyway). These cut
 the runner process's CPU from 1.4-1.9 to 0.8-1.0 s per 960 scenarios (docs/performance.md)."""
 
 DASK_BATCH = 4
