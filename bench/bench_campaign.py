@@ -1,5 +1,6 @@
 """Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
-cluster of 2 workers, the runner's own overhead per scenario, and `xcheck run` end to end.
+cluster of 2 workers (each twice, in alternating order, the fastest of each), the runner's
+own overhead per scenario, and `xcheck run` end to end.
 
     .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
 

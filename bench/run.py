@@ -133,7 +133,7 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     def share(r: dict) -> str:
         """Cores the machine gave the workers (CPU s in chunks / wall s), CPU per scenario and
         the walls of all rounds: with other load on the machine, the speedup cannot exceed the
-        ratio of the first."""
+        ratio of the cores delivered."""
         return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
                 f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, rounds "
                 + ", ".join(f"{w:.1f}" for w in r["walls_s"]) + " s")
