@@ -513,21 +513,21 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                   bad):
     """The alignment-first problem for a flat batch (N,) of raw inputs, validated here.
 
-    Requirement 0 is the alignment; L = len(kind) requirements, at most MAX_LEVELS. U, V, PAR:
-    tuples of MAX_LEVELS arrays, entry j < L the raw vectors u_B, v_N (any finite non-zero
-    length; (N, 3), or (1, 3) when the same for every scenario) and the K or theta ((N, 1) or
-    (1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN, ...); ip:
-    index of the first power requirement (-1: none); b ((N, 3) or (1, 3), as U), alpha_c,
-    sigma (N,): raw array inputs (read only with has_array, has_sigma); tol: (largest
+    N = len(RN) scenarios; every input has one row per scenario, or one row when it is the
+    same for every scenario (`_row`): BN (N or 1, 3, 3). Requirement 0 is the alignment; L =
+    len(kind) requirements, at most MAX_LEVELS. U, V, PAR: tuples of MAX_LEVELS arrays, entry
+    j < L the raw vectors u_B, v_N (any finite non-zero length; (N or 1, 3)) and the K or theta
+    ((N or 1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN,
+    ...); ip: index of the first power requirement (-1: none); b (N or 1, 3), alpha_c, sigma
+    (N or 1,): raw array inputs (read only with has_array, has_sigma); tol: (largest
     |BN BN^T - I| entry, largest |a . b|) accepted. Fills the outputs (see
     reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first min(count, k)
     intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that fails its
     check sets bad[block, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of
     requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and leaves the scenario
     unsolved. Without diagnostics, DN and sp_* are not written, nor gamma without power, nor
-    the array outputs without an array (they may
-    then be empty)."""
-    N, L = BN.shape[0], kind.shape[0]
+    the array outputs without an array (they may then be empty)."""
+    N, L = RN.shape[0], kind.shape[0]
     k_out = sp_start.shape[-1]
     for blk in prange((N + BLOCK - 1) // BLOCK):
         st, sp = np.empty(cap), np.empty(cap)
@@ -537,7 +537,7 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
         u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
         b_B = np.empty((1, 3))
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
-            err, det = dcm_defect(BN, s)
+            err, det = dcm_defect(BN, _row(BN, s))
             good = err <= tol[0] and det >= 0.0
             if not good:
                 bad[blk, 0] = 1
@@ -556,8 +556,9 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                     ok_b = abs(ab) <= tol[1]
                     b_B[0, 0], b_B[0, 1], b_B[0, 2], _ = unit3(
                         b_B[0, 0] - ab * a[0], b_B[0, 1] - ab * a[1], b_B[0, 2] - ab * a[2])
-                ok_a = finite(alpha_c[s])
-                ok_s = not has_sigma or (finite(sigma[s]) and 0.0 <= sigma[s] <= 0.5 * PI)
+                alpha_s, sigma_s = alpha_c[_row(alpha_c, s)], sigma[_row(sigma, s)]
+                ok_a = finite(alpha_s)
+                ok_s = not has_sigma or (finite(sigma_s) and 0.0 <= sigma_s <= 0.5 * PI)
                 for f, ok in enumerate((ok_b, ok_a, ok_s)):
                     if not ok:
                         bad[blk, 1 + 3 * L + f] = 1
@@ -566,7 +567,7 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 continue
             h1 = _v(u_B, 0)
             hR1 = _v(v_N, 0)
-            D = align_frame(_m9(BN, s), h1, hR1)
+            D = align_frame(_m9(BN, _row(BN, s)), h1, hR1)
             if diagnostics:
                 _store9(D, DN, s)
             st[0], sp[0] = -PI, PI
@@ -611,8 +612,7 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 gamma[s] = small_atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
                     alpha[s], eps[s], flag[s] = array_reference(
-                        a, _v(b_B, 0), s_R, alpha_c[s], sigma[s] if has_sigma else 0.0,
-                        has_sigma, b_R, s)
+                        a, _v(b_B, 0), s_R, alpha_s, sigma_s, has_sigma, b_R, s)
 
 
 @njit(parallel=True, cache=True)

@@ -370,11 +370,10 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
 
 
 def _kernel_rows(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
-    """A vector or parameter input as solve_aligned takes it: (N, *tail) as `_flat_input`, or
-    its one row (1, *tail) when it is the same for the whole batch (a constant is not copied N
-    times)."""
+    """An input as solve_aligned takes it: (N, *tail) as `_flat_input`, or its one row
+    (1, *tail) when it is the same for the whole batch (a constant is not copied N times)."""
     if x.size == math.prod(tail):
-        return np.array(x.reshape((1, *tail)), np.float64)
+        return np.array(x.reshape((1, *tail)), np.float64, order="C")
     return _flat_input(x, batch, tail)
 
 
@@ -411,8 +410,8 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
     kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
     has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
     b = _kernel_rows(raw_array[0], batch, (3,)) if has_array else np.zeros((1, 3))
-    alpha_c = _flat_input(raw_array[1], batch) if has_array else np.zeros(1)
-    sigma = _flat_input(raw_array[2], batch) if has_sigma else np.zeros(1)
+    alpha_c = _kernel_rows(raw_array[1], batch, ()) if has_array else np.zeros(1)
+    sigma = _kernel_rows(raw_array[2], batch, ()) if has_sigma else np.zeros(1)
     n_gamma, n_array = (N if ip >= 0 else 0), (N if has_array else 0)
     out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N if diagnostics else 0, 3, 3)),
                psi=np.empty(N),
@@ -429,7 +428,7 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
         start, stop = np.empty((L - 1, n_sp, k)), np.empty((L - 1, n_sp, k))
         valid, count = np.empty((L - 1, n_sp, k), bool), np.empty((L - 1, n_sp), np.int64)
         kernels.solve_aligned(
-            _flat_input(BN, batch, (3, 3)), U, V, PAR, kind, ip, has_array, b, alpha_c, sigma,
+            _kernel_rows(BN, batch, (3, 3)), U, V, PAR, kind, ip, has_array, b, alpha_c, sigma,
             has_sigma, 8 + 6 * L, tol, diagnostics, *(out[key] for key in (
                 "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
                 "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",

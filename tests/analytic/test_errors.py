@@ -146,12 +146,13 @@ def test_good_batch_passes_the_compiled_check():
     ref = an.reference(*_batch_with_defect(None))
     assert ref.RN.shape == (5000, 3, 3)
     assert np.all(np.isfinite(ref.RN)) and np.all(ref.alignment_error <= 1e-12)
-    # the inputs that are the same for every scenario given once (the kernel reads their one
-    # row for every scenario): the same result
-    BN, reqs, _ = _batch_with_defect(None)
+    # the inputs that are the same for every scenario (the attitude, the array's, the body
+    # axes, K and theta) given once (the kernel reads their one row for every scenario): the
+    # same result
+    _, reqs, _ = _batch_with_defect(None)
     once = [an.Align([0.0, 0.0, 1.0], reqs[0].v_N), an.Power([0.0, 1.0, 0.0], reqs[1].v_N, 0.2),
             an.KeepOut(reqs[2].u_B, reqs[2].v_N, 0.5)]
-    same = an.reference(BN, once, an.ArrayGeometry([1.0, 0.0, 0.0], 0.0, 0.3))
+    same = an.reference(np.eye(3), once, an.ArrayGeometry([1.0, 0.0, 0.0], 0.0, 0.3))
     for key in ("RN", "psi", "cosine", "case", "conflict", "alignment_error", "alpha"):
         assert np.array_equal(getattr(same, key), getattr(ref, key)), key
     for A, B in zip(same.spaces, ref.spaces, strict=True):
