@@ -32,7 +32,7 @@ from analytic import kernels
 
 STAGES = [
     ("input checks (finite, non-zero, in range, orthonormal, perpendicular)",
-     "            err, det = dcm_defect(BN, s)\n"),
+     "            err, det = dcm_defect(BN, "),
     ("Eq. (7) frame DN (align_frame)", "            h1 = _v(u_B, 0)\n"),
     ("sinusoid coefficients m, r per level", "            st[0], sp[0] = -PI, PI\n"),
     ("band half-widths, case, phase psi0 (if it matters) per level",
@@ -51,20 +51,28 @@ STAGES = [
 of the scenario loop. Before the first: the loop itself and the per-block workspaces."""
 
 
-def staged_kernel() -> object:
-    """solve_aligned as `staged(stage, ...)`: the scenario (or level) loop skips everything from
-    STAGES[k] on when stage <= k, so staged(k) runs the first k stages."""
+def staged_source() -> str:
+    """The kernel module's source followed by solve_aligned as `staged(stage, ...)`: the
+    scenario (or level) loop skips everything from STAGES[k] on when stage <= k, so staged(k)
+    runs the first k stages. Raises RuntimeError naming a stage whose anchor is not in the
+    kernel exactly once (the kernel changed: update STAGES)."""
     src = Path(kernels.__file__).read_text().replace("cache=True", "cache=False")
     start = src.rindex("\n@njit", 0, src.index("\ndef solve_aligned(")) + 1
     stop = src.index("\n@njit", start + 1)
     body = src[start:stop].replace("def solve_aligned(", "def staged(stage, ", 1)
     for k, (name, anchor) in enumerate(STAGES):
         if body.count(anchor) != 1:
-            raise SystemExit(f"anchor of stage {name!r} not found once in solve_aligned")
+            raise RuntimeError(f"anchor of stage {name!r} found {body.count(anchor)} times in "
+                               "solve_aligned, not once: update bench_kernel.STAGES")
         indent = anchor[:len(anchor) - len(anchor.lstrip())]
         body = body.replace(anchor, f"{indent}if stage <= {k}:\n{indent}    continue\n{anchor}")
+    return src[:stop] + "\n" + body + "\n"
+
+
+def staged_kernel() -> object:
+    """`staged(stage, *solve_aligned's arguments)`, compiled from staged_source()."""
     path = Path(tempfile.mkdtemp()) / "staged_kernel.py"
-    path.write_text(src[:stop] + "\n" + body + "\n")
+    path.write_text(staged_source())
     spec = importlib.util.spec_from_file_location("staged_kernel", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -1,0 +1,30 @@
+"""The benchmarks' own instruments still fit the code they measure (bench/ is not run in CI: a
+full run takes minutes; these checks take a second)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import bench_kernel
+
+
+def test_kernel_profile_cuts_the_real_kernel_once_per_stage_in_order() -> None:
+    src = bench_kernel.staged_source()
+    compile(src, "staged_kernel.py", "exec")  # the inserted cuts keep the source valid
+    body = src[src.index("def staged(stage, "):]
+    cuts = [body.index(f"if stage <= {k}:\n") for k in range(len(bench_kernel.STAGES))]
+    assert all(body.count(f"if stage <= {k}:\n") == 1 for k in range(len(cuts)))
+    assert cuts == sorted(cuts), "STAGES are not in the kernel's order"
+    for (_, anchor), at in zip(bench_kernel.STAGES, cuts, strict=True):
+        assert body.index(anchor) > at  # each cut sits just before its stage
+
+
+def test_kernel_profile_names_a_stage_whose_anchor_is_gone(monkeypatch) -> None:
+    monkeypatch.setattr(bench_kernel, "STAGES",
+                        [*bench_kernel.STAGES, ("a stage the kernel lost", "no such line\n")])
+    with pytest.raises(RuntimeError, match="a stage the kernel lost"):
+        bench_kernel.staged_source()
