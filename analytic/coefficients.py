@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from analytic import kernels
 from analytic.vectors import cross, dot, matvec
 
 
@@ -57,5 +58,8 @@ def sinusoid(
 
     m = (A + C)/2, r = sqrt((A - C)^2 + B^2)/2 >= 0, psi0 = atan2(B, C - A) (rad).
     """
-    A, B, C = (np.asarray(x, dtype=np.float64) for x in (A, B, C))
-    return 0.5 * (A + C), 0.5 * np.hypot(A - C, B), np.arctan2(B, C - A)
+    A, B, C = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in (A, B, C)))
+    flat = [np.ascontiguousarray(x).reshape(-1) for x in (A, B, C)]
+    out = np.empty((3, flat[0].size))
+    kernels.sinusoid(*flat, *out)  # compiled, in parallel: numpy took three passes and temporaries
+    return tuple(x.reshape(A.shape) for x in out)

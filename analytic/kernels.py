@@ -2,10 +2,10 @@
 BLOCK scenarios), compiled once per machine (cache=True). Angles in rad; sets are intervals
 (start, stop) of [-pi, pi] as in ArcSet.
 
-One implementation: `solution_space` (Algorithms 2 and 3 via choice.solution_space, hence
-power_space and keepout_space), `intersection` (ArcSet.intersection), `closest_to` (Eq. 38,
-choice.closest_to), `compact` (arcs.from_counts), `dcm_defects` (inputs.dcm) and `unit3`
-(inputs.unit_vectors) are the only implementations of those.
+One implementation: `sinusoid` (coefficients.sinusoid), `solution_space` (Algorithms 2 and 3
+via choice.solution_space, hence power_space and keepout_space), `intersection`
+(ArcSet.intersection), `closest_to` (Eq. 38, choice.closest_to), `compact` (arcs.from_counts),
+`dcm_defects` (inputs.dcm) and `unit3` (inputs.unit_vectors) are the only implementations of those.
 
 Why a second path exists for the whole problem: `solve_aligned` solves the alignment-first
 order (align, then any sequence of power, keep-in, keep-out, optional array; paper Sections 3
@@ -613,6 +613,16 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 if has_array:
                     alpha[s], eps[s], flag[s] = array_reference(
                         a, _v(b_B, 0), s_R, alpha_s, sigma_s, has_sigma, b_R, s)
+
+
+@njit(parallel=True, cache=True)
+def sinusoid(A, B, C, m, r, psi0):
+    """m = (A + C)/2, r = hypot(A - C, B)/2, psi0 = atan2(B, C - A) over a flat batch (N,)
+    into m, r, psi0 (coefficients.sinusoid)."""
+    for s in prange(A.shape[0]):
+        m[s] = 0.5 * (A[s] + C[s])
+        r[s] = 0.5 * math.hypot(A[s] - C[s], B[s])
+        psi0[s] = math.atan2(B[s], C[s] - A[s])
 
 
 @njit(parallel=True, cache=True)

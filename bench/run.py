@@ -33,6 +33,8 @@ QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2
          "repeats": 2, "reference_calls": 2, "census": 40}
 ROUNDS = 5
 """Target 1: rounds of (Basilisk, analytic child) measured alternately; the best of each."""
+BASILISK_REFERENCE_US = 7.0
+"""Issue 5's figure for one Basilisk call on "this machine" (the hosts measured 11.5 to 49 us)."""
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
@@ -67,6 +69,11 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
         Row(f"1. analytic reference rate (one call; the median of all {ROUNDS} x "
             f"{size['reference_calls']} calls: {1.0 / median:.3g}/s)", n / ref["seconds"], "/s",
             1.0 / bsk, "/s Basilisk", None, TARGETS["reference_rate"], ">=", "value"),
+        Row(f"1. the rate on a host where Basilisk takes {BASILISK_REFERENCE_US:g} us a call (the "
+            "issue's figure; this rate scaled by Basilisk's time here: both codes assumed to "
+            "slow alike with the host; for reading only)",
+            n / ref["seconds"] * bsk / (BASILISK_REFERENCE_US * 1e-6), "/s", bsk * 1e6,
+            "us Basilisk/call"),
         Row("1. the whole Reference (diagnostics: solution spaces and DN too), per scenario "
             f"(peak RSS {full['full_peak_rss_mb']:.0f} MB)", full["full_s"] / n * 1e6, "us",
             bsk * 1e6, "us Basilisk/call", bsk * n / full["full_s"]),
@@ -199,17 +206,21 @@ def profiles(size: dict, out: dict) -> str:
 def main(argv: list[str]) -> int:
     quick = "--quick" in argv
     size = QUICK if quick else FULL
+    path = Path(argv[argv.index("--json") + 1]) if "--json" in argv else None
     out: dict = {"quick": quick, "size": size}
+
+    def save() -> None:
+        if path is not None:
+            path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+
     rows = analytic_rows(size, out) + oracle_rows(size, out) + campaign_rows(size, out)
-    text = profiles(size, out)
-    print(table(rows))
-    print()
-    print(text)
-    missed = [r.figure for r in rows if r.met is False]
     out["rows"] = [{**vars(r), "met": r.met} for r in rows]
-    if "--json" in argv:
-        path = Path(argv[argv.index("--json") + 1])
-        path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(table(rows), flush=True)  # before the profiles: a failing profile loses no figure
+    save()
+    print()
+    print(profiles(size, out))
+    save()
+    missed = [r.figure for r in rows if r.met is False]
     print(f"\n{len(missed)} of {sum(r.met is not None for r in rows)} targets missed"
           + ("" if not quick else " (--quick: indicative sizes)"))
     return 1 if missed else 0

@@ -61,6 +61,19 @@ def _power_cases() -> list[Scenario]:
     return [coefficients_scenario(n, A, B, C, K, notes) for n, A, B, C, K, notes in table]
 
 
+def _exact_tangency() -> Scenario:
+    """Delta = 0 to the bit on every machine. power-Delta0 is tangent in exact arithmetic, but
+    its vectors pass through rotations and trigonometric functions whose last bit varies with
+    the CPU and the libraries (on some hosts f misses zero by an ulp: an empty band). Here
+    [BN] = I, h1 = hR1 = x and the drive axis and Sun mirror each other, a = (0.6, 0.8, 0) and
+    s = (0.8, 0, 0.6), so m = (a.x)(s.x) and r = |(a x s).x| are the same rounded product."""
+    align = Requirement("align", (1.0, 0.0, 0.0), (1.0, 0.0, 0.0), name="h1")
+    power = Requirement("power", (0.6, 0.8, 0.0), (0.8, 0.0, 0.6), K=0.0, name="array")
+    return Scenario("power-Delta0-exact", (0.0, 0.0, 0.0), (align, power),
+                    notes="Delta = 0 exactly in floating point (m = r = 0.48): f tangent to "
+                          "zero, one maximum-power attitude (Alg. 1 double root)")
+
+
 def _k_cases(label: str, A: float, B: float, C: float) -> list[Scenario]:
     out = []
     crit = critical_K(A, B, C)
@@ -241,4 +254,5 @@ def library() -> list[Scenario]:
         + _parallel_cases()
         + _array_cases()
         + _order_cases()
+        + [_exact_tangency()]  # last, so that strided selections of the older cases stay put
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import circle_cosines, random_dcms, random_units
 
 from analytic.alignment import align_frame, vector_angle
@@ -74,3 +75,18 @@ def test_sinusoid_is_the_range_of_beta_and_delta(rng):
     # Delta = B^2 - 4AC = 4 (r^2 - m^2)
     A, B, C = quadratic_form(m, p, q)
     np.testing.assert_allclose(B**2 - 4 * A * C, 4 * (r**2 - mm**2), atol=1e-13)
+
+
+@pytest.mark.parametrize("shapes", [((), (), ()), ((5,), (), (5,)), ((4, 1), (1, 3), ()),
+                                    ((2, 3), (2, 3), (2, 3))])
+def test_sinusoid_broadcasts_and_reproduces_the_quadratic_form(rng, shapes):
+    A, B, C = (rng.uniform(-1.0, 1.0, s) if s else float(rng.uniform(-1.0, 1.0))
+               for s in shapes)
+    m, r, psi0 = sinusoid(A, B, C)
+    shape = np.broadcast_shapes(*shapes)
+    assert m.shape == r.shape == psi0.shape == shape
+    assert np.all(r >= 0.0) and np.all(np.abs(psi0) <= np.pi)
+    for psi in np.linspace(-3.0, 3.0, 7):  # t = tan(psi/2) finite
+        t = np.tan(psi / 2.0)
+        np.testing.assert_allclose(m + r * np.cos(psi - psi0),
+                                   (A * t**2 + B * t + C) / (1.0 + t**2), atol=1e-14)
