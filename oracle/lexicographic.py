@@ -24,6 +24,10 @@ rotation of [BN] that aligns, by quaternion composition) and the relaxation is r
 its plane of quaternions. After the last requirement the tie-break level maximises
 trace([RN][BN]^T) = 4 (q . q_BN)^2 - 1, the attitude nearest the current one.
 
+A level that one of its warm starts already meets (with every held row) costs no solve: its
+optimum is zero, and zero is a lower bound of any violation ("warm start met"; half the power
+levels of random campaign scenarios are met by the aligned attitude).
+
 Multistart, one IPOPT run at a time until the bound certifies the best, at most starts + 2
 runs per level: the warm starts (the previous level's optima, or q_BN), the attitude recovered
 from a rank-one relaxation, then the deterministic super-Fibonacci set and q_BN, or, with an
@@ -143,6 +147,20 @@ class _Lexicographic:
         # Among equal optima prefer the one nearest [BN], the tie-break's choice.
         return max((r for r in valid if r.value <= low + 1e-12),
                    key=lambda r: abs(r.q @ self.q_BN))
+
+    def already_met(self, index: int, kind: str, warm: list[np.ndarray], value) -> Level | None:
+        """The level without a solve when a warm start already meets its requirement and every
+        held row (the one nearest [BN] if several do): its optimum is then zero, certified by
+        the trivial bound 0 (a violation is never negative). None if no warm start does."""
+        met = [(float(value(q)), row_excess(q, self.nlp_rows), q) for q in warm]
+        met = [m for m in met if m[0] <= ZERO_TOL and m[1] <= FEAS_TOL]
+        if not met:
+            return None
+        v, residual, q = max(met, key=lambda m: abs(m[2] @ self.q_BN) / np.linalg.norm(m[2]))
+        self.q = q
+        return Level(index, kind, v, status="warm start met", residual=residual, bound=0.0,
+                     gap=v, certified=v <= self.cert_tol, bound_status="trivial",
+                     optima=[(v, q)])
 
     def optimise(self, index: int | None, kind: str, warm: list[np.ndarray], value,
                  current: Row | None, T: np.ndarray | None, offset: float) -> Level:
@@ -278,7 +296,8 @@ def solve(
         if lex.pin is not None:
             level = lex.pinned(k, req.kind, value)
         else:
-            level = lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0)
+            level = (lex.already_met(k, req.kind, warm, value)
+                     or lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0))
         levels.append(level)
         lex.hold(req, level)
         warm = [q for v, q in level.optima if v <= level.value + cert_tol] or [lex.q]

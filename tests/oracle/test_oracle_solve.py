@@ -209,3 +209,22 @@ def test_incompatible_second_alignment_is_minimised():
     check_evidence(sol)
     assert abs(sol.levels[1].value - 1.0) < 1e-10
     assert near(sol.RN, prv(Z, 0.4))
+
+
+def test_a_level_the_aligned_attitude_already_meets_costs_no_solve():
+    # Body z already points where it must at BN = PRV(x, 0.6), so the aligned attitude is BN.
+    # There body y is 55.6 deg from inertial z: a 30 deg keep-out of it is already met.
+    BN = prv(X, 0.6)
+    met = Problem([R.align(Z, BN.T @ Z), R.keep_out(Y, Z, np.radians(30.0))], BN)
+    sol = oracle.solve(met)
+    check_evidence(sol)
+    keep = sol.levels[1]
+    assert keep.status == "warm start met" and keep.solves == 0 and keep.value == 0.0
+    assert keep.certified and keep.bound == 0.0
+    # nothing needs to move: the answer is BN itself (independent truth)
+    assert attitude_distance(sol.q_RN, quaternion_from_dcm(BN)) < 1e-9
+    # body x on its own Sun line (a . s = 1 at BN) breaks |a . s| <= 0.2: that level is solved
+    unmet = Problem([R.align(Z, BN.T @ Z), R.power(X, BN.T @ X, 0.2)], BN)
+    power = oracle.solve(unmet).levels[1]
+    assert power.status != "warm start met" and power.solves >= 1 and power.certified
+    assert power.value <= 1e-9

@@ -178,7 +178,9 @@ def test_ipopt_at_its_time_cap_becomes_an_uncertified_verdict(capped_oracle):
     # IPOPT's CPU clock is coarse: a run that starts at its optimum may finish inside 1 us,
     # so the cap is asserted on some level of every scenario, not on each level.
     assert [r["verdict"]["outcome"] for r in rows] == ["truth_uncertified"] * 3
-    assert all("not certified" in r["verdict"]["reason"] for r in rows)
+    # a scenario whose levels its warm starts already meet needs IPOPT only for the tie-break
+    assert all("not certified" in r["verdict"]["reason"]
+               or "the truth's tie-break failed" in r["verdict"]["reason"] for r in rows)
     assert any("Maximum_CpuTime_Exceeded" in r["verdict"]["reason"] for r in rows)
     truth = OracleSolver().solve_one(scenarios[1])
     assert truth.status == "ok" and truth.certified is False
