@@ -34,7 +34,7 @@ QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2
 ROUNDS = 5
 """Target 1: rounds of (Basilisk, analytic child) measured alternately; the best of each."""
 BASILISK_REFERENCE_US = 7.0
-"""Issue 5's figure for one Basilisk call on "this machine" (the hosts measured 11.5 to 49 us)."""
+"""Issue 5's figure for one Basilisk call on "this machine" (the hosts measured 11.5 to 52 us)."""
 TARGETS = {"speedup_basilisk": 35.0, "reference_rate": 5e6, "peak_mb": 2000.0,
            "spaces_rate": 2e6, "linearity": 1.25, "verdict_bare": 6.0, "workers": 1.8,
            "runner": 0.05, "xcheck_s": 120.0}
