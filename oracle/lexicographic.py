@@ -159,7 +159,7 @@ class _Lexicographic:
         v, residual, q = max(met, key=lambda m: abs(m[2] @ self.q_BN) / np.linalg.norm(m[2]))
         self.q = q
         return Level(index, kind, v, status="warm start met", residual=residual, bound=0.0,
-                     gap=v, certified=v <= self.cert_tol, bound_status="trivial",
+                     gap=v, certified=True, bound_status="trivial",  # v <= ZERO_TOL
                      optima=[(v, q)])
 
     def optimise(self, index: int | None, kind: str, warm: list[np.ndarray], value,

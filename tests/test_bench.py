@@ -3,6 +3,7 @@ full run takes minutes; these checks take a second)."""
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -19,8 +20,11 @@ def test_kernel_profile_cuts_the_real_kernel_once_per_stage_in_order() -> None:
     cuts = [body.index(f"if stage <= {k}:\n") for k in range(len(bench_kernel.STAGES))]
     assert all(body.count(f"if stage <= {k}:\n") == 1 for k in range(len(cuts)))
     assert cuts == sorted(cuts), "STAGES are not in the kernel's order"
-    for (_, anchor), at in zip(bench_kernel.STAGES, cuts, strict=True):
-        assert body.index(anchor) > at  # each cut sits just before its stage
+    # a profile of the real code: without the cuts, staged is solve_aligned line for line
+    kernel = src[src.index("def solve_aligned("):src.index("def staged(stage, ")]
+    uncut = re.sub(r"\n *if stage <= \d+:\n *continue\n", "\n", body)
+    assert uncut.replace("def staged(stage, ", "def solve_aligned(", 1).strip() == \
+        kernel[:kernel.rindex("\n@njit")].strip()
 
 
 def test_kernel_profile_names_a_stage_whose_anchor_is_gone(monkeypatch) -> None:
