@@ -57,28 +57,23 @@ class BoundResult:
 
 
 def _problem(r: int, n_rows: int) -> tuple[cp.Problem, dict]:
+    """The PSD relaxation on an r-dimensional subspace with n_rows held rows. Its data are three
+    Parameters (cvxpy's per-solve cost grows with their number, not their size): "forms"
+    (n_rows + 2, r r), the projected forms T, Mc and M_j as rows over vec(W), and "lo", "hi"
+    (n_rows + 1,), the bounds of the current requirement, then of each held row."""
     key = (r, n_rows)
     if key not in _PROBLEMS:
         W = cp.Variable((r, r), PSD=True)
         s = cp.Variable(nonneg=True)
-        par = {"T": cp.Parameter((r, r), symmetric=True),
-               "Mc": cp.Parameter((r, r), symmetric=True),
-               "lo": cp.Parameter(), "hi": cp.Parameter(),
-               "M": [cp.Parameter((r, r), symmetric=True) for _ in range(n_rows)],
-               "lb": [cp.Parameter() for _ in range(n_rows)],
-               "ub": [cp.Parameter() for _ in range(n_rows)], "W": W}
-        cur = cp.sum(cp.multiply(par["Mc"], W))
-        cons = [cp.trace(W) == 1, cur + s >= par["lo"], cur - s <= par["hi"]]
-        for M, lb, ub in zip(par["M"], par["lb"], par["ub"], strict=True):
-            row = cp.sum(cp.multiply(M, W))
-            cons += [row >= lb, row <= ub]
-        prob = cp.Problem(cp.Minimize(s - cp.sum(cp.multiply(par["T"], W))), cons)
+        par = {"forms": cp.Parameter((n_rows + 2, r * r)), "lo": cp.Parameter(n_rows + 1),
+               "hi": cp.Parameter(n_rows + 1), "W": W}
+        value = par["forms"] @ cp.vec(W, order="C")
+        cons = [cp.trace(W) == 1, value[1] + s >= par["lo"][0], value[1] - s <= par["hi"][0]]
+        if n_rows:
+            cons += [value[2:] >= par["lo"][1:], value[2:] <= par["hi"][1:]]
+        prob = cp.Problem(cp.Minimize(s - value[0]), cons)
         _PROBLEMS[key] = (prob, par)
     return _PROBLEMS[key]
-
-
-def _clip(x: float) -> float:
-    return float(np.clip(x, -BOUND_CLIP, BOUND_CLIP))
 
 
 def _plane_coefficients(P: np.ndarray) -> tuple[float, float, float]:
@@ -126,7 +121,9 @@ def _row_kind(row: Row) -> str:
 
 def _moment_problem(d: int, kinds: tuple[str, ...]) -> tuple[cp.Problem, dict]:
     """The moment relaxation for held rows of the given kinds ("eq", "lo", "hi", "lohi", "");
-    an equality row's localising matrix is zero, one-sided rows get one localising matrix."""
+    an equality row's localising matrix is zero, one-sided rows get one localising matrix.
+    Parameters as in `_problem`, with each form given by its plane coefficients: "coeffs"
+    (n_rows + 2, 3) and "lo", "hi" (n_rows + 1,)."""
     key = (-d, *kinds)
     if key in _PROBLEMS:
         return _PROBLEMS[key]
@@ -138,29 +135,26 @@ def _moment_problem(d: int, kinds: tuple[str, ...]) -> tuple[cp.Problem, dict]:
                 for i, bi in enumerate(b))
         return 0.5 * (H + H.T)
 
-    def coeffs() -> tuple:
-        return cp.Parameter(), cp.Parameter(), cp.Parameter()
-
     n_rows = len(kinds)
-    par = {"T": coeffs(), "Mc": coeffs(), "lo": cp.Parameter(), "hi": cp.Parameter(),
-           "M": [coeffs() for _ in range(n_rows)],
-           "lb": [cp.Parameter() for _ in range(n_rows)],
-           "ub": [cp.Parameter() for _ in range(n_rows)], "y1": moments}
+    par = {"coeffs": cp.Parameter((n_rows + 2, 3)), "lo": cp.Parameter(n_rows + 1),
+           "hi": cp.Parameter(n_rows + 1), "y1": moments}
+    a, lo, hi = par["coeffs"], par["lo"], par["hi"]
     s = cp.Variable(nonneg=True)
 
-    def mean(b: tuple) -> cp.Expression:
-        return b[0] + b[1] * moments[0] + b[2] * moments[d]
+    def mean(i: int) -> cp.Expression:  # E[form i]: i = 0 T, 1 the current requirement, 2.. rows
+        return a[i, 0] + a[i, 1] * moments[0] + a[i, 2] * moments[d]
 
-    cur = mean(par["Mc"])
-    cons = [localising(d + 1, (1.0,)) >> 0, cur + s >= par["lo"], cur - s <= par["hi"]]
-    for kind, (a0, a1, a2), lb, ub in zip(kinds, par["M"], par["lb"], par["ub"], strict=True):
+    cur = mean(1)
+    cons = [localising(d + 1, (1.0,)) >> 0, cur + s >= lo[0], cur - s <= hi[0]]
+    for j, kind in enumerate(kinds, start=1):
+        a0, a1, a2 = a[j + 1, 0], a[j + 1, 1], a[j + 1, 2]
         if kind == "eq":
-            cons.append(localising(d, (a0 - lb, a1, a2)) == 0)
+            cons.append(localising(d, (a0 - lo[j], a1, a2)) == 0)
         if "lo" in kind:
-            cons.append(localising(d, (a0 - lb, a1, a2)) >> 0)
+            cons.append(localising(d, (a0 - lo[j], a1, a2)) >> 0)
         if "hi" in kind:
-            cons.append(localising(d, (ub - a0, -a1, -a2)) >> 0)
-    prob = cp.Problem(cp.Minimize(s - mean(par["T"])), cons)
+            cons.append(localising(d, (hi[j] - a0, -a1, -a2)) >> 0)
+    prob = cp.Problem(cp.Minimize(s - mean(0)), cons)
     _PROBLEMS[key] = (prob, par)
     return prob, par
 
@@ -218,12 +212,8 @@ def relax_level(
         P = V.T @ M @ V
         return 0.5 * (P + P.T)
 
-    zero = np.zeros((4, 4))
-    par["T"].value = proj(T if T is not None else zero)
-    par["Mc"].value = proj(current.M if current is not None else zero)
+    par["forms"].value = np.stack([proj(M).ravel() for M in _forms(rows, current, T)])
     _set_bounds(par, rows, current)
-    for row, M in zip(rows, par["M"], strict=True):
-        M.value = proj(row.M)
     status, solver, value = _solve(prob)
     if value is None:
         return BoundResult(None, status, solver, 0, None)
@@ -234,11 +224,20 @@ def relax_level(
     return BoundResult(value, status, solver, rank, q)
 
 
+def _forms(rows: list[Row], current: Row | None, T: np.ndarray | None) -> list[np.ndarray]:
+    """The 4x4 forms of a level in the Parameters' row order: T, the current requirement's
+    (zero where there is none), then each held row's."""
+    zero = np.zeros((4, 4))
+    return ([T if T is not None else zero, current.M if current is not None else zero]
+            + [row.M for row in rows])
+
+
 def _set_bounds(par: dict, rows: list[Row], current: Row | None) -> None:
-    par["lo"].value = _clip(current.lb) if current is not None else -BOUND_CLIP
-    par["hi"].value = _clip(current.ub) if current is not None else BOUND_CLIP
-    for row, lb, ub in zip(rows, par["lb"], par["ub"], strict=True):
-        lb.value, ub.value = _clip(row.lb), _clip(row.ub)
+    """par["lo"], par["hi"]: the current requirement's bounds (+-BOUND_CLIP without one), then
+    each held row's."""
+    bounds = [(current.lb, current.ub) if current is not None else (-np.inf, np.inf)]
+    lo, hi = np.clip(bounds + [(row.lb, row.ub) for row in rows], -BOUND_CLIP, BOUND_CLIP).T
+    par["lo"].value, par["hi"].value = lo, hi
 
 
 def relax_plane(
@@ -258,14 +257,8 @@ def relax_plane(
     that mix separate arcs, so the bound stays tight when the held set is not connected.
     """
     prob, par = _moment_problem(degree, tuple(_row_kind(r) for r in rows))
-    zero = np.zeros((4, 4))
-    for name, M in (("T", T), ("Mc", None if current is None else current.M)):
-        for p, a in zip(par[name], _plane_coefficients(V.T @ (M if M is not None else zero) @ V),
-                        strict=True):
-            p.value = a
-    for row, coeff in zip(rows, par["M"], strict=True):
-        for p, a in zip(coeff, _plane_coefficients(V.T @ row.M @ V), strict=True):
-            p.value = a
+    par["coeffs"].value = np.array([_plane_coefficients(V.T @ M @ V)
+                                    for M in _forms(rows, current, T)])
     _set_bounds(par, rows, current)
     status, solver, value = _solve(prob)
     if value is None:
