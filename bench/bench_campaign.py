@@ -1,5 +1,5 @@
 """Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
-cluster of 2 workers (each twice, in alternating order, the fastest of each), the runner's
+cluster of 2 workers (each three times, in rotated order, the fastest of each), the runner's
 own overhead per scenario, and `xcheck run` end to end.
 
     .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
@@ -76,14 +76,21 @@ CONFIGS = {"one": {"workers": 1}, "two": {"workers": 2}, "dask": {"dask": "local
 """The campaigns of target 5: 1 and 2 pool workers, a Dask cluster of 2 local workers."""
 
 
-def best_rounds(n: int, rounds: int = 2) -> dict[str, dict[str, Any]]:
-    """Each of CONFIGS `rounds` times, in alternating order (one, two, dask, then dask, two,
-    one, ...) so that a slow spell of the shared machine does not always fall on the same
-    one; per configuration its fastest run, with the walls of all its runs in "walls_s"."""
+def round_order(rounds: int) -> list[str]:
+    """The campaigns of `rounds` rounds in the order they run: CONFIGS rotated by one each
+    round (one, two, dask; two, dask, one; dask, one, two; ...), so that every configuration
+    takes every place in turn and none runs twice in a row; a slow spell of the shared
+    machine (a minute or two) then does not fall on all the rounds of one."""
+    names = list(CONFIGS)
+    return [names[(i + j) % len(names)] for i in range(rounds) for j in range(len(names))]
+
+
+def best_rounds(n: int, rounds: int = 3) -> dict[str, dict[str, Any]]:
+    """Each of CONFIGS `rounds` times in `round_order`; per configuration its fastest run,
+    with the walls of all its runs in "walls_s"."""
     runs: dict[str, list[dict[str, Any]]] = {k: [] for k in CONFIGS}
-    for i in range(rounds):
-        for name in (list(CONFIGS) if i % 2 == 0 else list(reversed(CONFIGS))):
-            runs[name].append(run(n, **CONFIGS[name]))
+    for name in round_order(rounds):
+        runs[name].append(run(n, **CONFIGS[name]))
     return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
             for name, rs in runs.items()}
 
@@ -148,7 +155,7 @@ def main(argv: list[str]) -> int:
     one, two, dask = best["one"], best["two"], best["dask"]
     oracle_per = one["oracle_s"] / n
     print(f"{n} scenarios, oracle {oracle_per * 1e3:.1f} ms/scenario")
-    print(f"best of {len(one['walls_s'])} alternating rounds each")
+    print(f"best of {len(one['walls_s'])} rotated rounds each")
     print(f"  1 worker      {one['wall_s']:6.1f} s         ({share(one)})")
     print(f"  2 workers     {two['wall_s']:6.1f} s {one['wall_s'] / two['wall_s']:.2f}x  "
           f"({share(two)})")

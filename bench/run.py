@@ -26,7 +26,7 @@ from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
 FULL = {"batch": 1_000_000, "growth": [10**k for k in range(3, 8)], "growth_m": 6,
-        "verdicts": 10, "campaign": 2000, "campaign_rounds": 2, "profile_batch": 200_000,
+        "verdicts": 10, "campaign": 2000, "campaign_rounds": 3, "profile_batch": 200_000,
         "repeats": 5, "reference_calls": 8, "census": 80}
 QUICK = {"batch": 200_000, "growth": [10**k for k in range(3, 7)], "growth_m": 2,
          "verdicts": 4, "campaign": 160, "campaign_rounds": 1, "profile_batch": 50_000,

@@ -3,6 +3,7 @@ full run takes minutes; these checks take a second)."""
 
 from __future__ import annotations
 
+import itertools
 import re
 import sys
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import bench_campaign
 import bench_kernel
 
 
@@ -32,3 +34,14 @@ def test_kernel_profile_names_a_stage_whose_anchor_is_gone(monkeypatch) -> None:
                         [*bench_kernel.STAGES, ("a stage the kernel lost", "no such line\n")])
     with pytest.raises(RuntimeError, match="a stage the kernel lost"):
         bench_kernel.staged_source()
+
+
+def test_campaign_rounds_put_every_configuration_in_every_place_never_twice_in_a_row() -> None:
+    names = list(bench_campaign.CONFIGS)
+    order = bench_campaign.round_order(len(names))
+    assert sorted(order) == sorted(names * len(names))
+    rounds = [order[i:i + len(names)] for i in range(0, len(order), len(names))]
+    assert all(sorted(r) == sorted(names) for r in rounds)  # each round runs each once
+    for place in range(len(names)):
+        assert {r[place] for r in rounds} == set(names)
+    assert all(a != b for a, b in itertools.pairwise(order))
