@@ -32,11 +32,13 @@ from comparisons.campaign import CampaignSpec, Source
 
 def timed_chunk(task: campaign.ChunkTask) -> list[dict[str, Any]]:
     """evaluate_chunk, each row carrying the chunk's wall and CPU seconds in the worker (CPU
-    well below wall means the worker waited for a core: other load on the machine)."""
+    well below wall means the worker waited for a core: other load on the machine) and its
+    start on time.perf_counter's clock (CLOCK_MONOTONIC, one clock for all processes)."""
     start, cpu = time.perf_counter(), time.process_time()
     rows = campaign.evaluate_chunk(task)
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
-    return [{**r, "chunk_seconds": seconds, "chunk_cpu_seconds": cpu} for r in rows]
+    return [{**r, "chunk_seconds": seconds, "chunk_cpu_seconds": cpu, "chunk_started": start}
+            for r in rows]
 
 
 def spec(n: int, name: str = "bench") -> CampaignSpec:
@@ -54,8 +56,9 @@ def process_cpu() -> float:
 def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, float]:
     """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
     seconds (wall and CPU, in the workers), CPU seconds of everything (this process, its
-    scheduler, the workers with their start-up) and summed oracle seconds (per scenario, as
-    the oracle adapter measured them)."""
+    scheduler, the workers with their start-up), summed oracle seconds (per scenario, as
+    the oracle adapter measured them) and the seconds until the first chunk started (the
+    pool's or the cluster's start)."""
     sp = spec(n)
     scenarios = campaign.build_scenarios(sp)
     campaign.evaluate_chunk(campaign.make_tasks(sp, scenarios)[0])  # numba cache current
@@ -69,7 +72,8 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
     work = sum({r["chunk"]: r["chunk_seconds"] for r in rows}.values())
     cpu = sum({r["chunk"]: r["chunk_cpu_seconds"] for r in rows}.values())
     return {"n": n, "wall_s": wall, "work_s": work, "work_cpu_s": cpu, "total_cpu_s": total_cpu,
-            "oracle_s": sum(r["truth_seconds"] for r in rows), "rows": rows}
+            "oracle_s": sum(r["truth_seconds"] for r in rows),
+            "first_chunk_s": min(r["chunk_started"] for r in rows) - start, "rows": rows}
 
 
 CONFIGS = {"one": {"workers": 1}, "two": {"workers": 2}, "dask": {"dask": "local:2"}}
@@ -140,12 +144,14 @@ def xcheck_run_seconds() -> tuple[float, int]:
     return seconds, done.returncode
 
 
-def share(r: dict[str, float]) -> str:
-    """Cores the machine gave the workers (chunk CPU s / wall s; a speedup cannot exceed its
-    ratio between two runs), chunk CPU per scenario and all CPU per scenario."""
+def share(r: dict[str, Any]) -> str:
+    """Cores the machine gave the workers (CPU s in chunks / wall s: with other load on the
+    machine, a speedup cannot exceed the ratio of the cores delivered), CPU per scenario, the
+    first chunk's start and the walls of all rounds."""
     return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
-            f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario in chunks, "
-            f"{r['total_cpu_s'] / r['n'] * 1e3:.1f} in all")
+            f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, first chunk after "
+            f"{r['first_chunk_s']:.2f} s, rounds " + ", ".join(f"{w:.1f}" for w in r["walls_s"])
+            + " s")
 
 
 def main(argv: list[str]) -> int:

@@ -14,6 +14,7 @@ campaign (target 5) and the oracle's own time per scenario (runner overhead).
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -137,14 +138,7 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     out.update(campaign={k: {x: y for x, y in r.items() if x != "rows"}
                          for k, r in (("one", one), ("two", two), ("dask", dask))},
                runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
-    def share(r: dict) -> str:
-        """Cores the machine gave the workers (CPU s in chunks / wall s), CPU per scenario and
-        the walls of all rounds: with other load on the machine, the speedup cannot exceed the
-        ratio of the cores delivered."""
-        return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
-                f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, rounds "
-                + ", ".join(f"{w:.1f}" for w in r["walls_s"]) + " s")
-
+    share = bench_campaign.share
     return [
         Row(f"5. campaign {n} scenarios, 2 local workers ({share(two)}; 1 worker: {share(one)})",
             two["wall_s"], "s", one["wall_s"], "s 1 worker", one["wall_s"] / two["wall_s"],
@@ -204,9 +198,12 @@ def profiles(size: dict, out: dict) -> str:
 
 
 def main(argv: list[str]) -> int:
-    quick = "--quick" in argv
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="smaller sizes, figures indicative")
+    parser.add_argument("--json", type=Path, metavar="PATH", help="write every measurement here")
+    args = parser.parse_args(argv[1:])
+    quick, path = args.quick, args.json
     size = QUICK if quick else FULL
-    path = Path(argv[argv.index("--json") + 1]) if "--json" in argv else None
     out: dict = {"quick": quick, "size": size}
 
     def save() -> None:
