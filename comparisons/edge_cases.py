@@ -65,9 +65,9 @@ def _exact_tangency() -> Scenario:
     """Delta = 0 to the bit on every machine. power-Delta0 is tangent in exact arithmetic, but
     its vectors pass through rotations and trigonometric functions whose last bit varies with
     the CPU and the libraries (on some hosts rounding puts f's minimum above zero: an empty
-    band). Here
-    [BN] = I, h1 = hR1 = x and the drive axis and Sun mirror each other, a = (0.6, 0.8, 0) and
-    s = (0.8, 0, 0.6), so m = (a.x)(s.x) and r = |(a x s).x| are the same rounded product."""
+    band). Here [BN] = I, h1 = hR1 = x and the drive axis and Sun mirror each other,
+    a = (0.6, 0.8, 0) and s = (0.8, 0, 0.6), so m = (a.x)(s.x) and r = |(a x s).x| are the
+    same rounded product."""
     align = Requirement("align", (1.0, 0.0, 0.0), (1.0, 0.0, 0.0), name="h1")
     power = Requirement("power", (0.6, 0.8, 0.0), (0.8, 0.0, 0.6), K=0.0, name="array")
     return Scenario("power-Delta0-exact", (0.0, 0.0, 0.0), (align, power),

@@ -156,7 +156,7 @@ class _Lexicographic:
         met = [m for m in met if m[0] <= ZERO_TOL and m[1] <= FEAS_TOL]
         if not met:
             return None
-        v, residual, q = max(met, key=lambda m: abs(m[2] @ self.q_BN) / np.linalg.norm(m[2]))
+        v, residual, q = max(met, key=lambda m: abs(m[2] @ self.q_BN))  # unit quaternions
         self.q = q
         return Level(index, kind, v, status="warm start met", residual=residual, bound=0.0,
                      gap=v, certified=True, bound_status="trivial",  # v <= ZERO_TOL
