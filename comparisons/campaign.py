@@ -599,32 +599,26 @@ def solve_parallel(
     return [s for i in sorted(done) for s in done[i]]
 
 
-def row_metrics(scenario: Any, candidate: Any, truth: Any) -> dict[str, float]:
+def row_metrics(candidate: Any, truth: Any, m_c: dict[str, Any] | None,
+                m_t: dict[str, Any] | None) -> dict[str, float]:
     """The candidate's alignment error, incidence, keep margin, slew and array error (rad),
-    and its incidence excess over the truth's."""
+    and its incidence excess over the truth's and distance to it, from the solution_metrics
+    of both (m_c, m_t; None: no valid attitude)."""
     from comparisons import metrics
 
-    if candidate.status != "ok" or candidate.RN is None:
+    if m_c is None:
         return {}
-    try:
-        m = metrics.evaluate(scenario, candidate.RN, candidate.alpha)
-    except InputError:
-        return {}
-    keep = [d["margin_rad"] for d in m["requirements"] if d["kind"] in ("keep_in", "keep_out")]
+    keep = [d["margin_rad"] for d in m_c["requirements"] if d["kind"] in ("keep_in", "keep_out")]
     out = {
-        "alignment_rad": m["alignment_rad"],
-        "incidence_rad": m["incidence_rad"],
+        "alignment_rad": m_c["alignment_rad"],
+        "incidence_rad": m_c["incidence_rad"],
         "keep_margin_rad": min(keep) if keep else None,
-        "slew_rad": m["slew_rad"],
-        "array_error_rad": m.get("array_error_rad"),
+        "slew_rad": m_c["slew_rad"],
+        "array_error_rad": m_c.get("array_error_rad"),
     }
-    if truth.status == "ok" and truth.RN is not None and m["incidence_rad"] is not None:
-        try:
-            t = metrics.evaluate(scenario, truth.RN)
-            out["incidence_excess_rad"] = m["incidence_rad"] - t["incidence_rad"]
-            out["distance_to_truth_rad"] = metrics.attitude_distance(candidate.RN, truth.RN)
-        except InputError:
-            pass
+    if m_t is not None and m_c["incidence_rad"] is not None:
+        out["incidence_excess_rad"] = m_c["incidence_rad"] - m_t["incidence_rad"]
+        out["distance_to_truth_rad"] = metrics.attitude_distance(candidate.RN, truth.RN)
     return {k: v for k, v in out.items() if v is not None}
 
 
@@ -662,14 +656,16 @@ def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
 
     scenarios = list(task.scenarios)
     truths = solve_safely(task.truth, scenarios)
+    m_truths = [verdict.solution_metrics(sc, t) for sc, t in zip(scenarios, truths, strict=True)]
     sampled = solve_safely("sampling", scenarios) if task.spaces else []
     rows = []
     for name in task.solvers:
         solutions = solve_safely(name, scenarios)
         for i, (sid, sc, cand) in enumerate(zip(task.scenario_ids, scenarios, solutions,
                                                  strict=True)):
-            v = verdict.judge(sc, cand, truths[i])
-            rows.append(verdict_row(sid, name, v, row_metrics(sc, cand, truths[i]),
+            m_c, m_t = verdict.solution_metrics(sc, cand), m_truths[i]
+            v = verdict.judge_metrics(sc, cand, truths[i], m_c, m_t)
+            rows.append(verdict_row(sid, name, v, row_metrics(cand, truths[i], m_c, m_t),
                                     cand.seconds, truths[i].seconds, cand.message))
             if name in task.spaces:
                 v = verdict.judge_spaces(sc, cand, sampled[i])

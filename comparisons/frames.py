@@ -6,7 +6,36 @@ DCMs are `[XY]` (maps Y components to X components). MRPs `sigma_BN` take the sh
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
+
+Vec3 = tuple[float, float, float]
+Rows = tuple[Vec3, Vec3, Vec3]
+"""A 3-vector and a 3 x 3 matrix (its rows) as Python floats: for one vector at a time, plain
+float arithmetic is several times faster than numpy's calls on tiny arrays."""
+
+
+def vec3(v: Sequence[float] | np.ndarray) -> Vec3:
+    """The three components of v as floats."""
+    x, y, z = v.tolist() if isinstance(v, np.ndarray) else v
+    return float(x), float(y), float(z)
+
+
+def dot(x: Vec3, y: Vec3) -> float:
+    """x . y"""
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+def cross(x: Vec3, y: Vec3) -> Vec3:
+    """x cross y"""
+    return (x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+
+
+def apply(M: Rows, v: Vec3) -> Vec3:
+    """M v for M given by its rows (a DCM [XY] maps Y components to X components)."""
+    return dot(M[0], v), dot(M[1], v), dot(M[2], v)
 
 
 def tilde(v: np.ndarray) -> np.ndarray:
@@ -38,26 +67,26 @@ def quat_to_dcm(q: np.ndarray) -> np.ndarray:
     return (q0 * q0 - qv @ qv) * np.eye(3) + 2.0 * np.outer(qv, qv) - 2.0 * q0 * tilde(qv)
 
 
+def _quat(C: Rows) -> list[float]:
+    """Shepperd's method on the rows of C: a scalar-first quaternion with q0 >= 0, not yet
+    normalised (its norm is 1 to rounding)."""
+    (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = C
+    tr = c00 + c11 + c22
+    b2 = (0.25 * (1.0 + tr), 0.25 * (1.0 + 2 * c00 - tr), 0.25 * (1.0 + 2 * c11 - tr),
+          0.25 * (1.0 + 2 * c22 - tr))
+    d0, d1, d2 = c12 - c21, c20 - c02, c01 - c10
+    s0, s1, s2 = c01 + c10, c20 + c02, c12 + c21
+    # 4 b_i b_j for i != j: row i of this table gives the others from the largest b_i
+    products = ((0.0, d0, d1, d2), (d0, 0.0, s0, s1), (d1, s0, 0.0, s2), (d2, s1, s2, 0.0))
+    i = max(range(4), key=b2.__getitem__)
+    bi = math.sqrt(b2[i])
+    b = [bi if j == i else 0.25 * products[i][j] / bi for j in range(4)]
+    return [-x for x in b] if b[0] < 0.0 else b
+
+
 def dcm_to_quat(C: np.ndarray) -> np.ndarray:
     """DCM to scalar-first quaternion with q0 >= 0 (Shepperd's method, accurate at any angle)."""
-    C = np.asarray(C, dtype=float)
-    tr = np.trace(C)
-    b2 = 0.25 * np.array(
-        [1.0 + tr, 1.0 + 2 * C[0, 0] - tr, 1.0 + 2 * C[1, 1] - tr, 1.0 + 2 * C[2, 2] - tr]
-    )
-    i = int(np.argmax(b2))
-    b = np.empty(4)
-    b[i] = np.sqrt(b2[i])
-    pairs = {
-        0: ((1, (C[1, 2] - C[2, 1])), (2, (C[2, 0] - C[0, 2])), (3, (C[0, 1] - C[1, 0]))),
-        1: ((0, (C[1, 2] - C[2, 1])), (2, (C[0, 1] + C[1, 0])), (3, (C[2, 0] + C[0, 2]))),
-        2: ((0, (C[2, 0] - C[0, 2])), (1, (C[0, 1] + C[1, 0])), (3, (C[1, 2] + C[2, 1]))),
-        3: ((0, (C[0, 1] - C[1, 0])), (1, (C[2, 0] + C[0, 2])), (2, (C[1, 2] + C[2, 1]))),
-    }
-    for j, value in pairs[i]:
-        b[j] = 0.25 * value / b[i]
-    if b[0] < 0.0:
-        b = -b
+    b = np.array(_quat(np.asarray(C, dtype=float).tolist()))
     return b / np.linalg.norm(b)
 
 
@@ -81,10 +110,11 @@ def mrp_shadow(sigma: np.ndarray) -> np.ndarray:
     return -s / s2 if s2 > 1.0 else s
 
 
-def rotation_angle(C: np.ndarray) -> float:
+def rotation_angle(C: np.ndarray | Rows) -> float:
     """Principal rotation angle of a DCM in [0, pi], rad (from its quaternion, accurate near 0)."""
-    q = dcm_to_quat(C)
-    return float(2.0 * np.arctan2(np.linalg.norm(q[1:]), abs(q[0])))
+    q0, q1, q2, q3 = _quat(np.asarray(C, dtype=float).tolist() if isinstance(C, np.ndarray)
+                           else C)
+    return 2.0 * math.atan2(math.hypot(q1, q2, q3), abs(q0))
 
 
 def angle_about(C: np.ndarray, e: np.ndarray) -> float:
@@ -94,6 +124,7 @@ def angle_about(C: np.ndarray, e: np.ndarray) -> float:
     return float(np.arctan2(e @ anti, 0.5 * (np.trace(C) - 1.0)))
 
 
-def vector_angle(u: np.ndarray, w: np.ndarray) -> float:
+def vector_angle(u: Sequence[float] | np.ndarray, w: Sequence[float] | np.ndarray) -> float:
     """Angle between two vectors in [0, pi], rad: atan2(|u x w|, u . w), exact near 0 and pi."""
-    return float(np.arctan2(np.linalg.norm(np.cross(u, w)), np.dot(u, w)))
+    u, w = vec3(u), vec3(w)
+    return math.atan2(math.hypot(*cross(u, w)), dot(u, w))

@@ -30,13 +30,16 @@ TWO_PI = 2.0 * math.pi
 Arcs = list[tuple[float, float]]
 
 
-def _rotation(RN: Any, where: str = "RN") -> np.ndarray:
+def _rows(RN: Any, where: str = "RN") -> frames.Rows:
+    """RN as the float rows of a rotation matrix; InputError naming `where` if it is not one."""
     R = np.asarray(RN, dtype=float)
-    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+    if R.shape != (3, 3) or not np.isfinite(R).all():
         raise InputError(where, f"expected a finite 3 x 3 DCM, got shape {R.shape}")
-    if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0.0:
+    rows = tuple(tuple(r) for r in R.tolist())
+    gram = max(abs(frames.dot(rows[i], rows[j]) - (i == j)) for i in range(3) for j in range(i, 3))
+    if gram > 1e-6 or frames.dot(rows[0], frames.cross(rows[1], rows[2])) < 0.0:
         raise InputError(where, "is not a rotation matrix")
-    return R
+    return rows  # type: ignore[return-value]
 
 
 def array_normal_B(scenario: Scenario, alpha: float) -> np.ndarray:
@@ -46,9 +49,13 @@ def array_normal_B(scenario: Scenario, alpha: float) -> np.ndarray:
     """
     if scenario.array is None or scenario.power is None:
         raise InputError("array", "the scenario has no array geometry")
-    a = np.asarray(scenario.power.body_B)
-    b = np.asarray(scenario.array.zero_B)
-    return math.cos(alpha) * b + math.sin(alpha) * np.cross(a, b)
+    return np.array(_array_normal(scenario.power.body_B, scenario.array.zero_B, alpha))
+
+
+def _array_normal(a: frames.Vec3, b: frames.Vec3, alpha: float) -> frames.Vec3:
+    c, s = math.cos(alpha), math.sin(alpha)
+    axb = frames.cross(a, b)
+    return c * b[0] + s * axb[0], c * b[1] + s * axb[1], c * b[2] + s * axb[2]
 
 
 def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[str, Any]:
@@ -62,12 +69,11 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
     normal and the Sun in the reference frame) and `array_error_rad` (its excess over the
     target: gamma for maximum power, else max(sigma, gamma) since Eq. 42 gives sigma >= gamma).
     """
-    R = _rotation(RN)
+    R = _rows(RN)
     per: list[dict[str, Any]] = []
     for r in scenario.requirements:
-        u = np.asarray(r.body_B)
-        w = R @ np.asarray(r.inertial_N)
-        c = float(np.clip(u @ w, -1.0, 1.0))
+        u, w = r.body_B, frames.apply(R, r.inertial_N)
+        c = min(1.0, max(-1.0, frames.dot(u, w)))
         lo, hi = r.bounds
         angle = frames.vector_angle(u, w)
         d: dict[str, Any] = {"kind": r.kind, "cosine": c, "angle_rad": angle}
@@ -77,7 +83,7 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
         else:
             d["violation"] = max(0.0, lo - c, c - hi)
         if r.kind == "power":
-            gamma = float(np.arctan2(abs(c), np.linalg.norm(np.cross(u, w))))
+            gamma = math.atan2(abs(c), math.hypot(*frames.cross(u, w)))
             d["incidence_rad"] = gamma
             d["margin_rad"] = math.asin(r.K) - gamma
         elif r.kind == "keep_in":
@@ -90,11 +96,13 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
         "violations": [d["violation"] for d in per],
         "alignment_rad": next((d["angle_rad"] for d in per if d["kind"] == "align"), None),
         "incidence_rad": next((d["incidence_rad"] for d in per if d["kind"] == "power"), None),
-        "slew_rad": attitude_distance(R, scenario.BN),
+        "slew_rad": _distance(R, scenario.BN_rows),
     }
     if alpha is not None and scenario.array is not None:
-        s_R = R @ np.asarray(scenario.power.inertial_N)  # type: ignore[union-attr]
-        sun_angle = frames.vector_angle(array_normal_B(scenario, alpha), s_R)
+        s_R = frames.apply(R, scenario.power.inertial_N)  # type: ignore[union-attr]
+        normal = _array_normal(scenario.power.body_B, scenario.array.zero_B,  # type: ignore[union-attr]
+                               alpha)
+        sun_angle = frames.vector_angle(normal, s_R)
         # Eq. 42: cos(sigma) = cos(gamma) cos(epsilon), so no array angle gets below gamma
         gamma = out["incidence_rad"]
         sigma = scenario.array.sigma
@@ -107,7 +115,12 @@ def evaluate(scenario: Scenario, RN: Any, alpha: float | None = None) -> dict[st
 
 def attitude_distance(R1: Any, R2: Any) -> float:
     """Principal angle of R1 R2^T in [0, pi], rad (accurate for small and large angles)."""
-    return frames.rotation_angle(_rotation(R1, "R1") @ _rotation(R2, "R2").T)
+    return _distance(_rows(R1, "R1"), _rows(R2, "R2"))
+
+
+def _distance(A: frames.Rows, B: frames.Rows) -> float:
+    """Principal angle of A B^T, rad."""
+    return frames.rotation_angle(tuple(tuple(frames.dot(a, b) for b in B) for a in A))
 
 
 def lexicographic_compare(v1: Any, v2: Any, tol: Any) -> tuple[int, int | None, float]:

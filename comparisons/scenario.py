@@ -21,6 +21,7 @@ import json
 import math
 import tomllib
 from dataclasses import asdict, dataclass, field, fields
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -228,7 +229,12 @@ class Scenario:
     @property
     def BN(self) -> np.ndarray:
         """The current attitude as a DCM (MRP to DCM, Schaub and Junkins Eq. 3.153)."""
-        return frames.mrp_to_dcm(np.asarray(self.sigma_BN))
+        return np.array(self.BN_rows)
+
+    @cached_property
+    def BN_rows(self) -> frames.Rows:
+        """BN as the rows of floats (frames.Rows), computed once per scenario."""
+        return tuple(tuple(r) for r in frames.mrp_to_dcm(np.asarray(self.sigma_BN)).tolist())
 
     @property
     def power(self) -> Requirement | None:

@@ -122,14 +122,23 @@ def plot_convergence(result: TimelineResult, path: str | Path) -> Path:
     fig, ax = plt.subplots(figsize=(6, 4))
     for order, errors in sorted(result.convergence.items()):
         h = result.fd_base_step / 2.0 ** np.arange(len(errors))
-        ax.loglog(h, errors, "o-", label=f"order {order}")
-        ax.loglog(h, errors[0] * (h / h[0]) ** order, "k:", lw=0.8)
+        e = np.asarray(errors, dtype=float)
+        shown = e > 0.0  # a log axis cannot show an error of exactly 0
+        if not shown.any():
+            continue
+        h0, e0 = h[shown][0], e[shown][0]
+        ax.loglog(h[shown], e[shown], "o-", label=f"order {order}")
+        ax.loglog(h, e0 * (h / h0) ** order, "k:", lw=0.8)
     ax.set_xlabel("finite-difference step h (s)")
     ax.set_ylabel("max |ω_fd − ω_exact| (rad/s)")
     ax.set_title(f"{result.reference.timeline.name}: rate convergence (dotted: h^2, h^4)",
                  fontsize=9)
     ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
+    else:
+        ax.text(0.5, 0.5, "every finite-difference error is 0: the rates are exact",
+                ha="center", transform=ax.transAxes)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)

@@ -137,7 +137,9 @@ def _comparable(scenario: Scenario, m: dict[str, Any]) -> tuple[list[float], lis
     return values, tols
 
 
-def _evaluate(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
+def solution_metrics(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
+    """metrics.evaluate of the solution's attitude and array angle; None if it gave no
+    attitude or one that is not a rotation."""
     if s.status != "ok" or s.RN is None:
         return None
     try:
@@ -148,14 +150,20 @@ def _evaluate(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
 
 def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
     """Judge the candidate's attitude (and array angle) against the truth's."""
+    return judge_metrics(scenario, candidate, truth, solution_metrics(scenario, candidate),
+                         solution_metrics(scenario, truth))
+
+
+def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
+                  m_c: dict[str, Any] | None, m_t: dict[str, Any] | None) -> Verdict:
+    """judge, given the solution_metrics of the candidate (m_c) and of the truth (m_t), for a
+    caller that reports them too (computed once)."""
     name = scenario.name
     if candidate.status == "unsupported":
         return Verdict("unsupported", name, candidate.message or "order not supported")
-    m_c = _evaluate(scenario, candidate)
     if m_c is None:
         why = candidate.message or "no valid attitude returned"
         return Verdict("solver_error", name, why)
-    m_t = _evaluate(scenario, truth)
     if m_t is None or not truth.certified:
         why = truth.message or ("truth failed" if m_t is None else _uncertified(truth))
         return Verdict("truth_uncertified", name, why, details={"candidate": m_c})

@@ -327,3 +327,48 @@ def test_acceptance_and_default_campaigns_check_basilisk_on_random_scenarios():
         section3 = [s for s in built if s.name.startswith("section3-")]
         assert len(section3) == n3
         assert all(unsupported_reason(s) == "" for s in section3)
+
+
+def test_row_metrics_match_the_geometry_of_both_attitudes():
+    # each row's metrics, recomputed here from the candidate's and the truth's DCMs with
+    # scipy and numpy: distances as rotation magnitudes, angles by arccos and arcsin
+    from scipy.spatial.transform import Rotation
+
+    def angle(A, B):
+        return Rotation.from_matrix(np.asarray(A) @ np.asarray(B).T).magnitude()
+
+    sp = CampaignSpec("m", (Source("random", {"n": 8, "seed": 5}),), ("analytic",))
+    task = campaign.make_tasks(sp, campaign.build_scenarios(sp))[0]
+    rows = campaign.evaluate_chunk(task)
+    cands = campaign.solve_safely("analytic", list(task.scenarios))
+    truths = campaign.solve_safely("oracle", list(task.scenarios))
+    checked = 0
+    for row, s, c, t in zip(rows, task.scenarios, cands, truths, strict=True):
+        m = row["metrics"]
+        if c.status != "ok":
+            assert m == {}
+            continue
+        assert m["slew_rad"] == pytest.approx(angle(c.RN, s.BN), abs=1e-12)
+        u = [np.asarray(r.body_B) for r in s.requirements]
+        w = [np.asarray(c.RN) @ np.asarray(r.inertial_N) for r in s.requirements]
+        cos = [float(np.clip(a @ b, -1, 1)) for a, b in zip(u, w, strict=True)]
+        kinds = s.order
+        assert m["alignment_rad"] == pytest.approx(math.acos(cos[kinds.index("align")]),
+                                                   abs=1e-7)
+        keep = [(r.theta - math.acos(x)) if r.kind == "keep_in" else (math.acos(x) - r.theta)
+                for r, x in zip(s.requirements, cos, strict=True)
+                if r.kind in ("keep_in", "keep_out")]
+        assert ("keep_margin_rad" in m) == bool(keep)
+        if keep:
+            assert m["keep_margin_rad"] == pytest.approx(min(keep), abs=1e-7)
+        if "power" in kinds:
+            gamma = math.asin(abs(cos[kinds.index("power")]))
+            assert m["incidence_rad"] == pytest.approx(gamma, abs=1e-7)
+            if t.status == "ok":
+                s_R = np.asarray(t.RN) @ np.asarray(s.power.inertial_N)
+                gamma_t = math.asin(min(1.0, abs(float(np.asarray(s.power.body_B) @ s_R))))
+                assert m["incidence_excess_rad"] == pytest.approx(gamma - gamma_t, abs=1e-7)
+                assert m["distance_to_truth_rad"] == pytest.approx(angle(c.RN, t.RN),
+                                                                   abs=1e-12)
+                checked += 1
+    assert checked >= 4

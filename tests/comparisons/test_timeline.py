@@ -9,6 +9,7 @@ import argparse
 import dataclasses
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +24,7 @@ from comparisons import metrics
 from comparisons import timeline as T
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
-from comparisons.timeline_plots import keep_margins, markdown_section
+from comparisons.timeline_plots import keep_margins, markdown_section, plot_convergence
 
 DEG = math.pi / 180.0
 
@@ -403,6 +404,20 @@ def test_results_markdown_plots_and_cli(tmp_path):
     bad = root.parse_args(["timeline", str(tmp_path / "r.csv"), "--oracle-stride", "0"])
     with pytest.raises(InputError):
         T.run(bad)
+
+
+def test_convergence_plot_of_exact_rates_has_no_log_of_zero(tmp_path):
+    # errors of exactly 0 (a timeline the finite differences get exact) cannot go on a log
+    # axis: the plot says so instead of warning and drawing nothing
+    tl = T.load("keep-out-flip")
+    result = T.run_timeline(tl, oracle_stride=None, basilisk=False)
+    zero = dataclasses.replace(result, convergence={2: [0.0, 0.0, 0.0], 4: [0.0, 0.0, 0.0]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        path = plot_convergence(zero, tmp_path / "c.png")
+        some = dataclasses.replace(result, convergence={2: [0.0, 1e-6, 2.5e-7]})
+        plot_convergence(some, tmp_path / "d.png")
+    assert path.stat().st_size > 5_000 and (tmp_path / "d.png").stat().st_size > 5_000
 
 
 def test_sun_across_the_drive_axis_holds_then_flips_the_array():
