@@ -36,7 +36,8 @@ def _rows(RN: Any, where: str = "RN") -> frames.Rows:
     if R.shape != (3, 3) or not np.isfinite(R).all():
         raise InputError(where, f"expected a finite 3 x 3 DCM, got shape {R.shape}")
     rows = tuple(tuple(r) for r in R.tolist())
-    gram = max(abs(frames.dot(rows[i], rows[j]) - (i == j)) for i in range(3) for j in range(i, 3))
+    gram = max(abs(frames.dot(rows[i], rows[j]) - (1.0 if i == j else 0.0))
+               for i in range(3) for j in range(i, 3))
     if gram > 1e-6 or frames.dot(rows[0], frames.cross(rows[1], rows[2])) < 0.0:
         raise InputError(where, "is not a rotation matrix")
     return rows  # type: ignore[return-value]
@@ -53,6 +54,7 @@ def array_normal_B(scenario: Scenario, alpha: float) -> np.ndarray:
 
 
 def _array_normal(a: frames.Vec3, b: frames.Vec3, alpha: float) -> frames.Vec3:
+    """cos(alpha) b + sin(alpha) (a x b): array_normal_B on float triples."""
     c, s = math.cos(alpha), math.sin(alpha)
     axb = frames.cross(a, b)
     return c * b[0] + s * axb[0], c * b[1] + s * axb[1], c * b[2] + s * axb[2]
