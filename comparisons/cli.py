@@ -159,7 +159,9 @@ def build_parser() -> Parser:
         help="also judge this candidate's solution spaces (arcs of psi) against the sampling "
         "oracle; repeatable",
     )
-    camp.add_argument("--chunk-size", type=positive_int, default=8, help="scenarios per chunk")
+    camp.add_argument("--chunk-size", type=positive_int, default=8,
+                      help="scenarios per chunk (default 8, sized for the oracle; with a cheap "
+                           "truth such as basilisk, 64 runs a campaign about a third faster)")
     camp.add_argument("--max-chunks", type=count, default=None, metavar="N",
                       help="stop after N new chunks (resume later with the same command)")
     camp.add_argument("--report", action="store_true", help="also write the Markdown report")
