@@ -134,7 +134,7 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     oracle_per = one["oracle_s"] / n
     over = bench_campaign.runner_overhead(one["rows"], n)
     runner = sum(over.values())
-    judging = (one["work_s"] - one["oracle_s"]) / n
+    outside_oracle = (one["work_s"] - one["oracle_s"]) / n
     xcheck_s, xcheck_code = bench_campaign.xcheck_run_seconds()
     out.update(campaign={k: {x: y for x, y in r.items() if x != "rows"}
                          for k, r in (("one", one), ("two", two), ("dask", dask))},
@@ -151,8 +151,8 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
             oracle_per * 1e3, "ms oracle/scenario", runner / oracle_per, TARGETS["runner"],
             "<="),
         Row("5. chunk time outside the oracle per scenario (the analytic candidate, verdicts, "
-            "row metrics; 1 worker)", judging * 1e3, "ms", oracle_per * 1e3,
-            "ms oracle/scenario", judging / oracle_per),
+            "row metrics; 1 worker)", outside_oracle * 1e3, "ms", oracle_per * 1e3,
+            "ms oracle/scenario", outside_oracle / oracle_per),
         Row("5. 1-worker wall time not spent in chunks (pool start, IPC)",
             one["wall_s"] - one["work_s"], "s", one["wall_s"], "s wall",
             (one["wall_s"] - one["work_s"]) / one["wall_s"]),
