@@ -506,27 +506,47 @@ def bounds(kind: int, x: float) -> tuple:
     return -2.0, math.cos(x), valid
 
 
+ALIGNED, ALIGN_RELAXED = 0, 1
+"""reference.Case codes of the alignment's level: exact, or relaxed by a power level first."""
+
+
+@njit(cache=True, inline="always")
+def tilt(R: tuple, a: tuple, s_N: tuple, K: float) -> tuple:
+    """R turned by gamma - arcsin(K) about sign(a . s_R) a x s_R, s_R = R s_N: the least tilt
+    away from the aligned attitude that holds the power level |a . s_R| <= K first
+    (reference._tilt; row-major 9-tuples, unit a and s_N)."""
+    s_R = _mv(R, s_N)
+    sa = _dot(a, s_R)
+    c = _cross(a, s_R)
+    sign = -1.0 if sa < 0.0 else 1.0
+    n = _unit_or_perpendicular((sign * c[0], sign * c[1], sign * c[2]), a)
+    phi = max(small_atan2(abs(sa), _norm(c)) - math.asin(K), 0.0)
+    return _mm(prv(n, math.cos(phi), -math.sin(phi)), R)
+
+
 @njit(parallel=True, cache=True)
-def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
+def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
                   diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
                   align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count,
                   bad):
-    """The alignment-first problem for a flat batch (N,) of raw inputs, validated here.
+    """The alignment-first (ia = 0) or power-first (ia = 1: power, align, ...) problem for a
+    flat batch (N,) of raw inputs, validated here.
 
     N = len(RN) scenarios; every input has one row per scenario, or one row when it is the
-    same for every scenario (`_row`): BN (N or 1, 3, 3). Requirement 0 is the alignment; L =
+    same for every scenario (`_row`): BN (N or 1, 3, 3). Requirement ia is the alignment; L =
     len(kind) requirements, at most MAX_LEVELS. U, V, PAR: tuples of MAX_LEVELS arrays, entry
     j < L the raw vectors u_B, v_N (any finite non-zero length; (N or 1, 3)) and the K or theta
     ((N or 1, 1)) of requirement j (entries from L on are not read). kind (L,) codes (ALIGN,
     ...); ip: index of the first power requirement (-1: none); b (N or 1, 3), alpha_c, sigma
     (N or 1,): raw array inputs (read only with has_array, has_sigma); tol: (largest
     |BN BN^T - I| entry, largest |a . b|) accepted. Fills the outputs (see
-    reference.Reference); level j (1..L-1) goes to sp_*[j - 1]: its first min(count, k)
-    intervals (k = sp_start.shape[-1], the rest zero) and its count. An input that fails its
-    check sets bad[block, field] (field 0 BN; 1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of
-    requirement j; 1 + 3 L + (0, 1, 2) for b_B, alpha_current, sigma) and leaves the scenario
-    unsolved. Without diagnostics, DN and sp_* are not written, nor gamma without power, nor
-    the array outputs without an array (they may then be empty)."""
+    reference.Reference); the i-th requirement other than the alignment (i = 0, 1, ...) goes
+    to sp_*[i]: its first min(count, k) intervals (k = sp_start.shape[-1], the rest zero)
+    and its count. An input that fails its check sets bad[block, field] (field 0 BN;
+    1 + 3 j + (0, 1, 2) for u_B, v_N, K/theta of requirement j; 1 + 3 L + (0, 1, 2) for b_B,
+    alpha_current, sigma) and leaves the scenario unsolved. Without diagnostics, DN and sp_*
+    are not written, nor gamma without power, nor the array outputs without an array (they
+    may then be empty)."""
     N, L = RN.shape[0], kind.shape[0]
     k_out = sp_start.shape[-1]
     for blk in prange((N + BLOCK - 1) // BLOCK):
@@ -565,14 +585,16 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                 good = good and ok_b and ok_a and ok_s
             if not good:
                 continue
-            h1 = _v(u_B, 0)
-            hR1 = _v(v_N, 0)
+            h1 = _v(u_B, ia)
+            hR1 = _v(v_N, ia)
             D = align_frame(_m9(BN, _row(BN, s)), h1, hR1)
             if diagnostics:
                 _store9(D, DN, s)
             st[0], sp[0] = -PI, PI
             n = 1
-            for j in range(1, L):
+            for j in range(L):
+                if j == ia:
+                    continue
                 v_D = _mv(D, _v(v_N, j))
                 u = _v(u_B, j)
                 mm = _dot(u, h1) * _dot(v_D, h1)
@@ -587,15 +609,19 @@ def solve_aligned(BN, U, V, PAR, kind, ip, has_array, b, alpha_c, sigma, has_sig
                                            nsp, w0, w1, w2, w3)
                 st, nst, sp, nsp = nst, st, nsp, sp
                 if diagnostics:
+                    at = j - 1 if j > ia else j  # the level's place among the solution spaces
                     for i in range(k_out):
                         inside = i < n
-                        sp_start[j - 1, s, i] = st[i] if inside else 0.0
-                        sp_stop[j - 1, s, i] = sp[i] if inside else 0.0
-                        sp_valid[j - 1, s, i] = inside
-                    sp_count[j - 1, s] = n
-            case[s, 0], conflict[s, 0] = 0, False
+                        sp_start[at, s, i] = st[i] if inside else 0.0
+                        sp_stop[at, s, i] = sp[i] if inside else 0.0
+                        sp_valid[at, s, i] = inside
+                    sp_count[at, s] = n
+            case[s, ia], conflict[s, ia] = ALIGNED, False
             psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
             R = D if psi[s] == 0.0 else _mm(prv(h1, math.cos(psi[s]), math.sin(psi[s])), D)
+            if ia == 1 and conflict[s, 0]:  # power first, and its band misses the circle
+                R = tilt(R, _v(u_B, 0), _v(v_N, 0), hi[0])
+                case[s, 1] = ALIGN_RELAXED
             _store9(R, RN, s)
             for j in range(L):
                 c = _dot(_v(u_B, j), _mv(R, _v(v_N, j)))

@@ -377,9 +377,10 @@ def _kernel_rows(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...]) -
     return _flat_input(x, batch, tail)
 
 
-def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
+def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometry | None,
                     diagnostics: bool) -> tuple:
-    """The alignment-first problem by the compiled kernel: (the same dict as `_solve`, batch).
+    """The problem with the alignment at index ia (0, or 1 after a first power requirement) by
+    the compiled kernel: (the same dict as `_solve`, batch).
 
     Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
     perpendicular) are checked by the kernel, which flags the fields it rejects: InputError
@@ -428,8 +429,8 @@ def _solve_compiled(BN: object, requirements: list, array: ArrayGeometry | None,
         start, stop = np.empty((L - 1, n_sp, k)), np.empty((L - 1, n_sp, k))
         valid, count = np.empty((L - 1, n_sp, k), bool), np.empty((L - 1, n_sp), np.int64)
         kernels.solve_aligned(
-            _kernel_rows(BN, batch, (3, 3)), U, V, PAR, kind, ip, has_array, b, alpha_c, sigma,
-            has_sigma, 8 + 6 * L, tol, diagnostics, *(out[key] for key in (
+            _kernel_rows(BN, batch, (3, 3)), U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
+            sigma, has_sigma, 8 + 6 * L, tol, diagnostics, *(out[key] for key in (
                 "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
                 "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
                 "array_flag")),
@@ -463,8 +464,9 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     priority order, fields broadcasting with BN's batch shape (vectors normalised on the way
     in); array: optional ArrayGeometry (needs a Power requirement: its u_B is the drive axis);
     diagnostics: also the solution spaces and DN (False leaves them None: what a guidance loop
-    uses comes faster, with less memory). The alignment-first order of up to
-    kernels.MAX_LEVELS requirements runs the compiled kernels (analytic.kernels); others numpy.
+    uses comes faster, with less memory). Up to kernels.MAX_LEVELS requirements run the
+    compiled kernels (analytic.kernels), both orders (align first, power then align); more run
+    numpy.
     """
     if not isinstance(diagnostics, bool | np.bool_):
         raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")
@@ -478,9 +480,9 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     if not requirements:
         raise InputError("requirements", "empty: at least an alignment is needed")
     ia = _order(requirements)
-    if compiled and ia == 0 and len(requirements) <= kernels.MAX_LEVELS:
+    if compiled and len(requirements) <= kernels.MAX_LEVELS:
         try:
-            out, batch = _solve_compiled(BN, requirements, array, diagnostics)
+            out, batch = _solve_compiled(BN, requirements, ia, array, diagnostics)
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise

@@ -33,7 +33,7 @@ from analytic import kernels
 STAGES = [
     ("input checks (finite, non-zero, in range, orthonormal, perpendicular)",
      "            err, det = dcm_defect(BN, "),
-    ("Eq. (7) frame DN (align_frame)", "            h1 = _v(u_B, 0)\n"),
+    ("Eq. (7) frame DN (align_frame)", "            h1 = _v(u_B, ia)\n"),
     ("sinusoid coefficients m, r per level", "            st[0], sp[0] = -PI, PI\n"),
     ("band half-widths, case, phase psi0 (if it matters) per level",
      "                widths = half_widths"),
@@ -41,7 +41,8 @@ STAGES = [
      "                n, conflict[s, j] = refine"),
     ("solution spaces written out per level (diagnostics only: none here)",
      "                st, nst, sp, nsp = "),
-    ("tie-break: nearest psi, PRV, RN = PRV DN", "            case[s, 0], conflict[s, 0] = "),
+    ("tie-break: nearest psi, PRV, RN = PRV DN (tilted if power first misses)",
+     "            case[s, ia], conflict[s, ia] = "),
     ("cosines, violations, margins", "            for j in range(L):\n                c = _dot"),
     ("alignment error", "            h1_N = _mtv(R, h1)\n"),
     ("quaternion and MRP", "            quaternion(R, q, sigma_RN, s)\n"),

@@ -87,7 +87,8 @@ def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, objec
     after it; as a floor, the best seconds of one numpy elementwise pass over the batch
     (x * y into an existing array of n float64).
     With `full`, also the whole Reference (diagnostics on): its best seconds and the peak RSS
-    after it."""
+    after it; and the same requirements with power first (Section 4's order, diagnostics off):
+    its best seconds."""
     sc = basilisk_scenarios(DISTINCT)
     an.reference(*analytic_problem(tiled(sc, 1000)), diagnostics=False)
     BN, reqs = analytic_problem(tiled(sc, n))
@@ -105,6 +106,9 @@ def child_reference(n: int, repeats: int, full: bool = False) -> dict[str, objec
     if full:
         out["full_s"] = best_of(lambda: an.reference(BN, reqs).sigma_RN, repeats)
         out["full_peak_rss_mb"] = peak_rss_mb()
+        power_first = [reqs[1], reqs[0], *reqs[2:]]
+        out["power_first_s"] = best_of(
+            lambda: an.reference(BN, power_first, diagnostics=False).sigma_RN, repeats)
     x, y, z = (np.asarray(BN[:, 0, i]) * 1.0 for i in range(3))
     out["pass_s"] = best_of(lambda: np.multiply(x, y, out=z), 5)
     return out

@@ -52,6 +52,7 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
     bsk = min(bsk_rounds)
     ref = min(ref_rounds, key=lambda r: r["seconds"])
     full = min(ref_rounds, key=lambda r: r["full_s"])  # its own best round
+    power_first = min(r["power_first_s"] for r in ref_rounds)
     out.update(basilisk_rounds_s=bsk_rounds, reference_rounds_s=[r["seconds"] for r in ref_rounds])
     rounds_ref = ", ".join(f"{r['seconds'] / n * 1e6:.3g}" for r in ref_rounds)
     median = float(np.median([s for r in ref_rounds for s in r["calls_s"]])) / n
@@ -78,6 +79,9 @@ def analytic_rows(size: dict, out: dict) -> list[Row]:
         Row("1. the whole Reference (diagnostics: solution spaces and DN too), per scenario "
             f"(peak RSS {full['full_peak_rss_mb']:.0f} MB)", full["full_s"] / n * 1e6, "us",
             bsk * 1e6, "us Basilisk/call", bsk * n / full["full_s"]),
+        Row("1. the same requirements with power first (Section 4's order, Basilisk's other "
+            "priority; best of all rounds), per scenario", power_first / n * 1e6, "us",
+            bsk * 1e6, "us Basilisk/call", bsk * n / power_first),
         Row("1. analytic reference in numpy elementwise passes over the batch",
             ref["seconds"] / ref["pass_s"], "passes", ref["pass_s"] * 1e3, "ms one pass"),
         Row("1. peak RSS of the child process (inputs included)", ref["peak_rss_mb"], "MB",

@@ -127,17 +127,25 @@ FIELDS = ["BN", "requirements[0].u_B", "requirements[0].v_N", "requirements[1].u
           "array.sigma"]
 
 
+def _swap_first_two(field: str) -> str:
+    """The field's name once requirements 0 and 1 trade places."""
+    return field.replace("[0]", "[x]").replace("[1]", "[0]").replace("[x]", "[1]")
+
+
+@pytest.mark.parametrize("power_first", [False, True])
 @pytest.mark.parametrize("i", [0, 3777, 4999])  # first, deep in the eighth block, last
 @pytest.mark.parametrize("field", FIELDS)
-def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, i):
+def test_compiled_check_names_the_field_of_a_defect_deep_in_a_batch(field, i, power_first):
     from analytic.reference import _solve_compiled
 
-    problem = _batch_with_defect(field, i=i)
+    BN, reqs, array = _batch_with_defect(field, i=i)
+    if power_first:  # (power, align, keep): the same defect under its new index
+        reqs, field = [reqs[1], reqs[0], *reqs[2:]], _swap_first_two(field)
     with pytest.raises(an.InputError) as fast:  # the kernel's own check, before numpy's
-        _solve_compiled(*problem, diagnostics=True)
+        _solve_compiled(BN, reqs, int(power_first), array, diagnostics=True)
     assert fast.value.field == field
     with pytest.raises(an.InputError) as e:  # the public call: numpy's message
-        an.reference(*problem)
+        an.reference(BN, reqs, array)
     assert e.value.field == field
     assert "compiled" not in str(e.value)
 

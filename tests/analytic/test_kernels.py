@@ -15,7 +15,7 @@ from analytic.alignment import perpendicular
 from analytic.arcs import ArcSet, band_half_widths
 from analytic.choice import nearest_psi, refine, solution_space
 from analytic.coefficients import circle_coefficients
-from analytic.reference import _reference
+from analytic.reference import Case, _reference
 
 
 def _random_problem(rng, n):
@@ -142,9 +142,30 @@ def test_kernel_equals_numpy_path_on_random_scenarios(rng):
     assert ties <= 10
 
 
+def _power_first(reqs):
+    """The same requirements with power first and the alignment second (Section 4's order)."""
+    return [reqs[1], reqs[0], *reqs[2:]]
+
+
+def test_kernel_equals_numpy_path_on_random_power_first_scenarios(rng):
+    # Section 4's order (power, align, ...): a power level the aligned circle cannot meet
+    # relaxes the alignment (the tilt of reference._tilt), here in about a tenth of them
+    BN, reqs, array = _random_problem(rng, 100_000)
+    reqs = _power_first(reqs)
+    fast, slow = an.reference(BN, reqs, array), _reference(BN, reqs, array, compiled=False)
+    relaxed = slow.case[:, 1] == Case.ALIGN_RELAXED
+    assert relaxed.sum() > 5_000 and np.array_equal(fast.case[:, 1], slow.case[:, 1])
+    assert np.all(fast.alignment_error[~relaxed] <= 1e-12)
+    assert np.all(fast.violation[relaxed, 0] <= 1e-12)  # the tilt holds power exactly
+    ties = _assert_same(fast, slow, BN, reqs[1].u_B, _levels(reqs))
+    assert ties <= 10
+
+
+@pytest.mark.parametrize("order", [list, _power_first])
 @pytest.mark.parametrize("compiled", [True, False])
-def test_without_diagnostics_every_other_output_is_the_same(rng, compiled):
+def test_without_diagnostics_every_other_output_is_the_same(rng, compiled, order):
     BN, reqs, array = _random_problem(rng, 20_000)
+    reqs = order(reqs)
     full = _reference(BN, reqs, array, compiled=compiled)
     lean = _reference(BN, reqs, array, compiled=compiled, diagnostics=False)
     assert lean.DN is None and lean.spaces is None
@@ -155,21 +176,30 @@ def test_without_diagnostics_every_other_output_is_the_same(rng, compiled):
 
 
 def test_kernel_equals_numpy_path_on_the_edge_case_library():
+    # the library's closed-form orders, and each align-then-power case again with power first
+    # (Section 4's order on the same degenerate geometry)
     edge_cases = pytest.importorskip("comparisons.edge_cases")
     from comparisons.solvers.analytic import _array, _requirements
 
-    cases = [s for s in edge_cases.library() if s.order.count("align") == 1
-             and s.order[0] == "align"]
-    assert len(cases) > 50
+    problems = []
+    for s in edge_cases.library():
+        if s.order.count("align") != 1:
+            continue
+        reqs = _requirements([s])
+        if s.order[0] == "align" or s.order[:2] == ("power", "align"):
+            problems.append((s.name, s, reqs))
+        if s.order[:2] == ("align", "power"):
+            problems.append((s.name + " (power first)", s, _power_first(reqs)))
+    assert len(problems) > 100 and sum("power first" in p[0] for p in problems) > 30
     differ = []
-    for s in cases:
+    for name, s, reqs in problems:
         BN = np.array([s.BN])
-        fast = an.reference(BN, _requirements([s]), _array([s]))
-        slow = _reference(BN, _requirements([s]), _array([s]), compiled=False)
-        h1 = np.asarray(_requirements([s])[0].u_B, float)
+        fast = an.reference(BN, reqs, _array([s]))
+        slow = _reference(BN, reqs, _array([s]), compiled=False)
+        h1 = np.asarray(reqs[[r.kind for r in reqs].index("align")].u_B, float)
         if _assert_same(fast, slow, BN, h1 / np.linalg.norm(h1, axis=-1, keepdims=True),
-                        _levels(_requirements([s])), strict=False):
-            differ.append(s.name)
+                        _levels(reqs), strict=False):
+            differ.append(name)
     # only at tangencies (Delta = 0, critical K) and near-parallel geometry, where the optimum
     # itself moves by rounding, and at B = 0, where the two roots are symmetric about psi = 0,
     # the nearest aligned attitude: an exact tie that rounding breaks
