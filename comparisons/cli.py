@@ -161,7 +161,7 @@ def build_parser() -> Parser:
     )
     camp.add_argument("--chunk-size", type=positive_int, default=8,
                       help="scenarios per chunk (default 8, sized for the oracle; with a cheap "
-                           "truth such as basilisk, 64 runs a campaign about a third faster)")
+                           "truth such as basilisk, 64 runs a campaign about a quarter faster)")
     camp.add_argument("--max-chunks", type=count, default=None, metavar="N",
                       help="stop after N new chunks (resume later with the same command)")
     camp.add_argument("--report", action="store_true", help="also write the Markdown report")
