@@ -1,6 +1,7 @@
 """Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
-cluster of 2 workers (each three times, in rotated order, the fastest of each), the runner's
-own overhead per scenario, and `xcheck run` end to end.
+cluster of 2 workers (each three times, in rotated order, the fastest of each; also a Dask
+cluster started once, for reading only), the host's 2-core capacity before each campaign, the
+runner's own overhead per scenario, and `xcheck run` end to end.
 
     .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
 
@@ -14,6 +15,7 @@ workers compile the kernels, which only the first campaign pays).
 
 from __future__ import annotations
 
+import functools
 import os
 import pickle
 import resource
@@ -21,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -76,13 +79,48 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
             "first_chunk_s": min(r["chunk_started"] for r in rows) - start, "rows": rows}
 
 
-CONFIGS = {"one": {"workers": 1}, "two": {"workers": 2}, "dask": {"dask": "local:2"}}
-"""The campaigns of target 5: 1 and 2 pool workers, a Dask cluster of 2 local workers."""
+def run_started(n: int) -> dict[str, float]:
+    """`run` on a Dask cluster of 2 local workers started before the clock, which has already
+    served a campaign of 16 scenarios: a cluster that `xcheck cluster` keeps up for many
+    campaigns, after its first."""
+    with campaign.local_cluster(2) as cluster:
+        run(16, dask=cluster.scheduler_address)
+        return run(n, dask=cluster.scheduler_address)
+
+
+CONFIGS: dict[str, Callable[[int], dict[str, Any]]] = {
+    "one": functools.partial(run, workers=1),
+    "two": functools.partial(run, workers=2),
+    "dask": functools.partial(run, dask="local:2"),
+    "started": run_started,
+}
+"""The campaigns of target 5 (1 and 2 pool workers, a Dask cluster of 2 local workers started
+by the campaign) and, for reading only, the Dask cluster started once."""
+
+PROBE = ("import time\nt = time.perf_counter()\ns = 0\nfor i in range(1_000_000):\n    s += i\n"
+         "print(time.perf_counter() - t)\n")
+"""A fixed CPU loop (pure Python: no memory traffic to speak of) that prints its own seconds
+(about 0.2 s here)."""
+
+
+def host_capacity(repeats: int = 4) -> float:
+    """The 2-core speedup this host gives at the moment: twice the seconds of one copy of PROBE
+    over the mean seconds of two copies at once, each the fastest of `repeats` alternations
+    (other load only ever adds time; each copy times itself, leaving out the interpreter's
+    start). 2.0 means two whole cores; less means the second is shared (by the host's other
+    guests, or a sibling hardware thread), and no 2-worker campaign can do better."""
+    def copies(k: int) -> float:
+        procs = [subprocess.Popen([sys.executable, "-c", PROBE], stdout=subprocess.PIPE,
+                                  text=True) for _ in range(k)]
+        return sum(float(p.communicate()[0]) for p in procs) / k
+
+    alone, pair = zip(*((copies(1), copies(2)) for _ in range(repeats)), strict=True)
+    return 2 * min(alone) / min(pair)
 
 
 def round_order(rounds: int) -> list[str]:
     """The campaigns of `rounds` rounds in the order they run: CONFIGS rotated by one each
-    round (one, two, dask; two, dask, one; dask, one, two; ...), so that every configuration
+    round (one, two, dask, started; two, dask, started, one; ...), so that every configuration
     takes every place in turn and none runs twice in a row; a slow spell of the shared
     machine (a minute or two) then does not fall on all the rounds of one."""
     names = list(CONFIGS)
@@ -90,12 +128,15 @@ def round_order(rounds: int) -> list[str]:
 
 
 def best_rounds(n: int, rounds: int = 3) -> dict[str, dict[str, Any]]:
-    """Each of CONFIGS `rounds` times in `round_order`; per configuration its fastest run,
-    with the walls of all its runs in "walls_s"."""
+    """Each of CONFIGS `rounds` times in `round_order`, the host's capacity probed before each;
+    per configuration its fastest run, with the walls of all its runs in "walls_s" and the
+    capacity before each in "capacities"."""
     runs: dict[str, list[dict[str, Any]]] = {k: [] for k in CONFIGS}
     for name in round_order(rounds):
-        runs[name].append(run(n, **CONFIGS[name]))
-    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
+        capacity = host_capacity()
+        runs[name].append({**CONFIGS[name](n), "capacity": capacity})
+    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs],
+                   "capacities": [r["capacity"] for r in rs]}
             for name, rs in runs.items()}
 
 
@@ -147,11 +188,16 @@ def xcheck_run_seconds() -> tuple[float, int]:
 def share(r: dict[str, Any]) -> str:
     """Cores the machine gave the workers (CPU s in chunks / wall s: with other load on the
     machine, a speedup cannot exceed the ratio of the cores delivered), CPU per scenario, the
-    first chunk's start and the walls of all rounds."""
+    first chunk's start, the walls of all rounds and the host's capacity before each."""
     return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
             f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, first chunk after "
             f"{r['first_chunk_s']:.2f} s, rounds " + ", ".join(f"{w:.1f}" for w in r["walls_s"])
-            + " s")
+            + " s, host capacity before them " + ", ".join(f"{c:.2f}" for c in r["capacities"]))
+
+
+def capacities(best: dict[str, dict[str, Any]]) -> list[float]:
+    """Every host capacity probed in best_rounds, in no particular order."""
+    return [c for r in best.values() for c in r["capacities"]]
 
 
 def main(argv: list[str]) -> int:
@@ -167,6 +213,12 @@ def main(argv: list[str]) -> int:
           f"({share(two)})")
     print(f"  Dask local:2  {dask['wall_s']:6.1f} s {one['wall_s'] / dask['wall_s']:.2f}x  "
           f"({share(dask)})")
+    started = best["started"]
+    print(f"  Dask started  {started['wall_s']:6.1f} s "
+          f"{one['wall_s'] / started['wall_s']:.2f}x  ({share(started)})")
+    probes = sorted(capacities(best))
+    print(f"host capacity (2 copies of a fixed loop against 1): median "
+          f"{probes[len(probes) // 2]:.2f}, {probes[0]:.2f} to {probes[-1]:.2f}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     over = runner_overhead(one["rows"], n)
     print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})

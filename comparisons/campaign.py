@@ -23,11 +23,12 @@ import json
 import math
 import multiprocessing
 import os
+import socket
 import sys
 from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -268,38 +269,71 @@ def _run_batch(fn: Callable[[Any], Any], batch: list[Any]) -> list[Any]:
     return [fn(task) for task in batch]
 
 
-def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
+def _distributed() -> Any:
+    """The `distributed` package, or an InputError naming `dask` when it is not installed."""
     try:
-        from distributed import Client, LocalCluster
-        from distributed import as_completed as dask_completed
+        import distributed
     except ImportError as exc:  # the dask extra is optional
         raise InputError("dask", "dask[distributed] is not installed") from exc
+    return distributed
+
+
+@contextmanager
+def local_cluster(workers: int, port: int = 0) -> Iterator[Any]:
+    """A `distributed.LocalCluster` on this machine, closed on exit: `workers` processes of one
+    thread each, started with WORKER_ENV and DASK_CONFIG, the scheduler listening on
+    127.0.0.1:`port` (0: any free port) with no dashboard. `local:N` campaigns start one per
+    campaign; `xcheck cluster` keeps one up for many campaigns (no start per campaign, the
+    workers' imports and solvers already built)."""
+    distributed = _distributed()
     import dask
 
-    kind, n = parse_dask(address)
-    cluster = None
-    if kind == "local":
-        with dask.config.set(DASK_CONFIG), worker_environment():
-            cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(kind, timeout="10s")
-        except OSError as exc:
-            raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
+    if workers < 1:
+        raise InputError("workers", f"a local cluster needs at least 1 worker, got {workers}")
+    if port:
+        _check_port_free(port)
+    with dask.config.set(DASK_CONFIG), worker_environment():
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            scheduler_port=port, dashboard_address=None,
+        )
     try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
+def _check_port_free(port: int) -> None:
+    """InputError naming `port` when 127.0.0.1:port cannot be listened on (in use, or not a
+    port), before Dask would fail with a traceback in its log."""
+    if not 0 < port < 65536:
+        raise InputError("port", f"expected a TCP port 1..65535 (0: any free), got {port}")
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as Tornado's listener
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError as exc:
+            raise InputError("port", f"cannot listen on 127.0.0.1:{port}: {exc.strerror}") from None
+
+
+def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
+    distributed = _distributed()
+    kind, n = parse_dask(address)
+    with ExitStack() as stack:
+        if kind == "local":
+            client = distributed.Client(stack.enter_context(local_cluster(n)))
+        else:
+            try:
+                client = distributed.Client(kind, timeout="10s")
+            except OSError as exc:
+                raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
+        stack.callback(client.close)  # before the cluster's close (last in, first out)
         slots = sum(client.nthreads().values()) or 1
         batches = dask_batches(tasks, slots)
         futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)
         owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
-        for future, results in dask_completed(futures, with_results=True):
+        for future, results in distributed.as_completed(futures, with_results=True):
             yield from zip(owner[future.key], results, strict=True)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 # --- the results file -------------------------------------------------------------------------

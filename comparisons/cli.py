@@ -1,4 +1,5 @@
-"""The `xcheck` command: run, solve, campaign, figures, experiment, regress, timeline.
+"""The `xcheck` command: run, solve, campaign, figures, experiment, regress, cluster,
+timeline.
 
 Exit codes: 0 when every verdict agrees (or the command has no verdicts), 1 when disagreements
 were found, 2 for bad input or usage (one line on stderr, no traceback).
@@ -8,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -215,6 +218,20 @@ def build_parser() -> Parser:
                      help="rewrite the baseline with the current verdicts (deliberately)")
     reg.add_argument("--baseline", type=Path, default=None, help="baseline folder")
     add_execution(reg, resumable=False)
+
+    clu = sub.add_parser(
+        "cluster", help="keep a local Dask cluster up for many campaigns",
+        description="Start a local Dask cluster (one thread per worker process, the workers' "
+        "settings of local:N) and keep it up until Ctrl-C or SIGTERM. Campaigns run on it with "
+        "--dask ADDRESS: they skip the cluster's start (a second or two), and after the first "
+        "one the workers have their imports done and their solvers built.",
+    )
+    clu.add_argument("--workers", type=positive_int, default=2,
+                     help="worker processes (default 2)")
+    clu.add_argument("--port", type=count, default=8786,
+                     help="the scheduler's port on 127.0.0.1 (default 8786, Dask's; 0: any free)")
+    clu.add_argument("--address-file", type=Path, metavar="FILE",
+                     help="also write the scheduler's address to FILE (removed at the stop)")
 
     from comparisons import timeline
 
@@ -449,6 +466,34 @@ def cmd_regress(args: argparse.Namespace) -> int:
     return EXIT_DISAGREE if changes else EXIT_OK
 
 
+def cmd_cluster(args: argparse.Namespace) -> int:
+    """Keep a local Dask cluster up until SIGINT or SIGTERM (campaign.local_cluster)."""
+    from comparisons import campaign
+
+    def stop(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        with campaign.local_cluster(args.workers, args.port) as cluster:
+            address = cluster.scheduler_address
+            if args.address_file is not None:
+                args.address_file.write_text(address + "\n", encoding="utf-8")
+            print(f"Dask cluster of {args.workers} workers at {address}; run campaigns with "
+                  f"--dask {address}; Ctrl-C stops it", flush=True)
+            try:
+                while True:
+                    time.sleep(3600)
+            except KeyboardInterrupt:
+                print("stopping the cluster", flush=True)
+            finally:
+                if args.address_file is not None:
+                    args.address_file.unlink(missing_ok=True)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return EXIT_OK
+
+
 def cmd_timeline(args: argparse.Namespace) -> int:
     """A timeline campaign (comparisons.timeline.run)."""
     from comparisons import timeline
@@ -458,7 +503,7 @@ def cmd_timeline(args: argparse.Namespace) -> int:
 
 COMMANDS = {"run": cmd_run, "solve": cmd_solve, "campaign": cmd_campaign,
             "figures": cmd_figures, "experiment": cmd_experiment, "regress": cmd_regress,
-            "timeline": cmd_timeline}
+            "cluster": cmd_cluster, "timeline": cmd_timeline}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

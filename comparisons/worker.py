@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import atexit
 import gc
+import signal
 import sys
 
 SWITCH_INTERVAL = 0.05
@@ -27,8 +28,12 @@ def pool_setup() -> None:
 
 
 def dask_setup(worker: object) -> None:
-    """Dask's preload hook: called once when the worker starts."""
+    """Dask's preload hook, called once when the worker starts: the switch interval, and
+    Ctrl-C ignored. A terminal sends SIGINT to the whole process group; the worker then
+    leaves it to its cluster's owner (the campaign runner, `xcheck cluster`), which closes
+    it, instead of dying mid-chunk with tracebacks from every worker and nanny."""
     sys.setswitchinterval(SWITCH_INTERVAL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def dask_teardown(worker: object) -> None:

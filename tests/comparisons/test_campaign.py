@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 
@@ -85,7 +86,7 @@ def worker_threads(_: int) -> dict:
         profile = dask.config.get("distributed.worker.profile.enabled")
         quiet = {k: dask.config.get(k) for k in QUIET_KEYS}
     return {"numba": numba.get_num_threads(), "profile": profile, "quiet": quiet,
-            "switch": sys.getswitchinterval(),
+            "switch": sys.getswitchinterval(), "sigint": signal.getsignal(signal.SIGINT),
             "env": {k: os.environ.get(k) for k in (*campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_")}}
 
 
@@ -109,6 +110,7 @@ def test_dask_workers_run_one_numerical_thread_without_profiler():
     assert all(r["profile"] is False for r in got)
     assert all(r["quiet"] == {k: campaign.DASK_CONFIG[k] for k in QUIET_KEYS} for r in got)
     assert all(r["switch"] == pytest.approx(worker.SWITCH_INTERVAL) for r in got)
+    assert all(r["sigint"] == signal.SIG_IGN for r in got)  # the runner closes the cluster
     assert {k: os.environ.get(k) for k in campaign.WORKER_ENV} == saved
 
 

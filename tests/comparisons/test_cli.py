@@ -6,9 +6,14 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
+import signal
+import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,7 +25,8 @@ from comparisons.solvers import Solution, registry
 
 ROOT = Path(__file__).resolve().parents[2]
 XCHECK = [sys.executable, "-m", "comparisons.cli"]
-COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress", "timeline")
+COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress", "cluster",
+            "timeline")
 
 
 def xcheck(*argv: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -215,6 +221,80 @@ def test_campaign_on_a_local_dask_cluster_of_two_workers(reference, tmp_path):
     done = xcheck(*SMALL, "--dask", "local:2", "--out", str(tmp_path))
     assert done.returncode in (0, 1), done.stderr
     assert rows_of(tmp_path) == rows_of(ref)
+
+
+ORACLE_SMALL = ["campaign", "--name", "warm", "--random", "6", "--seed", "9", "--truth", "oracle",
+                "--chunk-size", "2", "--quiet"]
+
+
+@contextmanager
+def cluster_command(tmp_path: Path, *options: str) -> Iterator[tuple[subprocess.Popen, str]]:
+    """`xcheck cluster --port 0` in its own session (as a terminal's job), until its address
+    file appears; yields the process and the address; kills what is left at the end."""
+    address_file = tmp_path / "address"
+    proc = subprocess.Popen([*XCHECK, "cluster", "--port", "0", "--address-file",
+                             str(address_file), *options], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not address_file.exists():
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "no address file after 120 s"
+            time.sleep(0.1)
+        yield proc, address_file.read_text().strip()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def worker_pids(address: str) -> set[int]:
+    import distributed
+
+    with distributed.Client(address, timeout="10s") as client:
+        return set(client.run(os.getpid).values())
+
+
+@pytest.mark.dask
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["sigterm", "ctrl-c"])
+def test_cluster_command_serves_campaigns_until_stopped(stop, tmp_path):
+    """Two campaigns on one `xcheck cluster`: the same workers, the rows of an in-process
+    run (the second on warm workers, their solvers built); then SIGTERM, or Ctrl-C to the
+    whole process group as a terminal sends it, stops the cluster, its workers and the
+    address file, with exit 0 and no traceback."""
+    psutil = pytest.importorskip("psutil")
+    pytest.importorskip("distributed")
+    assert cli.main([*ORACLE_SMALL, "--workers", "0", "--out", str(tmp_path / "ref")]) in (0, 1)
+    with cluster_command(tmp_path, "--workers", "2") as (proc, address):
+        assert address.startswith("tcp://127.0.0.1:")
+        pids = worker_pids(address)
+        assert len(pids) == 2
+        for run in ("first", "second"):
+            done = xcheck(*ORACLE_SMALL, "--dask", address, "--out", str(tmp_path / run))
+            assert done.returncode in (0, 1), done.stderr
+            assert rows_of(tmp_path / run) == rows_of(tmp_path / "ref")
+        assert worker_pids(address) == pids
+        processes = psutil.Process(proc.pid).children(recursive=True)
+        if stop == signal.SIGINT:
+            os.killpg(proc.pid, stop)
+        else:
+            proc.send_signal(stop)
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err, err
+    assert f"at {address}" in out and "stopping" in out
+    assert not (tmp_path / "address").exists()
+    assert not psutil.wait_procs(processes, timeout=10)[1]  # none left alive
+
+
+def test_cluster_command_refuses_a_port_in_use(capsys):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert cli.main(["cluster", "--port", str(port)]) == cli.EXIT_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "port" in err[0] and str(port) in err[0] and "in use" in err[0]
 
 
 def stay(scenarios: list) -> list:

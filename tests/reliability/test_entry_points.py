@@ -186,6 +186,9 @@ CLI_BAD = [
     (["figures", "--grid", "0"], "--grid"),
     (["experiment", "--random", "0"], "--random"),
     (["run", "--random", "-1"], "--random"),
+    (["cluster", "--workers", "0"], "--workers"),
+    (["cluster", "--port", "-1"], "--port"),
+    (["cluster", "--port", "70000"], "port"),
 ]
 
 
