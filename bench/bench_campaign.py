@@ -1,7 +1,7 @@
 """Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
 cluster of 2 workers (each three times, in rotated order, the fastest of each; also a Dask
-cluster started once, for reading only), the host's 2-core capacity before each campaign, the
-runner's own overhead per scenario, and `xcheck run` end to end.
+cluster started once, for reading only), the runner's own overhead per scenario, and `xcheck
+run` end to end.
 
     .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
 
@@ -97,26 +97,6 @@ CONFIGS: dict[str, Callable[[int], dict[str, Any]]] = {
 """The campaigns of target 5 (1 and 2 pool workers, a Dask cluster of 2 local workers started
 by the campaign) and, for reading only, the Dask cluster started once."""
 
-PROBE = ("import time\nt = time.perf_counter()\ns = 0\nfor i in range(1_000_000):\n    s += i\n"
-         "print(time.perf_counter() - t)\n")
-"""A fixed CPU loop (pure Python: no memory traffic to speak of) that prints its own seconds
-(about 0.2 s here)."""
-
-
-def host_capacity(repeats: int = 4) -> float:
-    """The 2-core speedup this host gives at the moment: twice the seconds of one copy of PROBE
-    over the mean seconds of two copies at once, each the fastest of `repeats` alternations
-    (other load only ever adds time; each copy times itself, leaving out the interpreter's
-    start). 2.0 means two whole cores; less means the second is shared (by the host's other
-    guests, or a sibling hardware thread), and no 2-worker campaign can do better."""
-    def copies(k: int) -> float:
-        procs = [subprocess.Popen([sys.executable, "-c", PROBE], stdout=subprocess.PIPE,
-                                  text=True) for _ in range(k)]
-        return sum(float(p.communicate()[0]) for p in procs) / k
-
-    alone, pair = zip(*((copies(1), copies(2)) for _ in range(repeats)), strict=True)
-    return 2 * min(alone) / min(pair)
-
 
 def round_order(rounds: int) -> list[str]:
     """The campaigns of `rounds` rounds in the order they run: CONFIGS rotated by one each
@@ -128,15 +108,12 @@ def round_order(rounds: int) -> list[str]:
 
 
 def best_rounds(n: int, rounds: int = 3) -> dict[str, dict[str, Any]]:
-    """Each of CONFIGS `rounds` times in `round_order`, the host's capacity probed before each;
-    per configuration its fastest run, with the walls of all its runs in "walls_s" and the
-    capacity before each in "capacities"."""
+    """Each of CONFIGS `rounds` times in `round_order`; per configuration its fastest run,
+    with the walls of all its runs in "walls_s"."""
     runs: dict[str, list[dict[str, Any]]] = {k: [] for k in CONFIGS}
     for name in round_order(rounds):
-        capacity = host_capacity()
-        runs[name].append({**CONFIGS[name](n), "capacity": capacity})
-    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs],
-                   "capacities": [r["capacity"] for r in rs]}
+        runs[name].append(CONFIGS[name](n))
+    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
             for name, rs in runs.items()}
 
 
@@ -188,16 +165,11 @@ def xcheck_run_seconds() -> tuple[float, int]:
 def share(r: dict[str, Any]) -> str:
     """Cores the machine gave the workers (CPU s in chunks / wall s: with other load on the
     machine, a speedup cannot exceed the ratio of the cores delivered), CPU per scenario, the
-    first chunk's start, the walls of all rounds and the host's capacity before each."""
+    first chunk's start and the walls of all rounds."""
     return (f"{r['work_cpu_s'] / r['wall_s']:.2f} cores delivered, "
             f"{r['work_cpu_s'] / r['n'] * 1e3:.1f} ms CPU/scenario, first chunk after "
             f"{r['first_chunk_s']:.2f} s, rounds " + ", ".join(f"{w:.1f}" for w in r["walls_s"])
-            + " s, host capacity before them " + ", ".join(f"{c:.2f}" for c in r["capacities"]))
-
-
-def capacities(best: dict[str, dict[str, Any]]) -> list[float]:
-    """Every host capacity probed in best_rounds, in no particular order."""
-    return [c for r in best.values() for c in r["capacities"]]
+            + " s")
 
 
 def main(argv: list[str]) -> int:
@@ -216,9 +188,6 @@ def main(argv: list[str]) -> int:
     started = best["started"]
     print(f"  Dask started  {started['wall_s']:6.1f} s "
           f"{one['wall_s'] / started['wall_s']:.2f}x  ({share(started)})")
-    probes = sorted(capacities(best))
-    print(f"host capacity (2 copies of a fixed loop against 1): median "
-          f"{probes[len(probes) // 2]:.2f}, {probes[0]:.2f} to {probes[-1]:.2f}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     over = runner_overhead(one["rows"], n)
     print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})

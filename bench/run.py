@@ -135,7 +135,6 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     n = size["campaign"]
     best = bench_campaign.best_rounds(n, size["campaign_rounds"])
     one, two, dask, started = best["one"], best["two"], best["dask"], best["started"]
-    probes = sorted(bench_campaign.capacities(best))
     oracle_per = one["oracle_s"] / n
     over = bench_campaign.runner_overhead(one["rows"], n)
     runner = sum(over.values())
@@ -143,7 +142,7 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
     xcheck_s, xcheck_code = bench_campaign.xcheck_run_seconds()
     out.update(campaign={k: {x: y for x, y in r.items() if x != "rows"}
                          for k, r in best.items()},
-               host_capacities=probes, runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
+               runner=over, xcheck_s=xcheck_s, xcheck_exit=xcheck_code)
     share = bench_campaign.share
     return [
         Row(f"5. campaign {n} scenarios, 2 local workers ({share(two)}; 1 worker: {share(one)})",
@@ -153,13 +152,10 @@ def campaign_rows(size: dict, out: dict) -> list[Row]:
             one["wall_s"], "s 1 worker", one["wall_s"] / dask["wall_s"], TARGETS["workers"],
             ">="),
         Row(f"5. campaign {n} scenarios, Dask cluster started once (as `xcheck cluster` keeps "
-            f"one; started before the clock, a first campaign done; for reading only; "
-            f"{share(started)})", started["wall_s"], "s", one["wall_s"], "s 1 worker",
+            "one: started before the clock, a first campaign done; for reading only, as the "
+            "1-worker baseline pays the start and first solver builds that this cluster has "
+            f"done; {share(started)})", started["wall_s"], "s", one["wall_s"], "s 1 worker",
             one["wall_s"] / started["wall_s"]),
-        Row("5. host capacity: 2 copies of a fixed CPU loop at once against 1, probed before "
-            f"every campaign (median; {probes[0]:.2f} to {probes[-1]:.2f}; the 2-worker "
-            "speedup this host allowed; for reading only)", probes[len(probes) // 2], "x",
-            None, "", None),
         Row("5. runner overhead per scenario (chunks, pickling, files)", runner * 1e6, "us",
             oracle_per * 1e3, "ms oracle/scenario", runner / oracle_per, TARGETS["runner"],
             "<="),

@@ -45,8 +45,3 @@ def test_campaign_rounds_put_every_configuration_in_every_place_never_twice_in_a
     for place in range(len(names)):
         assert {r[place] for r in rounds} == set(names)
     assert all(a != b for a, b in itertools.pairwise(order))
-
-
-def test_host_capacity_probe_times_its_copies() -> None:
-    capacity = bench_campaign.host_capacity(repeats=1)
-    assert 0 < capacity < 4  # two copies at once: from no second core to noise on a full one
