@@ -473,12 +473,19 @@ def cmd_cluster(args: argparse.Namespace) -> int:
     def stop(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
+    path = args.address_file
+    if path is not None and not path.parent.is_dir():
+        raise InputError("address-file", f"no such folder: {path.parent}")
     previous = signal.signal(signal.SIGTERM, stop)
     try:
         with campaign.local_cluster(args.workers, args.port) as cluster:
             address = cluster.scheduler_address
-            if args.address_file is not None:
-                args.address_file.write_text(address + "\n", encoding="utf-8")
+            if path is not None:
+                try:
+                    path.write_text(address + "\n", encoding="utf-8")
+                except OSError as exc:
+                    raise InputError("address-file", f"cannot write {path}: {exc.strerror}") \
+                        from None
             print(f"Dask cluster of {args.workers} workers at {address}; run campaigns with "
                   f"--dask {address}; Ctrl-C stops it", flush=True)
             try:
@@ -487,8 +494,8 @@ def cmd_cluster(args: argparse.Namespace) -> int:
             except KeyboardInterrupt:
                 print("stopping the cluster", flush=True)
             finally:
-                if args.address_file is not None:
-                    args.address_file.unlink(missing_ok=True)
+                if path is not None:
+                    path.unlink(missing_ok=True)
     finally:
         signal.signal(signal.SIGTERM, previous)
     return EXIT_OK

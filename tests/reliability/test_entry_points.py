@@ -189,6 +189,7 @@ CLI_BAD = [
     (["cluster", "--workers", "0"], "--workers"),
     (["cluster", "--port", "-1"], "--port"),
     (["cluster", "--port", "70000"], "port"),
+    (["cluster", "--address-file", "/nonexistent/address"], "address-file"),
 ]
 
 
