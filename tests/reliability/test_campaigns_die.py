@@ -1,5 +1,5 @@
 """Campaigns that die: SIGKILLed runner processes, a torn results file, a killed Dask worker,
-and a pathological scenario whose oracle hits its time cap.
+Ctrl-C, and a pathological scenario whose oracle hits its time cap.
 
 Every resumed campaign must end with exactly the rows of an uninterrupted run of the same
 spec (compared per scenario x solver, timings aside): none lost, none duplicated.
@@ -151,6 +151,35 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, uninterrupted
         assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
         client.wait_for_workers(2, timeout=60)
         assert victim not in client.run(os.getpid).values()
+    assert rows_of(results) == uninterrupted
+
+
+@pytest.mark.parametrize("execution", [["--workers", "2"], ["--workers", "0", "--dask", "local:2"]],
+                         ids=["pool", "dask-local"])
+def test_ctrl_c_stops_a_campaign_without_tracebacks_and_it_resumes(execution, tmp_path,
+                                                                  uninterrupted):
+    """SIGINT to the campaign's whole process group (what Ctrl-C in a terminal sends) once
+    rows are written: exit 130 with the resume hint, no traceback from the runner, its pool
+    workers or its cluster's workers and nannies, no process left; the same command then
+    finishes with the uninterrupted rows."""
+    psutil = pytest.importorskip("psutil")
+    if "--dask" in execution:
+        pytest.importorskip("distributed")
+    results = tmp_path / campaign.RESULTS
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "comparisons.cli", *CAMPAIGN, "--out", str(tmp_path), *execution],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        text=True)
+    wait_for_rows(proc, results, 0)
+    assert proc.poll() is None, "the campaign ended before the interrupt"
+    processes = psutil.Process(proc.pid).children(recursive=True)
+    os.killpg(proc.pid, signal.SIGINT)
+    err = proc.communicate(timeout=HANG_GUARD)[1]
+    print(f"rows before the interrupt: {line_count(results)} of {N_ROWS}; stderr:\n{err}")
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err.splitlines()[-1]
+    assert not psutil.wait_procs(processes, timeout=30)[1]  # none left alive
+    assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(tmp_path)]) in FINISHED
     assert rows_of(results) == uninterrupted
 
 
