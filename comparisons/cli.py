@@ -231,7 +231,8 @@ def build_parser() -> Parser:
     clu.add_argument("--port", type=count, default=8786,
                      help="the scheduler's port on 127.0.0.1 (default 8786, Dask's; 0: any free)")
     clu.add_argument("--address-file", type=Path, metavar="FILE",
-                     help="also write the scheduler's address to FILE (removed at the stop)")
+                     help="also write the scheduler's address to FILE (in one rename, so a script "
+                     "polling for FILE reads it whole; removed at the stop)")
 
     from comparisons import timeline
 
@@ -481,8 +482,10 @@ def cmd_cluster(args: argparse.Namespace) -> int:
         with campaign.local_cluster(args.workers, args.port) as cluster:
             address = cluster.scheduler_address
             if path is not None:
-                try:
-                    path.write_text(address + "\n", encoding="utf-8")
+                try:  # whole or absent for a script that polls for it
+                    partial = path.with_name(path.name + ".partial")
+                    partial.write_text(address + "\n", encoding="utf-8")
+                    os.replace(partial, path)
                 except OSError as exc:
                     raise InputError("address-file", f"cannot write {path}: {exc.strerror}") \
                         from None
