@@ -56,7 +56,7 @@ def process_cpu() -> float:
     return mine.ru_utime + mine.ru_stime + children.ru_utime + children.ru_stime
 
 
-def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, float]:
+def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, Any]:
     """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
     seconds (wall and CPU, in the workers), CPU seconds of everything (this process, its
     scheduler, the workers with their start-up), summed oracle seconds (per scenario, as
@@ -79,7 +79,7 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
             "first_chunk_s": min(r["chunk_started"] for r in rows) - start, "rows": rows}
 
 
-def run_started(n: int) -> dict[str, float]:
+def run_started(n: int) -> dict[str, Any]:
     """`run` on a Dask cluster of 2 local workers started before the clock, which has already
     served a campaign of 16 scenarios: a cluster that `xcheck cluster` keeps up for many
     campaigns, after its first."""
