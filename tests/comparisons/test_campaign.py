@@ -14,7 +14,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from comparisons import campaign, generators, worker
+from comparisons import campaign, generators
+from comparisons.campaign import worker
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
@@ -139,7 +140,7 @@ def exit_freeze_count(setup: str) -> int:
     atexit handler registered first runs last."""
     code = ("import atexit, gc\n"
             "atexit.register(lambda: print(gc.get_freeze_count()))\n"
-            f"from comparisons import worker\n{setup}\n"
+            f"from comparisons.campaign import worker\n{setup}\n"
             "held = [[i] for i in range(1000)]\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)

@@ -1,6 +1,6 @@
 """Set-up run in the local worker processes of a campaign: the process pool's initializer
 (`pool_setup`) and the preload of a `local:N` Dask cluster (`dask_setup`, `dask_teardown`;
-campaign.DASK_CONFIG preloads this module, also into workers that the nanny restarts)."""
+executors.DASK_CONFIG preloads this module, also into workers that the nanny restarts)."""
 
 from __future__ import annotations
 

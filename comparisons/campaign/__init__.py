@@ -1,0 +1,106 @@
+"""Campaigns: scenarios x solvers judged against a truth solver, in chunks, as JSON Lines.
+
+A campaign directory holds
+- `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
+- `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
+  seconds), appended chunk by chunk, flushed and fsynced after each chunk,
+- `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
+- `reproducers/<solver>/`: one scenario file per disagreement.
+
+The modules, in the order data flows through a run: `spec` (what to run, the scenarios),
+`chunks` (cutting the scenarios into tasks, solving and judging one, the rows),
+`executors` (where tasks run: in-process, process pool, Dask; `worker` sets up the worker
+processes), `store` (the folder: manifest, results file, resume), `summary` (counts,
+percentiles, worst cases) and `runner` (`run_campaign`, tying them together).
+
+Examples
+--------
+A campaign of two edge cases, the analytic solver judged against the Basilisk-free sampling
+oracle, run in this process:
+
+>>> import tempfile
+>>> from pathlib import Path
+>>> spec = CampaignSpec("doc", (Source("edge_cases", {"stride": 40}),), ("analytic",),
+...                     truth="sampling")
+>>> with tempfile.TemporaryDirectory() as folder:
+...     result = run_campaign(spec, Path(folder), workers=0)
+...     sorted(p.name for p in Path(folder).iterdir())
+['manifest.json', 'results.jsonl', 'summary.csv', 'summary.json']
+>>> result.complete, result.summary["rows"] == len(result.records)
+(True, True)
+"""
+
+from comparisons.campaign.chunks import (
+    DISAGREEMENTS,
+    ChunkTask,
+    evaluate_chunk,
+    expected_keys,
+    make_tasks,
+    row_metrics,
+    sanitise,
+    scenario_ids,
+    solve_parallel,
+    solve_safely,
+    solver_by_name,
+    space_metrics,
+    verdict_row,
+    write_reproducers,
+)
+from comparisons.campaign.executors import (
+    DASK_BATCH,
+    DASK_CONFIG,
+    WORKER_ENV,
+    dask_batches,
+    local_cluster,
+    map_chunks,
+    parse_dask,
+    worker_environment,
+)
+from comparisons.campaign.runner import CampaignResult, execute, progress_bar, run_campaign
+from comparisons.campaign.spec import (
+    ACCEPTANCE_RANDOM,
+    ACCEPTANCE_SECTION3,
+    DEFAULT_RANDOM,
+    DEFAULT_SECTION3,
+    SPACES_SUFFIX,
+    CampaignSpec,
+    Source,
+    acceptance_spec,
+    build_scenarios,
+    default_spec,
+    row_solvers,
+)
+from comparisons.campaign.store import (
+    MANIFEST,
+    RESULTS,
+    append_rows,
+    check_manifest,
+    clear_campaign,
+    complete_chunks,
+    read_results,
+    resume_rows,
+    rewrite_rows,
+    sort_rows,
+)
+from comparisons.campaign.summary import (
+    PERCENTILES,
+    WORST_PER_SOLVER,
+    numeric_metrics,
+    percentile,
+    summarise,
+    worst_first,
+    write_summary,
+)
+
+__all__ = [
+    "ACCEPTANCE_RANDOM", "ACCEPTANCE_SECTION3", "DASK_BATCH", "DASK_CONFIG", "DEFAULT_RANDOM",
+    "DEFAULT_SECTION3", "DISAGREEMENTS", "MANIFEST", "PERCENTILES", "RESULTS", "SPACES_SUFFIX",
+    "WORKER_ENV", "WORST_PER_SOLVER", "CampaignResult", "CampaignSpec", "ChunkTask", "Source",
+    "acceptance_spec", "append_rows", "build_scenarios", "check_manifest", "clear_campaign",
+    "complete_chunks", "dask_batches", "default_spec", "evaluate_chunk", "execute",
+    "expected_keys", "local_cluster", "make_tasks", "map_chunks", "numeric_metrics",
+    "parse_dask", "percentile", "progress_bar", "read_results", "resume_rows", "rewrite_rows",
+    "row_metrics", "row_solvers", "run_campaign", "sanitise", "scenario_ids", "solve_parallel",
+    "solve_safely", "solver_by_name", "sort_rows", "space_metrics", "summarise",
+    "verdict_row", "worker_environment", "worst_first", "write_reproducers", "write_summary",
+]

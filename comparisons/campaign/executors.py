@@ -1,0 +1,198 @@
+"""Where chunks run: in this process, on a local process pool, or on a Dask cluster (a
+`local:N` cluster started for the campaign, or a scheduler address), with one numerical
+thread per local worker process.
+"""
+
+from __future__ import annotations
+
+import functools
+import multiprocessing
+import os
+import socket
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import ExitStack, contextmanager
+from typing import Any
+
+from comparisons.campaign.worker import pool_setup
+from comparisons.errors import InputError
+
+WORKER_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "VECLIB_MAXIMUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}
+"""Environment of every local worker process (pool and `local:N` Dask): one thread for
+numba, OpenMP and BLAS, so N workers keep to N cores. Set before the worker starts, so before
+it imports numpy or numba. Glibc's malloc keeps its defaults (Dask's pre-spawn default
+MALLOC_TRIM_THRESHOLD_ cost the oracle about 20 % more CPU per scenario)."""
+DASK_CONFIG = {
+    "distributed.nanny.pre-spawn-environ": WORKER_ENV,
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.preload": ["comparisons.campaign.worker"],
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.scheduler.work-stealing": False,
+}
+"""Settings of a `local:N` Dask cluster: the worker environment (also for workers the nanny
+restarts), no statistical profiler (it samples every worker thread every 10 ms), the worker
+set-up of `comparisons.campaign.worker` (a longer GIL switch interval, a quick exit), and fewer
+wake-ups of every event loop on the two cores the workers need: the loop-health tick (20 ms
+by default), the system and memory monitors (0.5 s, 0.1 s) and work stealing (a scheduler
+callback every second; tasks wait on the scheduler until a worker is free anyway). These cut
+the runner process's CPU from 1.4-1.9 to 0.8-1.0 s per 960 scenarios (docs/performance.md)."""
+DASK_BATCH = 4
+"""Chunks per Dask task at most (fewer when that would leave under 8 tasks per worker thread):
+each Dask task costs some milliseconds of scheduler and worker event-loop CPU."""
+
+
+def dask_batches(tasks: Sequence[Any], slots: int) -> list[list[Any]]:
+    """The tasks in order, grouped for Dask: batches of k chunks (DASK_BATCH, fewer for a short
+    campaign), then the last k * slots chunks one per task, so that the workers run out of
+    work at nearly the same time (a batch of 4 oracle chunks takes about a second; a worker
+    left idle while the other finishes one costs half of that on average)."""
+    k = max(1, min(DASK_BATCH, len(tasks) // (8 * slots)))
+    split = max(0, len(tasks) - k * slots)
+    return ([list(tasks[i : min(i + k, split)]) for i in range(0, split, k)]
+            + [[t] for t in tasks[split:]])
+
+
+@contextmanager
+def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
+    """Set `env` in os.environ (inherited by processes spawned meanwhile), then restore."""
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def map_chunks(
+    fn: Callable[[Any], Any],
+    tasks: Sequence[Any],
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, fn(task)) as each task finishes, in completion order.
+
+    workers: processes of the local pool (None: one per core; 0: run in this process).
+    dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
+    `fn` and the tasks must be picklable (module-level function, plain data). Local worker
+    processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each.
+    """
+    if not tasks:
+        return
+    if dask is not None:
+        yield from _map_dask(fn, tasks, dask)
+    elif workers == 0:
+        for task in tasks:
+            yield task, fn(task)
+    else:
+        context = multiprocessing.get_context("spawn")
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                   initializer=pool_setup)
+        try:
+            with worker_environment():  # the pool starts its processes in submit
+                futures = {pool.submit(fn, task): task for task in tasks}
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        finally:  # on an error or an interrupt, do not run the chunks still queued
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def parse_dask(address: str) -> tuple[str, int | None]:
+    """Split `local:N` into ("local", N) (`local` alone: 2 workers); any other string is a
+    scheduler address."""
+    if address == "local" or address.startswith("local:"):
+        _, _, n = address.partition(":")
+        try:
+            workers = int(n) if n else 2
+        except ValueError:
+            raise InputError("dask", f"expected local:N, N an integer; got {address!r}") from None
+        if workers < 1:
+            raise InputError("dask", f"local cluster needs at least 1 worker, got {workers}")
+        return "local", workers
+    if not address:
+        raise InputError("dask", "empty scheduler address")
+    return address, None
+
+
+def _run_batch(fn: Callable[[Any], Any], batch: list[Any]) -> list[Any]:
+    return [fn(task) for task in batch]
+
+
+def _distributed() -> Any:
+    """The `distributed` package, or an InputError naming `dask` when it is not installed."""
+    try:
+        import distributed
+    except ImportError as exc:  # the dask extra is optional
+        raise InputError("dask", "dask[distributed] is not installed") from exc
+    return distributed
+
+
+@contextmanager
+def local_cluster(workers: int, port: int = 0) -> Iterator[Any]:
+    """A `distributed.LocalCluster` on this machine, closed on exit: `workers` processes of one
+    thread each, started with WORKER_ENV and DASK_CONFIG, the scheduler listening on
+    127.0.0.1:`port` (0: any free port) with no dashboard. `local:N` campaigns start one per
+    campaign; `xcheck cluster` keeps one up for many campaigns (no start per campaign, the
+    workers' imports and solvers already built)."""
+    distributed = _distributed()
+    import dask
+
+    if workers < 1:
+        raise InputError("workers", f"a local cluster needs at least 1 worker, got {workers}")
+    if port:
+        _check_port_free(port)
+    with dask.config.set(DASK_CONFIG), worker_environment():
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            scheduler_port=port, dashboard_address=None,
+        )
+    try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
+def _check_port_free(port: int) -> None:
+    """InputError naming `port` when 127.0.0.1:port cannot be listened on (in use, or not a
+    port), before Dask would fail with a traceback in its log."""
+    if not 0 < port < 65536:
+        raise InputError("port", f"expected a TCP port 1..65535 (0: any free), got {port}")
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as Tornado's listener
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError as exc:
+            raise InputError("port", f"cannot listen on 127.0.0.1:{port}: {exc.strerror}") from None
+
+
+def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
+    distributed = _distributed()
+    kind, n = parse_dask(address)
+    with ExitStack() as stack:
+        if kind == "local":
+            client = distributed.Client(stack.enter_context(local_cluster(n)))
+        else:
+            try:
+                client = distributed.Client(kind, timeout="10s")
+            except OSError as exc:
+                raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
+        stack.callback(client.close)  # before the cluster's close (last in, first out)
+        slots = sum(client.nthreads().values()) or 1
+        batches = dask_batches(tasks, slots)
+        futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)
+        owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
+        for future, results in distributed.as_completed(futures, with_results=True):
+            yield from zip(owner[future.key], results, strict=True)
