@@ -25,7 +25,7 @@ from comparisons import timeline as T
 def sequential(tl: T.Timeline) -> np.ndarray:
     """RN (n, 3, 3) by one analytic.reference per step, BN = the previous reference."""
     H = tl.headings()
-    reqs = T._requirements(tl, H)
+    reqs = T.step_requirements(tl, H)
     out = np.empty((len(tl.t), 3, 3))
     prev = tl.base.BN
     for k in range(len(tl.t)):

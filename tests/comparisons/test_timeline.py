@@ -24,7 +24,8 @@ from comparisons import metrics
 from comparisons import timeline as T
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
-from comparisons.timeline_plots import keep_margins, markdown_section, plot_convergence
+from comparisons.timeline.output import markdown_section
+from comparisons.timeline.plots import keep_margins, plot_convergence
 
 DEG = math.pi / 180.0
 

@@ -1,25 +1,23 @@
-"""Plots (matplotlib Agg, PNG) and the Markdown section of a timeline run (comparisons.timeline).
+"""Plots of a timeline run (matplotlib Agg, PNG).
 
 `plot_timeline`: incidence, keep margins, psi, array angle, reference rate and verdicts over
 time, events as vertical lines. `plot_convergence`: finite-difference rate error against the
-step. `markdown_section`: both PNGs and a section the campaign report can include.
+step.
 """
 
 from __future__ import annotations
 
 import math
-from collections import Counter
-from itertools import pairwise
 from pathlib import Path
 
 import matplotlib
 
+from comparisons.timeline.model import TimelineReference
+from comparisons.timeline.runner import TimelineResult
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-
-from comparisons.report import markdown_table
-from comparisons.timeline import TimelineReference, TimelineResult
 
 OUTCOME_ROWS = ("agree", "tie", "worse", "truth_uncertified", "solver_error", "unsupported")
 EVENT_COLOURS = {"split": "tab:green", "merge": "tab:olive", "tie": "tab:gray",
@@ -144,89 +142,3 @@ def plot_convergence(result: TimelineResult, path: str | Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def _ratios(errors: list[float]) -> str:
-    return ", ".join(f"{a / b:.3g}" if b > 0 else "-" for a, b in pairwise(errors))
-
-
-def markdown_section(result: TimelineResult, folder: str | Path) -> str:
-    """A Markdown section of the run, writing timeline-NAME.png and convergence-NAME.png into
-    folder (linked relative to it)."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    ref = result.reference
-    tl = ref.timeline
-    main = plot_timeline(result, folder / f"timeline-{tl.name}.png")
-    conv = plot_convergence(result, folder / f"convergence-{tl.name}.png")
-    lines = [f"## Timeline {tl.name}", ""]
-    if tl.notes:
-        lines += [tl.notes.strip(), ""]
-    lines += [f"{len(tl.t)} steps over t = {tl.t[0]:.6g} to {tl.t[-1]:.6g} s; priority order "
-              f"{', '.join(tl.base.order)}; slew threshold {tl.slew_threshold:.4g} rad. "
-              "Branch policy: the optimal attitude nearest the previous reference.", ""]
-    lines += ["### Events", ""]
-    if ref.events:
-        lines.append(markdown_table(["t (s)", "step", "kind", "level", "value", "detail"],
-                                    [[e.t, e.step, e.kind, "-" if e.level is None else e.level,
-                                      "-" if e.value is None else e.value, e.detail]
-                                     for e in ref.events]))
-    else:
-        lines.append("None: one branch, no jump above the threshold.")
-    w = np.linalg.norm(ref.omega_RN_N, axis=-1)
-    lines += ["", "### Reference rate", "",
-              f"Largest |omega_RN| {w.max():.4g} rad/s, |domega_RN| "
-              f"{np.linalg.norm(ref.domega_RN_N, axis=-1).max():.4g} rad/s^2; exact rate "
-              f"(implicit differentiation) at {int(ref.rate_exact.sum())} of {len(w)} steps"
-              + ("." if ref.rate_exact.all() else
-                 "; the others are tangencies, where it is the order-4 difference."),
-              "", "Finite differences against the exact rate, the step halved each time:", ""]
-    rows = []
-    for order in sorted(result.convergence):
-        e = result.convergence[order]
-        rows.append([order, result.fd_base_step, e[0], e[-1], _ratios(e), 2.0 ** order])
-    lines.append(markdown_table(["order", "h0 (s)", "error at h0 (rad/s)", "error at h_min",
-                                 "ratios per halving", "expected ratio"], rows))
-    lines += ["", "### Oracle step by step", ""]
-    if result.oracle:
-        counts = Counter(c.outcome for c in result.oracle)
-        dist = [c.distance_rad for c in result.oracle if c.distance_rad is not None]
-        lines.append(f"{len(result.oracle)} steps checked: "
-                     + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
-                     + f"; largest attitude difference {max(dist, default=float('nan')):.3g}"
-                     f" rad; certified {sum(bool(c.certified) for c in result.oracle)}.")
-        bad = [c for c in result.oracle if c.outcome not in ("agree", "tie")]
-        if bad:
-            lines += ["", markdown_table(
-                ["t (s)", "step", "outcome", "attitude difference (rad)", "reason"],
-                [[c.t, c.step, c.outcome, "-" if c.distance_rad is None else c.distance_rad,
-                  c.reason] for c in bad])]
-    else:
-        lines.append("Not run.")
-    lines += ["", "### Basilisk oneAxisSolarArrayPoint step by step", ""]
-    b = result.basilisk
-    if b is None:
-        lines.append("Not run.")
-    elif b.reason:
-        lines.append(f"Not comparable: {b.reason}.")
-    else:
-        counts = Counter(c.outcome for c in b.checks)
-        err = [c.omega_error for c in b.checks if c.omega_error is not None]
-        lines.append(f"{len(b.checks)} steps: " + ", ".join(f"{k} {v}" for k, v in
-                                                          sorted(counts.items()))
-                     + f"; rate error (its backward difference, order 1) median "
-                     f"{np.median(err):.3g}, largest {max(err):.3g} rad/s.")
-        if b.theta is not None:
-            da = [c.alpha_error for c in b.checks]
-            lines[-1] += (f" solarArrayReference angle error median {np.median(da):.3g}, "
-                          f"largest {max(da):.3g} rad.")
-        bad = [c for c in b.checks if c.outcome not in ("agree", "tie")]
-        if bad:
-            lines += ["", markdown_table(["t (s)", "step", "outcome", "distance (rad)",
-                                          "reason"],
-                                         [[c.t, c.step, c.outcome, c.distance_rad, c.reason]
-                                          for c in bad])]
-    lines += ["", f"![timeline {tl.name}]({main.name})", "",
-              f"![rate convergence {tl.name}]({conv.name})", ""]
-    return "\n".join(lines)
-
