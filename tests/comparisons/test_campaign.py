@@ -15,8 +15,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from comparisons import campaign, generators
-from comparisons.campaign import worker
-from comparisons.campaign import CampaignSpec, Source
+from comparisons.campaign import CampaignSpec, Source, worker
 from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
 

@@ -423,7 +423,7 @@ def test_timeline_exits_1_when_the_oracle_finds_a_step_worse(tmp_path, monkeypat
         checks = real(ref, stride, **options)
         return [replace(checks[0], outcome="worse"), *checks[1:]]
 
-    monkeypatch.setattr(timeline, "oracle_timeline", one_worse)
+    monkeypatch.setattr(timeline.runner, "oracle_timeline", one_worse)
     argv = ["timeline", str(short_sweep(tmp_path)), "--out", str(tmp_path / "out"),
             "--oracle-stride", "4", "--no-basilisk"]
     assert cli.main(argv) == 1

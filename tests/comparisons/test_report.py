@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from comparisons import figures, report
+from comparisons import report
 from comparisons.campaign import CampaignSpec, Source, summarise
+from comparisons.report import figures
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

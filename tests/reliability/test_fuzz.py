@@ -317,6 +317,7 @@ def test_cli_argument_parsing_fuzz(argv):
     import io
 
     from comparisons import cli
+    from comparisons.commands.campaign import sources_of
 
     err = io.StringIO()
     try:
@@ -331,6 +332,6 @@ def test_cli_argument_parsing_fuzz(argv):
     event("parsed")
     if args.command == "campaign":
         try:
-            cli.sources_of(args)
+            sources_of(args)
         except InputError as e:
             assert e.field
