@@ -117,7 +117,7 @@ ACCEPTANCE_SECTION3 = 500
 
 
 def acceptance_spec(seed: int = 0) -> CampaignSpec:
-    """The acceptance campaign (issue 4): 2000 random scenarios, 500 of the section3 family
+    """The acceptance campaign: 2000 random scenarios, 500 of the section3 family
     and the edge-case library, judged as `xcheck run` judges them."""
     return default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
 
