@@ -1,4 +1,4 @@
-"""Timeline campaigns (issue 7) against independent truth: paper Eq. (23) and the event times
+"""Timelines against independent truth: paper Eq. (23) and the event times
 it implies for the gimbal sweep, dense sampling of the aligned circle, scipy rotations for the
 gimbal, convergence orders of the finite differences against the exact rate, the certified
 oracle and Basilisk step by step, and named-field errors for bad timeline files."""
