@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from comparisons.errors import InputError
-from comparisons.timeline.files import builtin_names, load
+from comparisons.timeline.files import builtin_names
+from comparisons.timeline.files import load as load_timeline
 from comparisons.timeline.output import markdown_section, write_csv, write_jsonl
 from comparisons.timeline.runner import run_timeline
 
@@ -37,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     at some step, else 0 (an uncertified oracle step is reported, not counted)."""
     if args.oracle_stride < 0:
         raise InputError("--oracle-stride", f"must be >= 0, got {args.oracle_stride}")
-    tl = load(args.file)
+    tl = load_timeline(args.file)
     result = run_timeline(tl, oracle_stride=args.oracle_stride or None,
                           basilisk=not args.no_basilisk, fd_step=args.fd_step)
     out = args.out or Path("runs") / f"timeline-{tl.name}"
