@@ -1,4 +1,4 @@
-"""Timeline campaigns (issue 7) against independent truth: paper Eq. (23) and the event times
+"""Timelines against independent truth: paper Eq. (23) and the event times
 it implies for the gimbal sweep, dense sampling of the aligned circle, scipy rotations for the
 gimbal, convergence orders of the finite differences against the exact rate, the certified
 oracle and Basilisk step by step, and named-field errors for bad timeline files."""
@@ -24,7 +24,8 @@ from comparisons import metrics
 from comparisons import timeline as T
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
-from comparisons.timeline_plots import keep_margins, markdown_section, plot_convergence
+from comparisons.timeline.output import markdown_section
+from comparisons.timeline.plots import keep_margins, plot_convergence
 
 DEG = math.pi / 180.0
 
