@@ -1,7 +1,8 @@
 """Solvers by name: the built-ins and a user's own `module:function`.
 
-`get("analytic" | "oracle" | "sampling" | "basilisk")` builds a built-in solver (Basilisk is
-imported only when asked for); `get("basilisk:max_power_for_k")` passes constructor options
+`get("analytic" | "oracle" | "sampling" | "basilisk" | "orekit" | "basilisk-twobody" |
+"wahba-baseline")` builds a built-in solver (Basilisk and Orekit are imported only when asked
+for); `get("basilisk:max_power_for_k")` passes constructor options
 after a colon, `NAME:key[=value],...` (a bare key is true; values true/false, numbers or
 text). `get("package.module:attr")` imports user code: this is the
 one deliberate import of user code in the toolkit. `attr` is either a Solver class
@@ -22,7 +23,8 @@ from comparisons.errors import InputError
 from comparisons.scenario import Scenario
 from comparisons.solvers import Solution, Solver
 
-BUILTIN: tuple[str, ...] = ("analytic", "oracle", "sampling", "basilisk")
+BUILTIN: tuple[str, ...] = ("analytic", "oracle", "sampling", "basilisk", "orekit",
+                             "basilisk-twobody", "wahba-baseline")
 
 
 def names() -> list[str]:
@@ -73,6 +75,18 @@ def _builtin(name: str, options: dict[str, Any]) -> Solver:
         from comparisons.solvers.sampling import SamplingSolver
 
         return SamplingSolver(**options)
+    if name == "orekit":
+        from comparisons.solvers.orekit import OrekitSolver
+
+        return OrekitSolver(**options)
+    if name == "wahba-baseline":
+        from comparisons.solvers.wahba import WahbaSolver
+
+        return WahbaSolver(**options)
+    if name == "basilisk-twobody":
+        from comparisons.solvers.basilisk_twobody import BasiliskTwoBodySolver
+
+        return BasiliskTwoBodySolver(**options)
     try:
         from comparisons.solvers.basilisk import BasiliskSolver
     except ImportError as err:
