@@ -28,7 +28,9 @@ import numpy as np
 
 from comparisons import frames
 from comparisons.edge_cases import OFFSETS_RAD
+from comparisons.errors import InputError
 from comparisons.scenario import Requirement, Scenario
+from comparisons.solvers import Solution
 from comparisons.verdict import OUTCOMES
 
 
@@ -64,6 +66,38 @@ def two_vector(scenario: Scenario) -> TwoVector:
     sign = 1.0 if keep.kind == "keep_in" else -1.0
     return TwoVector(np.asarray(align.body_B), np.asarray(align.inertial_N),
                      np.asarray(keep.body_B), sign * np.asarray(keep.inertial_N))
+
+
+class TwoVectorPeer:
+    """What the two-vector peers share: `reason` (why a scenario is unsupported, "" when it is
+    not), `supports` and a `solve` that answers each supported scenario with `answer`.
+
+    why_not: set by a peer whose package is missing; it then makes every scenario unsupported.
+    """
+
+    name = ""
+    why_not = ""
+
+    def reason(self, scenario: Scenario) -> str:
+        """Why this peer cannot express the scenario; "" when it can."""
+        return self.why_not or two_vector_reason(scenario)
+
+    def supports(self, scenario: Scenario) -> bool:
+        """True when the peer is installed and the scenario maps (see `reason`)."""
+        return not self.reason(scenario)
+
+    def answer(self, scenario: Scenario) -> Solution:
+        """The peer's Solution of a scenario it supports."""
+        raise NotImplementedError
+
+    def solve(self, scenarios: list[Scenario]) -> list[Solution]:
+        """One Solution per scenario, in order; unsupported ones say why in `message`."""
+        for i, s in enumerate(scenarios):
+            if not isinstance(s, Scenario):
+                raise InputError(f"scenarios[{i}]", f"expected a Scenario, got {type(s).__name__}")
+        reasons = [self.reason(s) for s in scenarios]
+        return [Solution("unsupported", message=why) if why else self.answer(s)
+                for s, why in zip(scenarios, reasons, strict=True)]
 
 
 # --------------------------------------------------------------------------------- library

@@ -30,8 +30,7 @@ import time
 import numpy as np
 
 from comparisons import frames
-from comparisons.errors import InputError
-from comparisons.peers import two_vector, two_vector_reason
+from comparisons.peers import TwoVectorPeer, two_vector
 from comparisons.scenario import Scenario
 from comparisons.solvers import Solution
 
@@ -51,19 +50,7 @@ def body_frame(p_B: np.ndarray, s_B: np.ndarray) -> np.ndarray | None:
     return np.column_stack([p_B, np.cross(e3, p_B), e3])
 
 
-def unsupported_reason(scenario: Scenario) -> str:
-    """Why the module cannot express the scenario; "" when it can."""
-    reason = two_vector_reason(scenario)
-    if reason:
-        return reason
-    pairs = two_vector(scenario)
-    if body_frame(pairs.p_B, pairs.s_B) is None:
-        return ("p_B parallel or anti-parallel to s_B: the module's second axis is "
-                "perpendicular to the first, no body frame carries both")
-    return ""
-
-
-class BasiliskTwoBodySolver:
+class BasiliskTwoBodySolver(TwoVectorPeer):
     """celestialTwoBodyPoint through the bsk Python API, one Reset and UpdateState per
     scenario; RN = E RN_module (see the module docstring)."""
 
@@ -74,9 +61,8 @@ class BasiliskTwoBodySolver:
             from Basilisk.architecture import messaging
             from Basilisk.fswAlgorithms import celestialTwoBodyPoint
         except ImportError as err:
-            self._why_not = f"Basilisk (pip install bsk) cannot be imported: {err}"
+            self.why_not = f"Basilisk (pip install bsk) cannot be imported: {err}"
             return
-        self._why_not = ""
         self._nav = messaging.NavTransMsgPayload()
         self._nav_msg = messaging.NavTransMsg().write(self._nav)
         self._primary = messaging.EphemerisMsgPayload()
@@ -93,16 +79,16 @@ class BasiliskTwoBodySolver:
         self.module.SelfInit()
         self.module.Reset(0)
 
-    def supports(self, scenario: Scenario) -> bool:
-        """True when bsk imports and the scenario maps (see `unsupported_reason`)."""
-        return not self._why_not and not unsupported_reason(scenario)
-
-    def solve(self, scenarios: list[Scenario]) -> list[Solution]:
-        """One Solution per scenario, in order; unsupported ones say why in `message`."""
-        for i, s in enumerate(scenarios):
-            if not isinstance(s, Scenario):
-                raise InputError(f"scenarios[{i}]", f"expected a Scenario, got {type(s).__name__}")
-        return [self._solve_one(s) for s in scenarios]
+    def reason(self, scenario: Scenario) -> str:
+        """Why the module cannot express the scenario; "" when it can."""
+        reason = super().reason(scenario)
+        if reason:
+            return reason
+        pairs = two_vector(scenario)
+        if body_frame(pairs.p_B, pairs.s_B) is None:
+            return ("p_B parallel or anti-parallel to s_B: the module's second axis is "
+                    "perpendicular to the first, no body frame carries both")
+        return ""
 
     def run(self, P_N: np.ndarray, S_N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The module's (sigma_RN, omega_RN_N) for bodies at P_N and S_N seen from the origin."""
@@ -115,10 +101,8 @@ class BasiliskTwoBodySolver:
         out = self.module.attRefOutMsg.read()
         return np.array(out.sigma_RN, dtype=float), np.array(out.omega_RN_N, dtype=float)
 
-    def _solve_one(self, scenario: Scenario) -> Solution:
-        reason = self._why_not or unsupported_reason(scenario)
-        if reason:
-            return Solution("unsupported", message=reason)
+    def answer(self, scenario: Scenario) -> Solution:
+        """RN = E RN_module; `failed` on a non-finite module output."""
         pairs = two_vector(scenario)
         start = time.perf_counter()
         sigma_RN, omega_RN_N = self.run(pairs.P_N, pairs.S_N)

@@ -25,8 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from comparisons.errors import InputError
-from comparisons.peers import two_vector, two_vector_reason
+from comparisons.peers import TwoVectorPeer, two_vector
 from comparisons.scenario import Scenario
 from comparisons.solvers import Solution
 
@@ -109,29 +108,16 @@ def rotation_RN(java: dict[str, Any], p_B: np.ndarray, P_N: np.ndarray, s_B: np.
     return np.array([list(row) for row in rotation.getMatrix()], dtype=float)
 
 
-class OrekitSolver:
+class OrekitSolver(TwoVectorPeer):
     """AlignedAndConstrained through orekit-jpype: one law per scenario, RN from getMatrix()."""
 
     name = "orekit"
 
     def __init__(self) -> None:
-        self._why_not = available()
+        self.why_not = available()
 
-    def supports(self, scenario: Scenario) -> bool:
-        """True when the extra is installed and the scenario is a two-vector problem."""
-        return not self._why_not and not two_vector_reason(scenario)
-
-    def solve(self, scenarios: list[Scenario]) -> list[Solution]:
-        """One Solution per scenario, in order; unsupported ones say why in `message`."""
-        for i, s in enumerate(scenarios):
-            if not isinstance(s, Scenario):
-                raise InputError(f"scenarios[{i}]", f"expected a Scenario, got {type(s).__name__}")
-        return [self._solve_one(s) for s in scenarios]
-
-    def _solve_one(self, scenario: Scenario) -> Solution:
-        reason = self._why_not or two_vector_reason(scenario)
-        if reason:
-            return Solution("unsupported", message=reason)
+    def answer(self, scenario: Scenario) -> Solution:
+        """The law's attitude; `failed` when the JVM does not start or the law raises."""
         try:
             java = start_jvm()
         except Exception as err:  # a broken Java runtime costs this peer's rows only

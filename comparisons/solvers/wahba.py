@@ -26,7 +26,7 @@ from scipy.spatial.transform import Rotation
 
 from comparisons import frames
 from comparisons.errors import InputError
-from comparisons.peers import two_vector, two_vector_reason
+from comparisons.peers import TwoVectorPeer, two_vector
 from comparisons.scenario import Scenario
 from comparisons.solvers import Solution
 
@@ -44,7 +44,7 @@ def wahba_RN(p_B: np.ndarray, P_N: np.ndarray, s_B: np.ndarray, S_N: np.ndarray,
     return C.as_matrix(), [str(w.message) for w in caught]
 
 
-class WahbaSolver:
+class WahbaSolver(TwoVectorPeer):
     """scipy align_vectors on the two-vector pairs with weights (weight, 1)."""
 
     name = "wahba-baseline"
@@ -54,21 +54,8 @@ class WahbaSolver:
             raise InputError("weight", f"expected a positive number or inf, got {weight!r}")
         self.weight = float(weight)
 
-    def supports(self, scenario: Scenario) -> bool:
-        """True for two-vector scenarios (comparisons.peers.two_vector_reason)."""
-        return not two_vector_reason(scenario)
-
-    def solve(self, scenarios: list[Scenario]) -> list[Solution]:
-        """One Solution per scenario, in order; unsupported ones say why in `message`."""
-        for i, s in enumerate(scenarios):
-            if not isinstance(s, Scenario):
-                raise InputError(f"scenarios[{i}]", f"expected a Scenario, got {type(s).__name__}")
-        return [self._solve_one(s) for s in scenarios]
-
-    def _solve_one(self, scenario: Scenario) -> Solution:
-        reason = two_vector_reason(scenario)
-        if reason:
-            return Solution("unsupported", message=reason)
+    def answer(self, scenario: Scenario) -> Solution:
+        """The weighted optimum; scipy's warnings go to `message` and `extra`."""
         pairs = two_vector(scenario)
         start = time.perf_counter()
         RN, caught = wahba_RN(pairs.p_B, pairs.P_N, pairs.s_B, pairs.S_N, self.weight)
