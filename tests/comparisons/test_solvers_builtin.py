@@ -142,8 +142,9 @@ def test_sampling_needs_the_alignment_first() -> None:
 
 
 def test_registry_builtins() -> None:
-    assert registry.names() == ["analytic", "oracle", "sampling", "basilisk"]
-    for name in ("analytic", "oracle", "sampling"):
+    assert registry.names() == ["analytic", "oracle", "sampling", "basilisk", "orekit",
+                                "basilisk-twobody", "wahba-baseline"]
+    for name in ("analytic", "oracle", "sampling", "orekit", "wahba-baseline"):
         solver = registry.get(name)
         assert solver.name == name and isinstance(solver, Solver)
     assert registry.get("sampling", extrema=True).extrema is True
