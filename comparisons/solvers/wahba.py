@@ -33,6 +33,10 @@ from comparisons.solvers import Solution
 DEFAULT_WEIGHT = 1000.0
 """Primary weight over the secondary's ("a large weight on the primary")."""
 
+STUDY_RATIOS: tuple[float, ...] = (1.0, 1e2, 1e4, 1e6, 1e7, 1e8, 1e10, 1e12, 1e14, 1e16,
+                                   math.inf)
+"""Weight ratios of the study in docs/wahba.md."""
+
 
 def wahba_RN(p_B: np.ndarray, P_N: np.ndarray, s_B: np.ndarray, S_N: np.ndarray,
              weight: float) -> tuple[np.ndarray, list[str]]:

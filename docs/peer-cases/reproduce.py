@@ -23,7 +23,7 @@ import numpy as np
 
 from comparisons import campaign, peers, scenario, verdict
 from comparisons.solvers import registry
-from comparisons.solvers.wahba import weight_ratio_study
+from comparisons.solvers.wahba import STUDY_RATIOS, weight_ratio_study
 
 HERE = Path(__file__).parent
 PEERS = ("orekit", "basilisk-twobody", "wahba-baseline")
@@ -100,8 +100,7 @@ def seen_first(verdicts: list[verdict.Verdict]) -> str:
 def wahba(n: int) -> None:
     scenarios = peers.random_two_vector(n)
     truths = registry.get("oracle").solve(scenarios)
-    ratios = [1.0, 1e2, 1e4, 1e6, 1e7, 1e8, 1e10, 1e12, 1e14, 1e16, float("inf")]
-    for row in weight_ratio_study(scenarios, truths, ratios):
+    for row in weight_ratio_study(scenarios, truths, STUDY_RATIOS):
         print(json.dumps(row))
 
 

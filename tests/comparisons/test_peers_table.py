@@ -119,6 +119,15 @@ def test_weight_ratio_study_against_the_oracle():
         weight_ratio_study(scenarios, truths[:2], [1.0])
 
 
+def test_more_weight_past_round_off_breaks_the_secondary_instead():
+    """docs/wahba.md: at a ratio of 1e16 the secondary's share is below round-off."""
+    scenarios = peers.random_two_vector(5, seed=3)
+    truths = registry.get("oracle").solve(scenarios)
+    (huge,) = weight_ratio_study(scenarios, truths, [1e16])
+    assert set(huge["counts"]) == {"worse:1:keep_in secondary"}
+    assert huge["primary_error_max_rad"] < 1e-14 and huge["distance_max_rad"] > 1e-3
+
+
 def test_a_pool_of_spawned_workers_starts_its_own_jvms():
     if not HAVE_OREKIT:
         pytest.skip("needs orekit_jpype")
