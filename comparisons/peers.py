@@ -9,7 +9,8 @@ secondary is closest. A `keep_out` of half-angle pi about -S_N has the same viol
 (1 + s_B . RN (-S_N)) and maps the same way. Anything else, including a longer order, is not
 what these peers compute (`two_vector_reason` says why).
 
-`library` builds the family in generic frames: random pairs, the already-matching geometry
+`TwoVectorPeer` is the solve frame the three adapters share. `library` builds the family in
+generic frames: random pairs, the already-matching geometry
 (the secondary reachable exactly), and the degenerate ones (p_B, s_B or P_N, S_N parallel
 or anti-parallel, exactly and within OFFSETS_RAD). `peer_table` turns campaign rows into
 the side-by-side comparison of the peers on the scenarios all of them express.
