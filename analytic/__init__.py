@@ -3,13 +3,14 @@
 Public API (docs/architecture.md): `reference`, the requirements `Align`, `Power`, `KeepIn`,
 `KeepOut`, `ArrayGeometry`, `Reference`, `ArcSet`, `optimal_pra`, `power_space`,
 `keepout_space`, `best_incidence`, `critical_k`, `ArrayFlag` (codes of
-`Reference.array_flag`), the `frames` conversions and `InputError`.
+`Reference.array_flag`), the `frames` conversions, `InputError`, `UnsupportedOrder` (a
+valid order without a closed form) and `supports(kinds)`, which asks before solving.
 """
 
 from analytic import frames
 from analytic.arcs import ArcSet
 from analytic.array import ArrayFlag
-from analytic.errors import InputError
+from analytic.errors import InputError, UnsupportedOrder
 from analytic.keep import keepout_space
 from analytic.power import best_incidence, critical_k, optimal_pra, power_space
 from analytic.reference import (
@@ -22,10 +23,11 @@ from analytic.reference import (
     Power,
     Reference,
     reference,
+    supports,
 )
 
 __all__ = [
     "CASE_NAMES", "Align", "ArcSet", "ArrayFlag", "ArrayGeometry", "Case", "InputError", "KeepIn",
-    "KeepOut", "Power", "Reference", "best_incidence", "critical_k", "frames", "keepout_space",
-    "optimal_pra", "power_space", "reference",
+    "KeepOut", "Power", "Reference", "UnsupportedOrder", "best_incidence", "critical_k", "frames",
+    "keepout_space", "optimal_pra", "power_space", "reference", "supports",
 ]

@@ -9,10 +9,25 @@ from analytic.errors import InputError
 
 ORTHONORMAL_TOL = 1e-9
 """Largest entry of |BN BN^T - I| accepted for an attitude given as a DCM."""
+FLOAT64 = np.dtype(np.float64)
+"""numpy's float64 dtype (arrays of it need no conversion)."""
 
 
 def as_float(x: object, field: str, finite: bool = True) -> np.ndarray:
     """`x` as a float64 array, finite unless `finite` is False, or InputError naming `field`."""
+    if type(x) is np.ndarray and x.dtype is FLOAT64:  # already one: nothing to convert
+        a = x
+    elif isinstance(x, float):  # a Python float or numpy float64
+        a = np.asarray(x)
+    else:
+        a = _converted(x, field)
+    if finite and not np.all(np.isfinite(a)):
+        raise InputError(field, "must be finite (found NaN or infinity)")
+    return a
+
+
+def _converted(x: object, field: str) -> np.ndarray:
+    """`x` converted to a float64 array, or InputError naming `field`."""
     try:
         raw = np.asarray(x)
         if raw.dtype.kind in "USV":  # numpy would parse text as numbers
@@ -20,8 +35,6 @@ def as_float(x: object, field: str, finite: bool = True) -> np.ndarray:
         a = raw.astype(np.float64, copy=False)
     except (TypeError, ValueError) as exc:
         raise InputError(field, f"expected numbers, got {x!r}") from exc
-    if finite and not np.all(np.isfinite(a)):
-        raise InputError(field, "must be finite (found NaN or infinity)")
     return a
 
 

@@ -7,20 +7,25 @@ via choice.solution_space, hence power_space and keepout_space), `intersection`
 (ArcSet.intersection), `closest_to` (Eq. 38, choice.closest_to), `compact` (arcs.from_counts),
 `dcm_defects` (inputs.dcm) and `unit3` (inputs.unit_vectors) are the only implementations of those.
 
-Why a second path exists for the whole problem: `solve_aligned` solves the alignment-first
-order (align, then any sequence of power, keep-in, keep-out, optional array; paper Sections 3
-to 5) scenario by scenario, while the numpy path (reference._solve with arcs and choice) stays
-the general one: it serves the power-first order and is the readable statement of the method.
-The kernel follows it step for step (same formulas, tolerances, interval order and tie rules)
-and differs only by rounding: it takes a tiny alignment error or incidence as its quotient
-(`small_atan2`), and checks the inputs itself (reference._solve_compiled).
-tests/analytic/test_kernels.py checks that the two agree on 1e5 random scenarios and the
-edge-case library, up to rounding-conditioned geometry.
+Why a second path exists for the whole problem: `solve_aligned` solves both closed-form orders
+(the alignment first, then any sequence of power, keep-in and keep-out; or power, then the
+alignment, then the rest; optional array; paper Sections 3 to 5) scenario by scenario, for up
+to MAX_LEVELS requirements, and `reference.reference` sends every such call to it. The numpy
+path (reference._solve with arcs and choice) is the readable statement of the method, serves
+more than MAX_LEVELS requirements, and is what the kernel is tested against. The kernel follows
+it step for step (same formulas, tolerances, interval order and tie rules) and differs only by
+rounding: it takes a tiny alignment error or incidence as its quotient (`small_atan2`), and
+checks the inputs itself (reference._solve_compiled). tests/analytic/test_kernels.py checks
+that the two agree on 1e5 random scenarios of each order and on the edge-case library, up to
+rounding-conditioned geometry. `solve_aligned_serial` is the same source compiled without
+threads, for batches of one block (tests/analytic/test_reference.py: a scenario alone and
+inside a large batch give the same bits).
 """
 
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit, prange
@@ -160,7 +165,7 @@ def nearest(st: np.ndarray, sp: np.ndarray, n: int, psi: float) -> float:
 
 
 @njit(cache=True, inline="always")
-def violation(c: float, lo: float, hi: float) -> float:
+def violation_of(c: float, lo: float, hi: float) -> float:
     """max(0, lo - c, c - hi) (choice.violation)."""
     return max(0.0, max(lo - c, c - hi))
 
@@ -208,7 +213,7 @@ def least_violating(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, 
     for i in range(k):
         # at the extrema psi0 and psi0 + pi the cosine is 1 and -1 exactly (libm's too)
         c = math.cos(cand[i] - psi0) if i < ends else (1.0 if cand[i] == psi0 else -1.0)
-        v[i] = violation(m + r * c, lo, hi)
+        v[i] = violation_of(m + r * c, lo, hi)
         best = min(best, v[i])
     slack = best + NEAR_TIE
     j = 0
@@ -228,7 +233,7 @@ def refine(st: np.ndarray, sp: np.ndarray, n: int, m: float, r: float, psi0: flo
     if 2.0 * r <= VIOLATION_TIE:
         for i in range(n):
             ost[i], osp[i] = st[i], sp[i]
-        return n, violation(m, lo, hi) > VIOLATION_TIE
+        return n, violation_of(m, lo, hi) > VIOLATION_TIE
     nb = band(widths[0], widths[1], widths[2], psi0, w0, w1, w2, w3)
     k = intersect(st, sp, n, w0, w1, nb, ost, osp)
     if k > 0:
@@ -526,9 +531,9 @@ def tilt(R: tuple, a: tuple, s_N: tuple, K: float) -> tuple:
 
 @njit(parallel=True, cache=True)
 def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has_sigma, cap, tol,
-                  diagnostics, RN, DN, psi, q, sigma_RN, cosine, viol, margin, case, conflict,
-                  align_err, gamma, alpha, b_R, eps, flag, sp_start, sp_stop, sp_valid, sp_count,
-                  bad):
+                  diagnostics, RN, DN, psi, q_RN, sigma_RN, cosine, violation, margin, case,
+                  conflict, alignment_error, gamma, alpha, b_R_B, epsilon, array_flag, sp_start,
+                  sp_stop, sp_valid, sp_count, bad):
     """The alignment-first (ia = 0) or power-first (ia = 1: power, align, ...) problem for a
     flat batch (N,) of raw inputs, validated here.
 
@@ -626,19 +631,41 @@ def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has
             for j in range(L):
                 c = _dot(_v(u_B, j), _mv(R, _v(v_N, j)))
                 cosine[s, j] = c
-                viol[s, j] = violation(c, lo[j], hi[j])
+                violation[s, j] = violation_of(c, lo[j], hi[j])
                 margin[s, j] = min(c - lo[j], hi[j] - c)
             h1_N = _mtv(R, h1)
             sn, c = _norm(_cross(h1_N, hR1)), _dot(h1_N, hR1)
-            align_err[s] = small_atan2(sn, c)
-            quaternion(R, q, sigma_RN, s)
+            alignment_error[s] = small_atan2(sn, c)
+            quaternion(R, q_RN, sigma_RN, s)
             if ip >= 0:
                 a = _v(u_B, ip)
                 s_R = _mv(R, _v(v_N, ip))
                 gamma[s] = small_atan2(abs(_dot(a, s_R)), _norm(_cross(a, s_R)))
                 if has_array:
-                    alpha[s], eps[s], flag[s] = array_reference(
-                        a, _v(b_B, 0), s_R, alpha_s, sigma_s, has_sigma, b_R, s)
+                    alpha[s], epsilon[s], array_flag[s] = array_reference(
+                        a, _v(b_B, 0), s_R, alpha_s, sigma_s, has_sigma, b_R_B, s)
+
+
+OUTPUTS = ("RN", "DN", "psi", "q_RN", "sigma_RN", "cosine", "violation", "margin", "case",
+           "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon", "array_flag",
+           "sp_start", "sp_stop", "sp_valid", "sp_count", "bad")
+"""The arrays that solve_aligned fills, by name, in the order of its last parameters (the
+first sixteen are reference.Reference fields)."""
+
+
+def _serial(kernel: object, name: str) -> object:
+    """The Python source of `kernel` compiled again without threads (prange runs as range), under
+    its own name: numba names its cache files after the function and keys them by bytecode,
+    not by the parallel option, so one name for both would let each load the other's code."""
+    f = kernel.py_func
+    g = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
+    g.__qualname__, g.__doc__ = name, f"{kernel.__name__} in one thread (same source)."
+    return njit(cache=True)(g)
+
+
+solve_aligned_serial = _serial(solve_aligned, "solve_aligned_serial")
+"""solve_aligned in the calling thread: the same results bit for bit, without waking the
+thread pool (what a batch of one block, one scenario above all, pays for nothing)."""
 
 
 @njit(parallel=True, cache=True)

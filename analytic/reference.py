@@ -1,7 +1,7 @@
 """The whole problem: `reference(BN, requirements, array)` (paper Sections 3 to 5), batched.
 
-Supported priority orders (the order is shared by the batch; any other order raises
-InputError with field "requirements"):
+Supported priority orders (the order is shared by the batch; `supports(kinds)` tells, and
+any other order raises UnsupportedOrder, an InputError with field "requirements"):
 - the alignment first, then any sequence of power, keep-in and keep-out requirements (the
   paper's order, alignment-keep-power, several cones): lexicographic on the aligned circle;
 - power first, then the alignment kept as close as possible, then the rest: if the power band
@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -37,8 +39,9 @@ from analytic.arcs import PI, ArcSet, band_half_widths, concatenate
 from analytic.array import array_reference
 from analytic.choice import VIOLATION_TIE, refine, violation
 from analytic.coefficients import circle_coefficients
-from analytic.errors import InputError
+from analytic.errors import InputError, UnsupportedOrder
 from analytic.inputs import (
+    FLOAT64,
     ORTHONORMAL_TOL,
     angles,
     as_float,
@@ -49,6 +52,9 @@ from analytic.inputs import (
 )
 from analytic.power import incidence
 from analytic.vectors import cross, dot, matvec
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 HOLD_TOL = 1e-12
 """A requirement holds when its violation (cosine) is at most this."""
@@ -152,7 +158,7 @@ class Reference:
     case (Case codes), conflict (the level's band missed the set of the levels above: Eq. 38).
     gamma: achieved incidence arcsin|a . s| of the first power requirement (None without one);
     alignment_error: angle(h1, hR1); alpha, b_R_B, epsilon, array_flag: Section 5 (None
-    without `array`); supported: all True (an unsupported order raises InputError).
+    without `array`). `as_rotation()`: RN as a scipy Rotation.
     """
 
     kinds: tuple[str, ...]
@@ -174,23 +180,84 @@ class Reference:
     b_R_B: np.ndarray | None
     epsilon: np.ndarray | None
     array_flag: np.ndarray | None
-    supported: np.ndarray
+
+    def __repr__(self) -> str:
+        """A summary: batch shape, priority order, how many scenarios hold every requirement."""
+        every = np.asarray(self.holds).all(axis=-1)
+        return (f"<Reference batch={np.shape(every)} {'>'.join(self.kinds)}"
+                f"{' array' if self.alpha is not None else ''} holds "
+                f"{int(np.count_nonzero(every))}/{every.size} "
+                f"diagnostics={'off' if self.spaces is None else 'on'}>")
+
+    def as_rotation(self) -> Rotation:
+        """The reference attitude RN as a scipy Rotation of the same batch shape.
+
+        scipy's matrices rotate vectors (as_matrix() maps R-frame components to N), so
+        as_matrix() is RN transposed (docs/architecture.md).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import analytic as an
+        >>> ref = an.reference(np.eye(3), [an.Align([0, 0, 1], [1, 0, 0])])
+        >>> rotation = ref.as_rotation()
+        >>> bool(np.allclose(rotation.as_matrix(), ref.RN.T))
+        True
+        >>> rotation.apply([0.0, 0.0, 1.0]).round(12) + 0.0  # h1 of R, in N: on hR1
+        array([1., 0., 0.])
+        """
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_matrix(np.swapaxes(self.RN, -1, -2))
+
+
+_REQUIREMENT_TYPES = (Align, Power, KeepIn, KeepOut)
+
+
+def _alignment_index(kinds: tuple[str, ...]) -> int:
+    """Index of the alignment in a closed-form order, -1 for an order without one."""
+    if kinds[:1] == ("align",) and "align" not in kinds[1:]:
+        return 0
+    if kinds[:2] == ("power", "align") and "align" not in kinds[2:]:
+        return 1
+    return -1
+
+
+def supports(kinds: object) -> bool:
+    """Whether `reference` has a closed form for this priority order of requirement kinds
+    ("align", "power", "keep_in", "keep_out"): the alignment first, then the others in any
+    order, or power first and the alignment second. Ask before solving, as cvxpy's is_dcp.
+
+    Examples
+    --------
+    >>> import analytic as an
+    >>> an.supports(["align", "power", "keep_out"]), an.supports(["power", "align"])
+    (True, True)
+    >>> an.supports(["keep_out", "align"]), an.supports(["align", "align"])
+    (False, False)
+    """
+    try:
+        kinds = tuple(kinds)  # type: ignore[call-overload]
+    except TypeError:
+        return False
+    known = all(isinstance(k, str) and k in KIND_CODES for k in kinds)
+    return known and _alignment_index(kinds) >= 0
 
 
 def _order(requirements: list) -> int:
-    """Index of the alignment, or InputError for an order without a closed form."""
+    """Index of the alignment; InputError for what is not a requirement, UnsupportedOrder for
+    an order without a closed form."""
     for i, r in enumerate(requirements):
-        if not isinstance(r, Align | Power | KeepIn | KeepOut):
+        if not isinstance(r, _REQUIREMENT_TYPES):
             raise InputError(f"requirements[{i}]", "not an analytic requirement (Align, Power, "
                              f"KeepIn, KeepOut): {type(r).__name__}")
-    kinds = [r.kind for r in requirements]
-    if kinds[:1] == ["align"] and "align" not in kinds[1:]:
-        return 0
-    if kinds[:2] == ["power", "align"] and "align" not in kinds[2:]:
-        return 1
-    raise InputError("requirements", f"order {kinds} not supported analytically: supported are "
-                     "align first (then power/keep_in/keep_out in any order) and power, align, "
-                     "...; use the oracle")
+    kinds = tuple(r.kind for r in requirements)
+    ia = _alignment_index(kinds)
+    if ia < 0:
+        raise UnsupportedOrder(kinds, f"order {list(kinds)} not supported analytically: "
+                               "supported are align first (then power/keep_in/keep_out in any "
+                               "order) and power, align, ...; use the oracle")
+    return ia
 
 
 def _bounds(req: object, field: str) -> tuple[np.ndarray, np.ndarray]:
@@ -288,7 +355,8 @@ def _array_inputs(array: ArrayGeometry, a_B: np.ndarray) -> tuple:
 
 def _power_index(requirements: list, array: ArrayGeometry | None = None) -> int:
     """Index of the first power requirement, -1 without one (InputError if `array` needs it)."""
-    ip = next((i for i, r in enumerate(requirements) if isinstance(r, Power)), -1)
+    kinds = [r.kind for r in requirements]
+    ip = kinds.index("power") if "power" in kinds else -1
     if array is not None and ip < 0:
         raise InputError("array", "needs a power requirement (its u_B is the drive axis)")
     return ip
@@ -370,11 +438,121 @@ def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = (
 
 
 def _kernel_rows(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...]) -> np.ndarray:
-    """An input as solve_aligned takes it: (N, *tail) as `_flat_input`, or its one row
-    (1, *tail) when it is the same for the whole batch (a constant is not copied N times)."""
+    """An input (float64) as solve_aligned takes it: (N, *tail) as `_flat_input`, or its one row
+    (1, *tail) when it is the same for the whole batch (a constant is not copied N times; a
+    view of x when it is C-contiguous and writable: the kernel only reads it)."""
     if x.size == math.prod(tail):
-        return np.array(x.reshape((1, *tail)), np.float64, order="C")
+        row = x[None] if x.shape == tail else x.reshape((1, *tail))
+        if row.flags.carray:  # C-contiguous, aligned and writable: numba's one array type
+            return row
+        return np.array(row, np.float64, order="C")
     return _flat_input(x, batch, tail)
+
+
+_PAD = {(3,): np.zeros((1, 3)), (1,): np.zeros((1, 1))}
+"""solve_aligned's requirement inputs beyond the last requirement (never read)."""
+_NOT_WRITTEN = dict(DN=np.empty((0, 3, 3)), gamma=np.empty(0), alpha=np.empty(0),
+                    b_R_B=np.empty((0, 3)), epsilon=np.empty(0),
+                    array_flag=np.empty(0, np.int8), sp_start=np.empty((0, 0, 0)),
+                    sp_stop=np.empty((0, 0, 0)), sp_valid=np.empty((0, 0, 0), bool),
+                    sp_count=np.empty((0, 0), np.int64))
+"""Empty stand-ins for the outputs solve_aligned does not write in a call (without
+diagnostics, power or array): having no element, they cannot be written, so one each serves
+every call."""
+_TOLERANCES = np.array([ORTHONORMAL_TOL, PERPENDICULAR_TOL])
+"""solve_aligned's `tol` (read only)."""
+
+
+def _shared_batch(shapes: list[tuple[int, ...]]) -> tuple[tuple[int, ...], int]:
+    """`_batch`, without numpy's broadcasting when every input has the same batch shape."""
+    first = shapes[0]
+    if all(x == first for x in shapes):
+        N = math.prod(first)
+        if N:
+            return first, N
+    return _batch(shapes)
+
+
+def _outputs(N: int, L: int, ip: int, has_array: bool, diagnostics: bool,
+             k: int) -> dict[str, np.ndarray]:
+    """The arrays solve_aligned fills, by kernels.OUTPUTS name, for N scenarios of L levels
+    and sets of up to k intervals."""
+    out = dict(_NOT_WRITTEN, RN=np.empty((N, 3, 3)), psi=np.empty(N), q_RN=np.empty((N, 4)),
+               sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)), violation=np.empty((N, L)),
+               margin=np.empty((N, L)), case=np.empty((N, L), np.int8),
+               conflict=np.empty((N, L), bool), alignment_error=np.empty(N),
+               bad=np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8))
+    if ip >= 0:
+        out["gamma"] = np.empty(N)
+    if has_array:
+        out.update(alpha=np.empty(N), b_R_B=np.empty((N, 3)), epsilon=np.empty(N),
+                   array_flag=np.empty(N, np.int8))
+    if diagnostics:
+        out.update(DN=np.empty((N, 3, 3)), sp_start=np.empty((L - 1, N, k)),
+                   sp_stop=np.empty((L - 1, N, k)), sp_valid=np.empty((L - 1, N, k), bool),
+                   sp_count=np.empty((L - 1, N), np.int64))
+    return out
+
+
+@cache
+def _fields(i: int) -> tuple[str, str, str, str]:
+    """Input field names of requirement i: u_B, v_N, K (power), theta (cones)."""
+    f = f"requirements[{i}]"
+    return f"{f}.u_B", f"{f}.v_N", f"{f}.K", f"{f}.theta"
+
+
+@cache
+def _kind_codes(kinds: tuple[str, ...]) -> np.ndarray:
+    """solve_aligned's `kind` (read only) for an order of requirement kinds."""
+    return np.array([KIND_CODES[k] for k in kinds], np.int64)
+
+
+def _one_row(x: object, tail: tuple[int, ...], lift: tuple[None, ...]) -> np.ndarray | None:
+    """x as solve_aligned's one row (x[lift]) when it is already a float64 array of shape tail
+    (or a float, for tail ()) that the kernel can read in place; None otherwise."""
+    if type(x) is np.ndarray:
+        return x[lift] if x.dtype is FLOAT64 and x.shape == tail and x.flags.carray else None
+    return np.asarray(x)[lift] if not tail and isinstance(x, float) else None
+
+
+def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple | None:
+    """solve_aligned's rows (BN, u_B, v_N and K or theta of each requirement, b_B, alpha_current,
+    sigma) of one scenario whose inputs are all float64 arrays or floats already: views, no
+    conversion (the kernel checks the values); None when any input is something else."""
+    one, two = (None,), (None, None)
+    rows = [_one_row(BN, (3, 3), one)]
+    for r in requirements:
+        kind = r.kind
+        rows += (_one_row(r.u_B, (3,), one), _one_row(r.v_N, (3,), one),
+                 _PAD[(1,)] if kind == "align" else
+                 _one_row(r.K if kind == "power" else r.theta, (), two))
+    if array is not None:
+        rows += (_one_row(array.b_B, (3,), one), _one_row(array.alpha_current, (), one),
+                 _PAD[(1,)][0] if array.sigma is None else _one_row(array.sigma, (), one))
+    return None if any(x is None for x in rows) else rows
+
+
+def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
+    """(solve_aligned's rows as `_single_inputs` lists them, batch shape, N) of any batch: types
+    and shapes checked (InputError), broadcast, a constant kept as one row."""
+    BN = matrix_array(BN, "BN", finite=False)
+    raw, tails = [BN], [(3, 3)]
+    for i, r in enumerate(requirements):
+        f_u, f_v, f_K, f_theta = _fields(i)
+        kind = r.kind
+        raw += (vector_array(r.u_B, f_u, finite=False), vector_array(r.v_N, f_v, finite=False),
+                as_float(0.0 if kind == "align" else r.K if kind == "power" else r.theta,
+                         f_K if kind == "power" else f_theta, finite=False)[..., None])
+        tails += ((3,), (3,), (1,))
+    _power_index(requirements, array)
+    if array is not None:
+        raw += (vector_array(array.b_B, "array.b_B", finite=False),
+                as_float(array.alpha_current, "array.alpha_current", finite=False),
+                np.zeros(()) if array.sigma is None else as_float(array.sigma, "array.sigma",
+                                                                  finite=False))
+        tails += ((3,), (), ())
+    batch, N = _shared_batch([x.shape[:x.ndim - len(t)] for x, t in zip(raw, tails, strict=True)])
+    return [_kernel_rows(x, batch, t) for x, t in zip(raw, tails, strict=True)], batch, N
 
 
 def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometry | None,
@@ -384,75 +562,50 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
 
     Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
     perpendicular) are checked by the kernel, which flags the fields it rejects: InputError
-    names the first (the caller lets `_parse` explain it)."""
+    names the first (the caller lets `_parse` explain it). One scenario given as float64
+    arrays skips the conversions (`_single_inputs`); a batch of one block (one scenario above
+    all) runs the kernel in this thread (kernels.solve_aligned_serial)."""
     L = len(requirements)
-    BN = matrix_array(BN, "BN", finite=False)
-    u, v, par = [], [], []
-    for i, r in enumerate(requirements):
-        f = f"requirements[{i}]"
-        u.append(vector_array(r.u_B, f"{f}.u_B", finite=False))
-        v.append(vector_array(r.v_N, f"{f}.v_N", finite=False))
-        par.append(as_float(*_parameter(r, f), finite=False))
     ip = _power_index(requirements, array)
-    shapes = [BN.shape[:-2]] + [x.shape[:-1] for x in u + v] + [x.shape for x in par]
-    raw_array = None
-    if array is not None:
-        raw_array = (vector_array(array.b_B, "array.b_B", finite=False),
-                     as_float(array.alpha_current, "array.alpha_current", finite=False),
-                     None if array.sigma is None else as_float(array.sigma, "array.sigma",
-                                                               finite=False))
-        shapes += [raw_array[0].shape[:-1]] + [np.shape(x) for x in raw_array[1:]
-                                               if x is not None]
-    batch, N = _batch(shapes)
+    rows = _single_inputs(BN, requirements, array)
+    if rows is None:
+        rows, batch, N = _batch_inputs(BN, requirements, array)
+    else:
+        batch, N = (), 1
     pad = kernels.MAX_LEVELS - L
-    U = tuple(_kernel_rows(x, batch, (3,)) for x in u) + (np.zeros((1, 3)),) * pad
-    V = tuple(_kernel_rows(x, batch, (3,)) for x in v) + (np.zeros((1, 3)),) * pad
-    PAR = tuple(_kernel_rows(x[..., None], batch, (1,)) for x in par) + (np.zeros((1, 1)),) * pad
-    kind = np.array([KIND_CODES[r.kind] for r in requirements], np.int64)
-    has_array, has_sigma = raw_array is not None, array is not None and array.sigma is not None
-    b = _kernel_rows(raw_array[0], batch, (3,)) if has_array else np.zeros((1, 3))
-    alpha_c = _kernel_rows(raw_array[1], batch, ()) if has_array else np.zeros(1)
-    sigma = _kernel_rows(raw_array[2], batch, ()) if has_sigma else np.zeros(1)
-    n_gamma, n_array = (N if ip >= 0 else 0), (N if has_array else 0)
-    out = dict(RN=np.empty((N, 3, 3)), DN=np.empty((N if diagnostics else 0, 3, 3)),
-               psi=np.empty(N),
-               q=np.empty((N, 4)), sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)),
-               violation=np.empty((N, L)), margin=np.empty((N, L)),
-               case=np.empty((N, L), np.int8), conflict=np.empty((N, L), bool),
-               alignment_error=np.empty(N), gamma=np.empty(n_gamma), alpha=np.empty(n_array),
-               b_R_B=np.empty((n_array, 3)), epsilon=np.empty(n_array),
-               array_flag=np.empty(n_array, np.int8))
-    tol = np.array([ORTHONORMAL_TOL, PERPENDICULAR_TOL])
-    bad = np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8)
-    k, n_sp = SPACE_CAPACITY, N if diagnostics else 0
+    U = tuple(rows[1:3 * L + 1:3]) + (_PAD[(3,)],) * pad
+    V = tuple(rows[2:3 * L + 1:3]) + (_PAD[(3,)],) * pad
+    PAR = tuple(rows[3:3 * L + 1:3]) + (_PAD[(1,)],) * pad
+    has_array, has_sigma = array is not None, array is not None and array.sigma is not None
+    b, alpha_c, sigma = rows[3 * L + 1:] if has_array else (_PAD[(3,)], _PAD[(1,)][0],
+                                                             _PAD[(1,)][0])
+    kind = _kind_codes(tuple(r.kind for r in requirements))
+    inputs = (rows[0], U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
+              sigma, has_sigma, 8 + 6 * L, _TOLERANCES, diagnostics)
+    solve = kernels.solve_aligned_serial if N <= kernels.BLOCK else kernels.solve_aligned
+    k = SPACE_CAPACITY
     while True:
-        start, stop = np.empty((L - 1, n_sp, k)), np.empty((L - 1, n_sp, k))
-        valid, count = np.empty((L - 1, n_sp, k), bool), np.empty((L - 1, n_sp), np.int64)
-        kernels.solve_aligned(
-            _kernel_rows(BN, batch, (3, 3)), U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
-            sigma, has_sigma, 8 + 6 * L, tol, diagnostics, *(out[key] for key in (
-                "RN", "DN", "psi", "q", "sigma_RN", "cosine", "violation", "margin", "case",
-                "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
-                "array_flag")),
-            start, stop, valid, count, bad)
-        rejected = np.flatnonzero(bad.any(axis=0))
-        if rejected.size:
+        out = _outputs(N, L, ip, has_array, diagnostics, k)
+        solve(*inputs, *(out[name] for name in kernels.OUTPUTS))
+        bad = out.pop("bad")
+        if np.count_nonzero(bad):
+            rejected = np.flatnonzero(bad.any(axis=0))
             raise InputError(_kernel_field(int(rejected[0]), requirements),
                              "rejected by the compiled input check (not finite, zero, out of "
                              "range, not orthonormal or not perpendicular)")
-        most = int(count.max(initial=1))
+        if not diagnostics:
+            break
+        widths = out["sp_count"].max(axis=1).tolist()
+        most = max(widths, default=1)
         if most <= k:
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
-    out["spaces"] = [ArcSet(*(x[j, :, :max(1, int(count[j].max()))] for x in (start, stop, valid)))
-                     for j in range(L - 1)] if diagnostics else None
-    if not diagnostics:
-        out["DN"] = None
-    if ip < 0:
-        del out["gamma"]
-    if not has_array:
-        for key in ("alpha", "b_R_B", "epsilon", "array_flag"):
-            del out[key]
+    start, stop, valid, _ = (out.pop(name) for name in kernels.OUTPUTS[-5:-1])
+    out["spaces"] = [ArcSet(*(x[j, :, :max(1, w)] for x in (start, stop, valid)))
+                     for j, w in enumerate(widths)] if diagnostics else None
+    for name in ("DN", "gamma", "alpha", "b_R_B", "epsilon", "array_flag"):
+        if out[name] is _NOT_WRITTEN.get(name):
+            out[name] = None
     return out, batch
 
 
@@ -498,28 +651,29 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
 
 def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Reference:
     """The Reference of a batch solved in flat parts (dicts of `_solve` / `_solve_compiled`)."""
+    one = len(parts) == 1
 
     def cat(key: str, tail: tuple[int, ...] = ()) -> np.ndarray | None:
-        if parts[0].get(key) is None:
+        x = parts[0].get(key)
+        if x is None:
             return None
-        if len(parts) == 1:
-            return parts[0][key].reshape(batch + tail)
-        return np.concatenate([p[key] for p in parts]).reshape(batch + tail)
+        if not one:
+            x = np.concatenate([p[key] for p in parts])
+        return x[0, ...] if not batch else x.reshape(batch + tail)  # x[0, ...]: a view
 
     n = len(requirements)
     RN = cat("RN", (3, 3))
-    q = cat("q", (4,)) if "q" in parts[0] else frames.dcm_to_quat(RN)
+    q = cat("q_RN", (4,)) if "q_RN" in parts[0] else frames.dcm_to_quat(RN)
     sigma_RN = cat("sigma_RN", (3,)) if "sigma_RN" in parts[0] else frames.quat_to_mrp(q)
     spaces = None if parts[0]["spaces"] is None else tuple(
-        (parts[0]["spaces"][j] if len(parts) == 1 else
+        (parts[0]["spaces"][j] if one else
          concatenate([p["spaces"][j] for p in parts])).reshape(batch) for j in range(n - 1))
+    violation_ = cat("violation", (n,))
     return Reference(
         kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
-        violation=cat("violation", (n,)), margin=cat("margin", (n,)),
-        holds=cat("violation", (n,)) <= HOLD_TOL, case=cat("case", (n,)),
-        conflict=cat("conflict", (n,)), alignment_error=cat("alignment_error"),
-        gamma=cat("gamma"), alpha=cat("alpha"), b_R_B=cat("b_R_B", (3,)),
-        epsilon=cat("epsilon"), array_flag=cat("array_flag"),
-        supported=np.ones(batch, bool),
+        violation=violation_, margin=cat("margin", (n,)), holds=violation_ <= HOLD_TOL,
+        case=cat("case", (n,)), conflict=cat("conflict", (n,)),
+        alignment_error=cat("alignment_error"), gamma=cat("gamma"), alpha=cat("alpha"),
+        b_R_B=cat("b_R_B", (3,)), epsilon=cat("epsilon"), array_flag=cat("array_flag"),
     )

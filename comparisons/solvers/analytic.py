@@ -3,8 +3,8 @@
 Scenarios are grouped by priority order and array inputs (with or without an array, with or
 without a desired Sun angle sigma), stacked into arrays, and each group goes to
 `analytic.reference` in one vectorised call. Scenarios the closed forms do not cover come back
-`unsupported` (orders other than align-first or power-align-first, and analytic's
-`supported` mask). `spaces` holds one arc list per requirement other than the alignment
+`unsupported` (the orders for which `analytic.supports` is False: other than align-first or
+power-align-first). `spaces` holds one arc list per requirement other than the alignment
 (analytic's psi); `extra` has the branch names per requirement (`case`), the Eq. 7 frame `DN`
 and the Eq. 38 `conflict` flags. If a batch raises analytic's InputError, its
 scenarios are retried one by one so that one bad case fails alone, with the error converted
@@ -77,15 +77,10 @@ def _solutions(ref: Any, n: int, seconds: float) -> list[Solution]:
     conflict = np.asarray(ref.conflict).reshape(n, -1).tolist()
     RN = np.asarray(ref.RN, dtype=float).reshape(n, 3, 3)
     psi = np.asarray(ref.psi, dtype=float).reshape(n).tolist()
-    supported = np.asarray(ref.supported).reshape(n).tolist()
     alpha = [None] * n if ref.alpha is None else np.asarray(ref.alpha).reshape(n).tolist()
     gamma = [None] * n if ref.gamma is None else np.asarray(ref.gamma).reshape(n).tolist()
     out = []
     for i in range(n):
-        if not supported[i]:
-            out.append(Solution("unsupported", message="analytic does not cover this case",
-                                seconds=seconds))
-            continue
         extra: dict[str, Any] = {"case": cases[i], "DN": DN[i], "conflict": conflict[i]}
         if gamma[i] is not None:
             extra["gamma"] = gamma[i]
@@ -105,10 +100,8 @@ class AnalyticSolver:
     name = "analytic"
 
     def supports(self, scenario: Scenario) -> bool:
-        """One alignment, first or right after a first power requirement (analytic.reference)."""
-        order = scenario.order
-        return order.count("align") == 1 and (order[0] == "align" or order[:2] == ("power",
-                                                                                  "align"))
+        """One alignment, first or right after a first power requirement (analytic.supports)."""
+        return analytic.supports(scenario.order)
 
     def _solve_group(self, batch: list[Scenario]) -> list[Solution]:
         start = time.perf_counter()

@@ -184,7 +184,7 @@ def test_batch_shapes_broadcast(rng):
     ref = an.reference(BN, [an.Align([0, 0, 1], [1, 0, 0]),
                             an.Power([0, 1, 0], [0.6, 0.8, 0], np.zeros((2, 1)))])
     assert ref.RN.shape == (2, 3, 3, 3) and ref.violation.shape == (2, 3, 2)
-    assert ref.spaces[0].shape == (2, 3) and ref.supported.all()
+    assert ref.spaces[0].shape == (2, 3)
     single = an.reference(np.eye(3), [an.Align([0, 0, 1], [1, 0, 0])])
     assert single.RN.shape == (3, 3) and single.spaces == ()
 
