@@ -92,9 +92,27 @@ class ArcSet:
         """Batch shape."""
         return self.start.shape[:-1]
 
+    def __repr__(self) -> str:
+        """One scenario's arcs (`to_list`, 6 digits); for a batch its shape and capacity."""
+        if self.shape:
+            return f"<ArcSet shape={self.shape} capacity={self.start.shape[-1]}>"
+        arcs = ", ".join(f"({lo:.6g}, {hi:.6g})" for lo, hi in self.to_list())
+        return f"<ArcSet [{arcs}]>"
+
     @classmethod
     def from_arcs(cls, lo: np.ndarray, length: np.ndarray, valid: np.ndarray) -> ArcSet:
-        """From arcs [lo, lo + length] (..., j), any lo (rad), length clipped to [0, 2 pi]."""
+        """From arcs [lo, lo + length] (..., j), any lo (rad), length clipped to [0, 2 pi].
+
+        Examples
+        --------
+        Overlapping arcs merge; one through pi is stored cut in two and reported whole:
+
+        >>> from analytic import ArcSet
+        >>> ArcSet.from_arcs([0.0, 0.5, 3.0], [1.0, 1.0, 0.5], [True, True, True]).to_list()
+        [(0.0, 1.5), (3.0, 3.5)]
+        >>> ArcSet.from_arcs([[0.0], [1.0]], [[1.0], [7.0]], [[True], [True]])
+        <ArcSet shape=(2,) capacity=1>
+        """
         return _normalise(*_cut(lo, length, valid))
 
     @classmethod
@@ -130,7 +148,18 @@ class ArcSet:
         return np.where(valid, lo, 0.0), np.where(valid, length, 0.0), valid
 
     def to_list(self, i: int = 0) -> list[tuple[float, float]]:
-        """Arcs [(lo, hi), ...] of scenario i (flat index; hi = lo + length may exceed pi)."""
+        """Arcs [(lo, hi), ...] of scenario i (flat index; hi = lo + length may exceed pi).
+
+        Examples
+        --------
+        >>> from analytic import ArcSet
+        >>> arcs = ArcSet.from_arcs([[0.0, 2.0], [-1.0, 0.0]], [[1.0, 0.5], [2.0, 0.0]],
+        ...                         [[True, True], [True, False]])
+        >>> arcs.to_list(0), arcs.to_list(1)
+        ([(0.0, 1.0), (2.0, 2.5)], [(-1.0, 1.0)])
+        >>> ArcSet.circle(()).to_list()  # the whole circle: [-pi, pi]
+        [(-3.141592653589793, 3.141592653589793)]
+        """
         k = self.start.shape[-1]
         one = ArcSet(*(x.reshape(-1, k)[i:i + 1] for x in (self.start, self.stop, self.valid)))
         lo, length, valid = (x[0] for x in one.arcs())

@@ -6,6 +6,33 @@ quaternions are scalar-first Euler parameters `q = (q0, q1, q2, q3)` with
 shadow set with |sigma| <= 1; the principal rotation by `phi` (rad) about unit `e` is the
 passive `PRV(e, phi) = cos(phi) I + (1 - cos(phi)) e e^T - sin(phi) [e~]`.
 All functions take leading batch axes.
+
+Examples
+--------
+A quarter turn about z: the passive DCM maps N components to B components, so x_N has the
+B components (0, -1, 0); the quaternion, MRP and PRV agree:
+
+>>> import numpy as np
+>>> from analytic import frames
+>>> BN = frames.prv_to_dcm(np.array([0.0, 0.0, 1.0]), np.pi / 2)
+>>> BN.round(12) + 0.0
+array([[ 0.,  1.,  0.],
+       [-1.,  0.,  0.],
+       [ 0.,  0.,  1.]])
+>>> q = frames.dcm_to_quat(BN)
+>>> q.round(12) + 0.0, bool(np.allclose(frames.quat_to_dcm(q), BN))
+(array([0.70710678, 0.        , 0.        , 0.70710678]), True)
+>>> sigma = frames.dcm_to_mrp(BN)  # tan(phi / 4) e
+>>> sigma.round(12) + 0.0, bool(np.allclose(frames.mrp_to_dcm(sigma), BN))
+(array([0.        , 0.        , 0.41421356]), True)
+>>> e, phi = frames.dcm_to_prv(BN)
+>>> e.round(12) + 0.0, round(float(phi), 12)
+(array([0., 0., 1.]), 1.570796326795)
+
+Batches stack on the left:
+
+>>> frames.mrp_to_dcm(np.zeros((4, 2, 3))).shape
+(4, 2, 3, 3)
 """
 
 from __future__ import annotations

@@ -20,6 +20,14 @@ def keepout_space(D: object, E: object, F: object, Q: object) -> ArcSet:
 
     When Theta is empty it is the maximiser [psi*, psi*] of g, the least-violating attitude
     (corrected; the printed listing returns the minimiser of |g|, see docs/errata.md).
+
+    Examples
+    --------
+    g = -cos(psi) >= 1/2 on one arc through pi, 2 pi/3 <= |psi| <= pi:
+
+    >>> from analytic import keepout_space
+    >>> keepout_space(1.0, 0.0, -1.0, 0.5).to_list()
+    [(2.0943951023931953, 4.188790204786391)]
     """
     D, E, F, Q = np.broadcast_arrays(*(as_float(x, n) for x, n in ((D, "D"), (E, "E"),
                                                                    (F, "F"))),

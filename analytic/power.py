@@ -28,6 +28,14 @@ def optimal_pra(A: object, B: object, C: object) -> np.ndarray:
     f = (A t^2 + B t + C)/(1 + t^2), t = tan(psi/2). When f has zeros (Delta = B^2 - 4AC >= 0)
     these are the two roots of Eq. (17) (equal when Delta = 0, one of them pi when A = 0);
     otherwise both entries are the minimiser of |f| of Eq. (19). f constant (A = C, B = 0): 0.
+
+    Examples
+    --------
+    f = (t^2 - 1)/(1 + t^2) = -cos(psi) is zero at psi = +-pi/2:
+
+    >>> from analytic import optimal_pra
+    >>> optimal_pra(1.0, 0.0, -1.0).round(6)
+    array([ 1.570796, -1.570796])
     """
     m, r, psi0 = sinusoid(*_abc(A, B, C))
     rs = np.where(r > 0, r, 1.0)
@@ -43,6 +51,14 @@ def optimal_pra(A: object, B: object, C: object) -> np.ndarray:
 def critical_k(A: object, B: object, C: object) -> tuple[np.ndarray, ...]:
     """Eq. (31) after Algorithm 2's sign normalisation A >= 0: (K1+, K2+, K1-, K2-), each pair
     sorted ascending. K-: m -+ r, the extrema of f; K+: -m -+ r, those of -f (m, r as sinusoid).
+
+    Examples
+    --------
+    f = 0.2 - cos(psi) (A = 1.2, B = 0, C = -0.8) ranges over [-0.8, 1.2]:
+
+    >>> from analytic import critical_k
+    >>> [round(float(k), 12) for k in critical_k(1.2, 0.0, -0.8)]
+    [-1.2, 0.8, -0.8, 1.2]
     """
     A, B, C = _abc(A, B, C)
     sign = np.where(A < 0, -1.0, 1.0)
@@ -55,6 +71,17 @@ def power_space(A: object, B: object, C: object, K: object) -> ArcSet:
 
     When Psi is empty (K below min |f|) it is the minimiser [psi_min, psi_min] of |f|, as in the
     paper.
+
+    Examples
+    --------
+    f = -cos(psi): |f| <= 1/2 on two arcs, pi/3 <= |psi| <= 2 pi/3; a batch of two K:
+
+    >>> from analytic import power_space
+    >>> power_space(1.0, 0.0, -1.0, 0.5)
+    <ArcSet [(-2.0944, -1.0472), (1.0472, 2.0944)]>
+    >>> Psi = power_space(1.0, 0.0, -1.0, [0.5, 1.0])
+    >>> Psi.shape, Psi.measure().round(6)
+    ((2,), array([2.094395, 6.283185]))
     """
     A, B, C, K = np.broadcast_arrays(*_abc(A, B, C), angles(K, "K", 0.0, 1.0))
     m, r, psi0 = sinusoid(A, B, C)
@@ -79,6 +106,16 @@ def best_incidence(beta: object, delta: object) -> np.ndarray:
     beta = angle(a, h1), delta = angle(s, hR1) (Eq. 22), both in [0, pi]; gamma is the distance
     of the range [|beta - delta|, min(beta + delta, 2 pi - beta - delta)] of angle(a, s) from
     pi/2, which is Eq. (23)'s four cases written as one maximum.
+
+    Examples
+    --------
+    The drive axis along h1 (beta = 0) and the Sun 0.3 rad from hR1: gamma = pi/2 - 0.3; a
+    drive axis perpendicular to h1 can always be made perpendicular to the Sun:
+
+    >>> import numpy as np
+    >>> from analytic import best_incidence
+    >>> round(float(best_incidence(0.0, 0.3)), 12), best_incidence(np.pi / 2, [0.0, 0.5])
+    (1.270796326795, array([0., 0.]))
     """
     beta = angles(beta, "beta", 0.0, PI)
     delta = angles(delta, "delta", 0.0, PI)

@@ -619,7 +619,43 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     diagnostics: also the solution spaces and DN (False leaves them None: what a guidance loop
     uses comes faster, with less memory). Up to kernels.MAX_LEVELS requirements run the
     compiled kernels (analytic.kernels), both orders (align first, power then align); more run
-    numpy.
+    numpy. An order without a closed form raises UnsupportedOrder (`supports` asks first).
+
+    Examples
+    --------
+    One scenario: body z on inertial x, then full Sun (K = 0) on an array whose drive axis is
+    body y, with the Sun along inertial z. The aligned attitude nearest BN holds both:
+
+    >>> import numpy as np
+    >>> import analytic as an
+    >>> requirements = [an.Align([0, 0, 1], [1, 0, 0]), an.Power([0, 1, 0], [0, 0, 1], 0.0)]
+    >>> ref = an.reference(np.eye(3), requirements)
+    >>> ref
+    <Reference batch=() align>power holds 1/1 diagnostics=on>
+    >>> ref.RN.round(12) + 0.0
+    array([[ 0.,  0., -1.],
+           [ 0.,  1.,  0.],
+           [ 1.,  0.,  0.]])
+    >>> float(ref.psi), ref.holds.tolist(), ref.spaces[0].to_list()  # Psi: two points
+    (0.0, [True, True], [(-3.141592653589793, -3.141592653589793), (0.0, 0.0)])
+
+    A batch: three current attitudes (about body z) against the same requirements; each field
+    gains the batch shape:
+
+    >>> BN = an.frames.prv_to_dcm(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.4, 1.2]))
+    >>> batch = an.reference(BN, requirements, diagnostics=False)
+    >>> batch
+    <Reference batch=(3,) align>power holds 3/3 diagnostics=off>
+    >>> batch.RN.shape, batch.violation.shape, batch.psi.round(6) + 0.0
+    ((3, 3, 3), (3, 2), array([ 0. , -0.4, -1.2]))
+
+    Bad input names its field:
+
+    >>> try:
+    ...     an.reference(np.eye(3), [an.Align([0, 0, 0], [1, 0, 0])])
+    ... except an.InputError as err:
+    ...     print(err.field, "|", err.problem)
+    requirements[0].u_B | zero vector has no direction
     """
     if not isinstance(diagnostics, bool | np.bool_):
         raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")

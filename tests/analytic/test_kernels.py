@@ -257,3 +257,23 @@ def test_the_kernel_tolerances_are_those_of_the_numpy_path():
 
     assert (kernels.PSI_TOL, kernels.VIOLATION_TIE, kernels.NEAR_TIE, kernels.PARALLEL_TOL) == (
         arcs.PSI_TOL, choice.VIOLATION_TIE, choice.NEAR_TIE, array.PARALLEL_TOL)
+
+
+def test_outputs_name_the_last_parameters_of_solve_aligned():
+    """kernels.OUTPUTS, which the caller fills by name, is the tail of the kernel's signature,
+    the one-thread compile has the same, and the first sixteen are Reference fields."""
+    import dataclasses
+    import inspect
+
+    from analytic import kernels
+
+    for kernel in (kernels.solve_aligned, kernels.solve_aligned_serial):
+        names = tuple(inspect.signature(kernel.py_func).parameters)
+        assert names[-len(kernels.OUTPUTS):] == kernels.OUTPUTS
+        assert "diagnostics" == names[-len(kernels.OUTPUTS) - 1]  # the last input
+    fields = {f.name for f in dataclasses.fields(an.Reference)}
+    assert set(kernels.OUTPUTS[:16]) <= fields
+    assert not set(kernels.OUTPUTS[16:]) & fields
+    assert kernels.solve_aligned_serial.py_func.__code__ is kernels.solve_aligned.py_func.__code__
+    assert kernels.solve_aligned.targetoptions.get("parallel")
+    assert not kernels.solve_aligned_serial.targetoptions.get("parallel")

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from conftest import prv_scipy, random_dcms, random_units
+from scipy.spatial.transform import Rotation
 
 import analytic as an
+from analytic import kernels
 from analytic.alignment import vector_angle
 from analytic.choice import closest_to
 from analytic.coefficients import sinusoid
+from analytic.reference import _single_inputs
 
 GRID = np.linspace(-np.pi, np.pi, 40000, endpoint=False)
 NOT_WORSE, BETTER = 1e-12, 1e-6
@@ -296,3 +301,151 @@ def test_power_identically_zero_to_rounding_keeps_the_whole_circle(rng):
     np.testing.assert_allclose(ref.psi, 0.0, atol=1e-12)
     assert np.all(ref.case[:, 1] == an.Case.CONSTANT) and ref.holds.all()
     np.testing.assert_allclose(ref.spaces[0].measure(), 2 * np.pi)
+
+
+def test_unsupported_order_is_its_own_error_and_supports_says_so_first():
+    ax = np.eye(3)
+    make = {"align": lambda: an.Align(ax[2], ax[0]), "power": lambda: an.Power(ax[1], ax[0]),
+            "keep_in": lambda: an.KeepIn(ax[0], ax[1], 2.0),
+            "keep_out": lambda: an.KeepOut(ax[0], ax[2], 0.5)}
+    closed_form = 0
+    for n in (1, 2, 3):
+        for kinds in itertools.product(make, repeat=n):
+            # the paper's orders: one alignment, first or right after a first power level
+            expected = kinds.count("align") == 1 and (kinds[0] == "align"
+                                                      or kinds[:2] == ("power", "align"))
+            assert an.supports(kinds) is expected, kinds
+            if expected:
+                an.reference(np.eye(3), [make[k]() for k in kinds])
+                closed_form += 1
+                continue
+            with pytest.raises(an.UnsupportedOrder) as e:
+                an.reference(np.eye(3), [make[k]() for k in kinds])
+            assert isinstance(e.value, an.InputError) and e.value.field == "requirements"
+            assert e.value.kinds == kinds
+    assert closed_form == 1 + (3 + 1) + (9 + 3)  # align [+ any 1 or 2 others] or power, align
+    assert not an.supports(["align", "sun"]) and not an.supports(3) and not an.supports([])
+    with pytest.raises(an.InputError) as e:  # not a requirement: bad input, not unsupported
+        an.reference(np.eye(3), [an.Align(ax[2], ax[0]), "power"])
+    assert not isinstance(e.value, an.UnsupportedOrder) and e.value.field == "requirements[1]"
+
+
+def test_reprs_summarise(rng):
+    BN, reqs = _scenarios(rng, 1000, ("align", "power", "keep_out"))
+    ref = an.reference(BN, reqs)
+    every = int(ref.holds.all(axis=-1).sum())
+    assert 0 < every < 1000
+    assert repr(ref) == (f"<Reference batch=(1000,) align>power>keep_out holds {every}/1000 "
+                         "diagnostics=on>")
+    lean = an.reference(BN[:1].reshape(3, 3), [type(r)(*(np.asarray(x)[0] for x in vars(r)
+                                                          .values())) for r in reqs],
+                        diagnostics=False)
+    assert repr(lean).startswith("<Reference batch=() align>power>keep_out holds ")
+    assert repr(lean).endswith(" diagnostics=off>")
+    capacity = ref.spaces[1].start.shape[-1]
+    assert repr(ref.spaces[1]) == f"<ArcSet shape=(1000,) capacity={capacity}>"
+    one = ref.spaces[1].take(0).reshape(())
+    arcs = one.to_list()
+    assert repr(one) == "<ArcSet [" + ", ".join(f"({a:.6g}, {b:.6g})" for a, b in arcs) + "]>"
+    for text in (repr(ref), repr(lean), repr(ref.spaces[0]), repr(one),
+                 repr(an.ArcSet.circle(())), repr(an.ArcSet.circle((10, 100)))):
+        assert len(text) < 200, text
+    assert repr(an.ArcSet.circle(())) == "<ArcSet [(-3.14159, 3.14159)]>"
+
+
+def test_as_rotation_is_scipys_rotation_of_the_reference(rng):
+    """scipy to the reference and back: a current attitude built by scipy that already holds
+    every requirement is the reference itself (psi = 0), and as_rotation returns it; its
+    matrices are RN transposed, and it carries h1 of R onto hR1 in N."""
+    r = Rotation.random(50, random_state=rng)
+    BN = r.as_matrix().transpose(0, 2, 1)
+    h1_B = random_units(rng, 50)
+    hR1_N = r.apply(h1_B)  # where h1 points now: the alignment holds at BN
+    ref = an.reference(BN, [an.Align(h1_B, hR1_N)])
+    back = ref.as_rotation()
+    assert back.shape == (50,)
+    np.testing.assert_allclose((back * r.inv()).magnitude(), 0.0, atol=1e-12)
+    random_ref = an.reference(random_dcms(rng, 50), [an.Align(h1_B, hR1_N)])
+    rot = random_ref.as_rotation()
+    np.testing.assert_allclose(rot.as_matrix(), np.swapaxes(random_ref.RN, -1, -2), atol=1e-15)
+    np.testing.assert_allclose(rot.apply(h1_B), hR1_N, atol=1e-12)
+    np.testing.assert_allclose(rot.inv().apply(hR1_N), h1_B, atol=1e-12)
+    grid = an.reference(random_dcms(rng, 6).reshape(2, 3, 3, 3), [an.Align(h1_B[0], hR1_N[0])])
+    assert grid.as_rotation().shape == (2, 3)
+
+
+FIELDS = ("RN", "sigma_RN", "q_RN", "DN", "psi", "cosine", "violation", "margin", "holds",
+          "case", "conflict", "alignment_error", "gamma", "alpha", "b_R_B", "epsilon",
+          "array_flag")
+
+
+def _degenerate_scenarios(rng):
+    """(BN, h1, hR1, a, s, K, theta) rows at the method's edges: vectors along each other
+    (r = 0), the alignment exactly reversed, K = 0, 1 and the tangencies K = cos(beta + delta)
+    and cos(beta - delta) (the band touches the range of f at one point), cones of 0, pi/2, pi
+    and tangent to the circle."""
+    ax = np.eye(3)
+    beta, delta = 0.3, 0.5
+    a_t = np.array([0.0, np.sin(beta), np.cos(beta)])  # beta from h1 = z
+    s_t = np.array([np.cos(delta), 0.0, np.sin(delta)])  # delta from hR1 = x
+    rows = []
+    for h1, hR1, a, s in [(ax[2], ax[2], ax[2], ax[0]), (ax[2], -ax[2], ax[0], ax[2]),
+                          (ax[0], ax[0], ax[0], ax[0]), (ax[1], -ax[1], ax[0], ax[1]),
+                          (ax[2], ax[0], a_t, s_t), (ax[2], ax[0], ax[0], ax[2])]:
+        for K in (0.0, 1.0, np.cos(beta + delta), np.cos(beta - delta)):
+            for theta in (0.0, np.pi / 2, np.pi, beta + delta):
+                rows.append((h1, hR1, a, s, K, theta))
+    BN = random_dcms(rng, len(rows))
+    BN[::3] = np.eye(3)  # the alignment already exact, or exactly reversed
+    return BN, [np.array([r[i] for r in rows]) for i in range(6)]
+
+
+@pytest.mark.parametrize("power_first", [False, True])
+def test_a_scenario_alone_and_inside_a_batch_give_the_same_bits(rng, power_first):
+    """One scenario through the one-thread kernel and the float64 fast path (and again as
+    Python lists) against the same scenario inside a batch large enough for the parallel
+    kernel: every output identical, bit for bit, random and degenerate geometry."""
+    BN_d, (h1, hR1, a, s, K, theta) = _degenerate_scenarios(rng)
+    n_random = 2 * kernels.BLOCK
+    BN = np.concatenate([BN_d, random_dcms(rng, n_random)])
+    h1, hR1, s, v = (np.concatenate([x, random_units(rng, n_random)]) for x in (h1, hR1, s, s))
+    a = np.concatenate([a, random_units(rng, n_random)])
+    K = np.concatenate([K, rng.choice([0.0, 0.2, 0.6], n_random)])
+    theta = np.concatenate([theta, rng.uniform(0.0, np.pi, n_random)])
+    b = np.cross(a, rng.normal(size=a.shape))
+    N = len(BN)
+    assert N > kernels.BLOCK
+    reqs = [an.Align(h1, hR1), an.Power(a, s, K), an.KeepOut(h1[::-1].copy(), v, theta)]
+    if power_first:
+        reqs = [reqs[1], reqs[0], reqs[2]]
+    array = an.ArrayGeometry(b, rng.uniform(-3, 3, N), rng.uniform(0, 1.5, N))
+    batch = an.reference(BN, reqs, array)
+    lean = an.reference(BN, reqs, array, diagnostics=False)
+    picks = list(range(len(BN_d))) + list(rng.choice(np.arange(len(BN_d), N), 60, False))
+    for i in picks:
+        one = [type(r)(*(np.array(np.asarray(x)[i]) for x in vars(r).values()))
+               for r in reqs]
+        arr = an.ArrayGeometry(b[i], float(array.alpha_current[i]), array.sigma[i])
+        as_lists = [type(r)(*(np.asarray(x)[i].tolist() for x in vars(r).values()))
+                    for r in reqs]
+        assert _single_inputs(BN[i], one, arr) is not None  # the float64 fast path, and not
+        assert _single_inputs(BN[i].tolist(), as_lists, arr) is None  # for lists
+        for single, diagnostics in ((an.reference(BN[i], one, arr), True),
+                                    (an.reference(BN[i].tolist(), as_lists, arr), True),
+                                    (an.reference(BN[i], one, arr, diagnostics=False), False)):
+            whole = batch if diagnostics else lean
+            for field in FIELDS:
+                if field == "DN" and not diagnostics:
+                    assert single.DN is None
+                    continue
+                x, y = getattr(single, field), getattr(whole, field)[i]
+                assert x.shape == y.shape and x.tobytes() == y.tobytes(), (i, field)
+            if not diagnostics:
+                assert single.spaces is None
+                continue
+            for S1, SN in zip(single.spaces, whole.spaces, strict=True):
+                k = S1.start.shape[-1]
+                for part in ("start", "stop", "valid"):
+                    assert (getattr(S1, part).tobytes()
+                            == getattr(SN, part)[i, :k].tobytes()), (i, part)
+                assert not SN.valid[i, k:].any()
