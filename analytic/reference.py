@@ -181,6 +181,15 @@ class Reference:
     epsilon: np.ndarray | None
     array_flag: np.ndarray | None
 
+    @classmethod
+    def _from_fields(cls, fields: dict) -> Reference:
+        """A Reference of every field, set at once: the frozen dataclass's generated __init__
+        sets them one by one through object.__setattr__, which costs about half of Basilisk's
+        whole module cycle for a single scenario (bench_analytic.py --one)."""
+        ref = object.__new__(cls)
+        ref.__dict__.update(fields)
+        return ref
+
     def __repr__(self) -> str:
         """A summary: batch shape, priority order, how many scenarios hold every requirement."""
         every = np.asarray(self.holds).all(axis=-1)
@@ -477,10 +486,11 @@ def _outputs(N: int, L: int, ip: int, has_array: bool, diagnostics: bool,
              k: int) -> dict[str, np.ndarray]:
     """The arrays solve_aligned fills, by kernels.OUTPUTS name, for N scenarios of L levels
     and sets of up to k intervals."""
-    out = dict(_NOT_WRITTEN, RN=np.empty((N, 3, 3)), psi=np.empty(N), q_RN=np.empty((N, 4)),
-               sigma_RN=np.empty((N, 3)), cosine=np.empty((N, L)), violation=np.empty((N, L)),
-               margin=np.empty((N, L)), case=np.empty((N, L), np.int8),
-               conflict=np.empty((N, L), bool), alignment_error=np.empty(N),
+    levels, scalars = np.empty((3, N, L)), np.empty((2, N))  # fewer allocations: views
+    out = dict(_NOT_WRITTEN, RN=np.empty((N, 3, 3)), psi=scalars[0], q_RN=np.empty((N, 4)),
+               sigma_RN=np.empty((N, 3)), cosine=levels[0], violation=levels[1],
+               margin=levels[2], case=np.empty((N, L), np.int8),
+               conflict=np.empty((N, L), bool), alignment_error=scalars[1],
                bad=np.zeros(((N + kernels.BLOCK - 1) // kernels.BLOCK, 4 + 3 * L), np.int8))
     if ip >= 0:
         out["gamma"] = np.empty(N)
@@ -595,13 +605,16 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
                              "range, not orthonormal or not perpendicular)")
         if not diagnostics:
             break
-        widths = out["sp_count"].max(axis=1).tolist()
+        counts = out["sp_count"]
+        widths = (counts[:, 0] if N == 1 else counts.max(axis=1)).tolist()
         most = max(widths, default=1)
         if most <= k:
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     start, stop, valid, _ = (out.pop(name) for name in kernels.OUTPUTS[-5:-1])
-    out["spaces"] = [ArcSet(*(x[j, :, :max(1, w)] for x in (start, stop, valid)))
+    rows = slice(None) if batch else 0  # one scenario's sets built in its shape (): no reshape
+    out["spaces"] = [ArcSet(start[j, rows, :max(1, w)], stop[j, rows, :max(1, w)],
+                            valid[j, rows, :max(1, w)])
                      for j, w in enumerate(widths)] if diagnostics else None
     for name in ("DN", "gamma", "alpha", "b_R_B", "epsilon", "array_flag"):
         if out[name] is _NOT_WRITTEN.get(name):
@@ -702,14 +715,15 @@ def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Re
     q = cat("q_RN", (4,)) if "q_RN" in parts[0] else frames.dcm_to_quat(RN)
     sigma_RN = cat("sigma_RN", (3,)) if "sigma_RN" in parts[0] else frames.quat_to_mrp(q)
     spaces = None if parts[0]["spaces"] is None else tuple(
-        (parts[0]["spaces"][j] if one else
-         concatenate([p["spaces"][j] for p in parts])).reshape(batch) for j in range(n - 1))
+        S if S.shape == batch else S.reshape(batch) for S in (
+            (parts[0]["spaces"][j] if one else concatenate([p["spaces"][j] for p in parts]))
+            for j in range(n - 1)))
     violation_ = cat("violation", (n,))
-    return Reference(
+    return Reference._from_fields(dict(
         kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
         violation=violation_, margin=cat("margin", (n,)), holds=violation_ <= HOLD_TOL,
         case=cat("case", (n,)), conflict=cat("conflict", (n,)),
         alignment_error=cat("alignment_error"), gamma=cat("gamma"), alpha=cat("alpha"),
         b_R_B=cat("b_R_B", (3,)), epsilon=cat("epsilon"), array_flag=cat("array_flag"),
-    )
+    ))

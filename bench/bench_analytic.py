@@ -1,7 +1,10 @@
 """Benchmark of analytic.reference on random scenarios: scenarios per second and peak memory.
 
 Run: .venv/bin/python bench/bench_analytic.py [N] [--profile] [--basilisk M]
-(default N = 1,000,000, M = 20,000 Basilisk calls). Prints the first-call (JIT compile or
+     .venv/bin/python bench/bench_analytic.py --one [CALLS] [--rounds R]
+(default N = 1,000,000, M = 20,000 Basilisk calls). --one: one scenario at a time
+(`one_scenario`, the ratio to Basilisk's module cycle measured alongside; default 2000 calls,
+3 rounds). Otherwise prints the first-call (JIT compile or
 cache load) time separately, then rates of warm calls (best of 2), ratios to the targets
 (reference 5e6/s, spaces 2e6/s), to a baseline measured in the same run (numpy's batched 3x3
 matmul over N) and to Basilisk's oneAxisSolarArrayPoint per call
@@ -25,6 +28,11 @@ from analytic.choice import closest_to
 
 TARGET_REFERENCE = 5e6
 TARGET_SPACES = 2e6
+TARGET_ONE = 1.0
+"""One scenario through analytic.reference (diagnostics off): at most this many Basilisk
+module cycles (inputs written, Reset, UpdateState, output read)."""
+TARGET_ONE_DIAGNOSTICS = 1.5
+"""The same with diagnostics on."""
 
 
 def _units(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -102,6 +110,50 @@ def main(n: int, n_basilisk: int) -> None:
               "diagnostics (target >= 35)")
 
 
+def one_scenario(calls: int = 2000, rounds: int = 3, seed: int = 0) -> dict[str, float]:
+    """One scenario per call, analytic.reference against Basilisk's oneAxisSolarArrayPoint cycle
+    through Python (bench_basilisk.cycle_seconds with Reset), on the same `calls` scenarios
+    (bench_scaling.basilisk_scenarios: align h1 on hR, full Sun on a1 with K = 0, a keep-out
+    cone on the Sun: the target-1 requirements), each call timed on its own. The three are
+    measured in turn, `rounds` times (a slow spell of the shared machine hits all alike); each
+    figure is the median of all its calls (us) and the ratios are to Basilisk's median."""
+    from bench_basilisk import cycle_seconds, random_problems
+    from bench_scaling import analytic_problem, basilisk_scenarios
+
+    sc = basilisk_scenarios(calls, seed)
+    problems = [analytic_problem({k: v[i] for k, v in sc.items()}) for i in range(calls)]
+    bsk_problems = random_problems(calls, seed)
+    an.reference(*problems[0])  # the kernels loaded before the clock
+    an.reference(*problems[0], diagnostics=False)
+    clock = time.perf_counter
+    times: dict[str, list[float]] = {"basilisk": [], "lean": [], "full": []}
+    for _ in range(rounds):
+        times["basilisk"] += cycle_seconds(bsk_problems)
+        for key, diagnostics in (("lean", False), ("full", True)):
+            for BN, reqs in problems:
+                t0 = clock()
+                an.reference(BN, reqs, diagnostics=diagnostics)
+                times[key].append(clock() - t0)
+    bsk, lean, full = (float(np.median(times[k])) * 1e6 for k in ("basilisk", "lean", "full"))
+    return {"calls": calls, "rounds": rounds, "basilisk_us": bsk, "reference_us": lean,
+            "reference_diagnostics_us": full, "ratio": lean / bsk,
+            "ratio_diagnostics": full / bsk, "target": TARGET_ONE,
+            "target_diagnostics": TARGET_ONE_DIAGNOSTICS}
+
+
+def print_one_scenario(f: dict[str, float]) -> bool:
+    """Print `one_scenario`'s figures; whether both targets are met."""
+    met = f["ratio"] <= f["target"] and f["ratio_diagnostics"] <= f["target_diagnostics"]
+    print(f"one scenario at a time, medians of {f['calls'] * f['rounds']:,} calls "
+          f"({f['rounds']} rounds):")
+    print(f"  Basilisk module cycle (write, Reset, UpdateState, read): {f['basilisk_us']:7.2f} us")
+    print(f"  analytic.reference, diagnostics off: {f['reference_us']:7.2f} us = "
+          f"{f['ratio']:.2f} x Basilisk (target <= {f['target']:g})")
+    print(f"  analytic.reference, diagnostics on:  {f['reference_diagnostics_us']:7.2f} us = "
+          f"{f['ratio_diagnostics']:.2f} x Basilisk (target <= {f['target_diagnostics']:g})")
+    return met
+
+
 def profile(n: int) -> None:
     """Where the time of analytic.reference goes: the 15 most expensive functions (own time)."""
     BN, reqs, array = scenarios(n)
@@ -115,6 +167,15 @@ if __name__ == "__main__":
         print(__doc__)
         sys.exit(0)
     argv = sys.argv[1:]
+    if "--one" in argv:
+        argv.remove("--one")
+        n_rounds = 3
+        if "--rounds" in argv:
+            i = argv.index("--rounds")
+            n_rounds = int(argv[i + 1])
+            del argv[i:i + 2]
+        ok = print_one_scenario(one_scenario(int(argv[0]) if argv else 2000, n_rounds))
+        sys.exit(0 if ok else 1)
     n_bsk = 20_000
     if "--basilisk" in argv:
         i = argv.index("--basilisk")

@@ -119,6 +119,18 @@ def time_solver(n: int, seed: int = 0) -> float:
     return _seconds(lambda: solver.solve(scenarios)) / n
 
 
+def cycle_seconds(problems: list[tuple[list[float], ...]], reset: bool = True) -> list[float]:
+    """Seconds of each of Basilisk's module cycles through Python, one per problem: inputs
+    written, Reset (with `reset`), UpdateState, sigma_RN read; each call timed on its own."""
+    d = _Driver()
+    clock, out = time.perf_counter, []
+    for i, p in enumerate(problems, start=1):
+        t0 = clock()
+        d.scenario(p, i, reset)
+        out.append(clock() - t0)
+    return out
+
+
 def basilisk_rate(n: int) -> float:
     """Scenarios per second of oneAxisSolarArrayPoint driven through its Python API (one
     scenario: inputs written, UpdateState, sigma_RN read), measured now on n scenarios."""
