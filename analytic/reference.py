@@ -554,7 +554,6 @@ def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -
                 as_float(0.0 if kind == "align" else r.K if kind == "power" else r.theta,
                          f_K if kind == "power" else f_theta, finite=False)[..., None])
         tails += ((3,), (3,), (1,))
-    _power_index(requirements, array)
     if array is not None:
         raw += (vector_array(array.b_B, "array.b_B", finite=False),
                 as_float(array.alpha_current, "array.alpha_current", finite=False),
