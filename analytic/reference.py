@@ -371,13 +371,14 @@ def _power_index(requirements: list, array: ArrayGeometry | None = None) -> int:
     return ip
 
 
-def _parameter(req: object, field: str) -> tuple[object, str]:
-    """The bound parameter of a requirement (K, theta; none for the alignment) and its field."""
-    if isinstance(req, Power):
-        return req.K, f"{field}.K"
-    if isinstance(req, Align):
-        return 0.0, field
-    return req.theta, f"{field}.theta"
+def _parameter(req: object, i: int) -> tuple[object, str]:
+    """The bound parameter of requirement i (K, theta; 0 for the alignment) and its field."""
+    kind = req.kind
+    if kind == "power":
+        return req.K, _fields(i)[2]
+    if kind == "align":
+        return 0.0, f"requirements[{i}]"
+    return req.theta, _fields(i)[3]
 
 
 def _batch(shapes: list[tuple[int, ...]]) -> tuple[tuple[int, ...], int]:
@@ -430,8 +431,7 @@ def _kernel_field(f: int, requirements: list) -> str:
     if f > 3 * L:
         return ("array.b_B", "array.alpha_current", "array.sigma")[f - 1 - 3 * L]
     j, k = divmod(f - 1, 3)
-    field = f"requirements[{j}]"
-    return (f"{field}.u_B", f"{field}.v_N", _parameter(requirements[j], field)[1])[k]
+    return (*_fields(j)[:2], _parameter(requirements[j], j)[1])[k]
 
 
 def _flat_input(x: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...] = ()) -> np.ndarray:
@@ -535,7 +535,7 @@ def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None) 
         kind = r.kind
         rows += (_one_row(r.u_B, (3,), one), _one_row(r.v_N, (3,), one),
                  _PAD[(1,)] if kind == "align" else
-                 _one_row(r.K if kind == "power" else r.theta, (), two))
+                 _one_row(r.K if kind == "power" else r.theta, (), two))  # as `_parameter`
     if array is not None:
         rows += (_one_row(array.b_B, (3,), one), _one_row(array.alpha_current, (), one),
                  _PAD[(1,)][0] if array.sigma is None else _one_row(array.sigma, (), one))
@@ -548,11 +548,9 @@ def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -
     BN = matrix_array(BN, "BN", finite=False)
     raw, tails = [BN], [(3, 3)]
     for i, r in enumerate(requirements):
-        f_u, f_v, f_K, f_theta = _fields(i)
-        kind = r.kind
+        f_u, f_v = _fields(i)[:2]
         raw += (vector_array(r.u_B, f_u, finite=False), vector_array(r.v_N, f_v, finite=False),
-                as_float(0.0 if kind == "align" else r.K if kind == "power" else r.theta,
-                         f_K if kind == "power" else f_theta, finite=False)[..., None])
+                as_float(*_parameter(r, i), finite=False)[..., None])
         tails += ((3,), (3,), (1,))
     if array is not None:
         raw += (vector_array(array.b_B, "array.b_B", finite=False),
@@ -611,9 +609,9 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     start, stop, valid, _ = (out.pop(name) for name in kernels.OUTPUTS[-5:-1])
-    rows = slice(None) if batch else 0  # one scenario's sets built in its shape (): no reshape
-    out["spaces"] = [ArcSet(start[j, rows, :max(1, w)], stop[j, rows, :max(1, w)],
-                            valid[j, rows, :max(1, w)])
+    pick = slice(None) if batch else 0  # one scenario's sets built in its shape (): no reshape
+    out["spaces"] = [ArcSet(start[j, pick, :max(1, w)], stop[j, pick, :max(1, w)],
+                            valid[j, pick, :max(1, w)])
                      for j, w in enumerate(widths)] if diagnostics else None
     for name in ("DN", "gamma", "alpha", "b_R_B", "epsilon", "array_flag"):
         if out[name] is _NOT_WRITTEN.get(name):
