@@ -4,7 +4,8 @@ Run: .venv/bin/python bench/bench_analytic.py [N] [--profile] [--basilisk M]
      .venv/bin/python bench/bench_analytic.py --one [CALLS] [--rounds R]
 (default N = 1,000,000, M = 20,000 Basilisk calls). --one: one scenario at a time
 (`one_scenario`, the ratio to Basilisk's module cycle measured alongside; default 2000 calls,
-3 rounds). Otherwise prints the first-call (JIT compile or
+3 rounds; then `one_scenario_stages`, where the time goes; exit 1 on a missed target).
+Otherwise prints the first-call (JIT compile or
 cache load) time separately, then rates of warm calls (best of 2), ratios to the targets
 (reference 5e6/s, spaces 2e6/s), to a baseline measured in the same run (numpy's batched 3x3
 matmul over N) and to Basilisk's oneAxisSolarArrayPoint per call
@@ -141,6 +142,52 @@ def one_scenario(calls: int = 2000, rounds: int = 3, seed: int = 0) -> dict[str,
             "target_diagnostics": TARGET_ONE_DIAGNOSTICS}
 
 
+def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
+    """Where one scenario's time goes (diagnostics off), medians (us) of `calls` timed calls of
+    each stage of analytic.reference on the same first scenario: the order check, the inputs
+    made kernel rows, the outputs allocated, the one-thread kernel alone (and the parallel one
+    on the same arguments: what the thread pool would add), the Reference assembled."""
+    import importlib
+
+    from bench_scaling import analytic_problem, basilisk_scenarios
+
+    from analytic import kernels
+
+    ref_mod = importlib.import_module("analytic.reference")
+    sc = basilisk_scenarios(1, seed)
+    BN, reqs = analytic_problem({k: v[0] for k, v in sc.items()})
+    out, batch = ref_mod._solve_compiled(BN, reqs, 0, None, False)
+    rows = ref_mod._single_inputs(BN, reqs, None)
+    L, pad = len(reqs), kernels.MAX_LEVELS - len(reqs)
+    fresh = ref_mod._outputs(1, L, 1, False, False, ref_mod.SPACE_CAPACITY)
+    args = (rows[0], tuple(rows[1::3]) + (ref_mod._PAD[(3,)],) * pad,
+            tuple(rows[2::3]) + (ref_mod._PAD[(3,)],) * pad,
+            tuple(rows[3::3]) + (ref_mod._PAD[(1,)],) * pad, ref_mod._kind_codes(
+                tuple(r.kind for r in reqs)), 0, 1, False, ref_mod._PAD[(3,)],
+            ref_mod._PAD[(1,)][0], ref_mod._PAD[(1,)][0], False, 8 + 6 * L,
+            ref_mod._TOLERANCES, False, *(fresh[k] for k in kernels.OUTPUTS))
+    stages = {
+        "whole call": lambda: an.reference(BN, reqs, diagnostics=False),
+        "order check": lambda: ref_mod._order(reqs),
+        "inputs as kernel rows": lambda: ref_mod._single_inputs(BN, reqs, None),
+        "outputs allocated": lambda: ref_mod._outputs(1, L, 1, False, False,
+                                                      ref_mod.SPACE_CAPACITY),
+        "kernel, one thread (36 arguments)": lambda: kernels.solve_aligned_serial(*args),
+        "kernel, parallel (not used for one block)": lambda: kernels.solve_aligned(*args),
+        "Reference assembled": lambda: ref_mod._result(reqs, [out], batch),
+    }
+    clock, medians = time.perf_counter, {}
+    for name, run in stages.items():
+        run()
+        seconds = []
+        for _ in range(calls):
+            t0 = clock()
+            run()
+            seconds.append(clock() - t0)
+        medians[name] = float(np.median(seconds)) * 1e6
+    return medians
+
+
 def print_one_scenario(f: dict[str, float]) -> bool:
     """Print `one_scenario`'s figures; whether both targets are met."""
     met = f["ratio"] <= f["target"] and f["ratio_diagnostics"] <= f["target_diagnostics"]
@@ -174,7 +221,11 @@ if __name__ == "__main__":
             i = argv.index("--rounds")
             n_rounds = int(argv[i + 1])
             del argv[i:i + 2]
-        ok = print_one_scenario(one_scenario(int(argv[0]) if argv else 2000, n_rounds))
+        n_calls = int(argv[0]) if argv else 2000
+        ok = print_one_scenario(one_scenario(n_calls, n_rounds))
+        print("  by stage, medians (us):")
+        for stage, us in one_scenario_stages(n_calls).items():
+            print(f"    {stage:44s} {us:7.2f}")
         sys.exit(0 if ok else 1)
     n_bsk = 20_000
     if "--basilisk" in argv:
