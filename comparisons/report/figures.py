@@ -208,8 +208,7 @@ def analytic_incidence(scenarios: Sequence) -> np.ndarray:
          analytic.Power(a, sun, stack(lambda s: s.power.K))],
     )
     w = np.einsum("nij,nj->ni", np.asarray(ref.RN), sun)
-    gamma = np.arctan2(np.abs(np.sum(a * w, axis=-1)), np.linalg.norm(np.cross(a, w), axis=-1))
-    return np.where(np.asarray(ref.supported), gamma, np.nan)
+    return np.arctan2(np.abs(np.sum(a * w, axis=-1)), np.linalg.norm(np.cross(a, w), axis=-1))
 
 
 def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "sampling",
