@@ -47,13 +47,16 @@ _PROBLEMS: dict[tuple[int, int], tuple[cp.Problem, dict]] = {}
 @dataclass(frozen=True)
 class BoundResult:
     """A relaxation: its optimal value (None if no solver succeeded), solver and status,
-    rank of Z and, when Z is rank one, the recovered unit quaternion q (else None)."""
+    rank of Z, when Z is rank one the recovered unit quaternion q (else None), and spread:
+    Z's second eigenvalue relative to its first (on a plane 1 - |y_1|), 0 for an exact rank
+    one; two minimisers theta rad apart mixed evenly give about theta^2 / 16."""
 
     value: float | None
     status: str
     solver: str
     rank: int
     q: np.ndarray | None
+    spread: float = 1.0
 
 
 def _problem(r: int, n_rows: int) -> tuple[cp.Problem, dict]:
@@ -221,7 +224,8 @@ def relax_level(
     lam, vec = np.linalg.eigh(0.5 * (Z + Z.T))
     rank = int(np.sum(lam > RANK_TOL * max(lam[-1], 1e-300)))
     q = vec[:, -1] / np.linalg.norm(vec[:, -1]) if rank == 1 else None
-    return BoundResult(value, status, solver, rank, q)
+    spread = float(max(lam[-2], 0.0) / max(lam[-1], 1e-300)) if len(lam) > 1 else 0.0
+    return BoundResult(value, status, solver, rank, q, spread)
 
 
 def _forms(rows: list[Row], current: Row | None, T: np.ndarray | None) -> list[np.ndarray]:
@@ -264,11 +268,12 @@ def relax_plane(
     if value is None:
         return BoundResult(None, status, solver, 0, None)
     c1, s1 = float(par["y1"].value[0]), float(par["y1"].value[degree])
-    if np.hypot(c1, s1) < 1.0 - RANK_TOL:
-        return BoundResult(value, status, solver, 2, None)
+    spread = max(0.0, 1.0 - float(np.hypot(c1, s1)))
+    if spread > RANK_TOL:
+        return BoundResult(value, status, solver, 2, None, spread)
     half = 0.5 * np.arctan2(s1, c1)
     return BoundResult(value, status, solver, 1,
-                       V @ np.array([np.cos(half), np.sin(half)]))
+                       V @ np.array([np.cos(half), np.sin(half)]), spread)
 
 
 def restrict(V: np.ndarray, M: np.ndarray) -> np.ndarray:

@@ -21,8 +21,9 @@ from oracle.attitude import (
 )
 from oracle.bound import relax_level, restrict
 from oracle.errors import InputError
-from oracle.lexicographic import alignment_rows, row_excess
+from oracle.lexicographic import alignment_rows
 from oracle.nlp import solve_level
+from oracle.polish import row_excess
 from oracle.problem import Problem
 from oracle.results import plain
 

@@ -1,23 +1,33 @@
 """The lexicographic solve: level by level, IPOPT for the optimum, the convex bound as evidence.
 
 Level k minimises the violation of requirement k over the attitudes that keep every earlier
-level at its optimum. Holding rules (why: exactness and IPOPT's constraint qualifications):
+level at its optimum. Exactness: every IPOPT answer is polished on its active set
+(`oracle.polish`: Newton onto the held rows, which it then meets to rounding, and onto the
+Lagrange conditions of its level), so a level's optimum v is *attained* by an attitude that
+meets every held row to HOLD_SLACK = 1e-13 (cosine units), and is held for later levels at v
+itself, not at v plus IPOPT's feasibility tolerance. After the last level the final attitude is
+checked against every level's optimum (`Level.hold_excess`); a level it breaks by more than
+HOLD_SLACK loses its certificate. Holding rules (why: exactness and IPOPT's constraint
+qualifications):
 
-- A level whose optimum is zero (up to ZERO_TOL) is held exactly, lo <= c <= hi, with bounds
-  that can never bind (lo <= -1, hi >= 1) dropped. A held alignment (c = 1, where the gradient
-  of c vanishes) is held in the regular form p1 . C v = 0, p2 . C v = 0, u . C v >= 0 with
-  (p1, p2) an orthonormal pair perpendicular to u_B, whose gradients are independent there.
+- A level is held as lo - v <= c <= hi + v (v = 0: exactly), with bounds that can never bind
+  (lo <= -1, hi >= 1) dropped; `hold_tol` (default 0) adds slack. A held alignment whose
+  optimum is at most ZERO_TOL (c = 1, where the gradient of c vanishes) is held exactly in the
+  regular form p1 . C v = 0, p2 . C v = 0, u . C v >= 0 with (p1, p2) an orthonormal pair
+  perpendicular to u_B, whose gradients are independent there.
 - A level with a positive optimum v (infeasible: the violation is minimised, not an error) is
-  held as lo - v - hold_tol <= c <= hi + v + hold_tol. Such a minimum is generically a single
-  attitude, and a tolerance band around a minimum is sqrt(hold_tol) wide, which later levels
-  would exploit. So when the level is certified and its relaxation has a rank-one optimum at
-  the NLP's attitude (an interior-point conic solver returns the relative interior of the
-  optimal face, so rank one means a unique minimiser), every later level is *pinned*: evaluated
-  at that attitude, which is then the exact lexicographic solution, and inherits its
-  certificate. Two exact alignments of independent axes pin the same way.
-- The relaxation holds the NLP's values (plus hold_tol), never its own optima: the NLP's values
-  are attained, hence no smaller than the true ones, so the relaxed set contains the true
-  lexicographic set and each bound stays a valid lower bound.
+  generically a single attitude. When the level is certified and its relaxation has a
+  rank-one optimum at the NLP's attitude (an interior-point conic solver returns the relative
+  interior of the optimal face, so rank one means a unique minimiser) with a second eigenvalue
+  below PIN_SPREAD, every later level is *pinned*: evaluated at that attitude, which is then the
+  exact lexicographic solution, and inherits its certificate. Two exact alignments of
+  independent axes pin the same way. A level with two minimisers within cert_tol, or a
+  relaxation nearer rank one than RANK_TOL but not PIN_SPREAD, is `ambiguous` and says so
+  rather than pin one.
+- The relaxation holds the NLP's attained values, never its own optima: they are no smaller
+  than the true ones, so the relaxed set contains the true lexicographic set, each bound is a
+  valid lower bound on the same held set, and a value below its bound by more than BOUND_TOL
+  is an inconsistency (status "inconsistent"), never a certificate.
 
 A top-priority alignment is always exactly achievable; its level is "trivial" (the smallest
 rotation of [BN] that aligns, by quaternion composition) and the relaxation is restricted to
@@ -53,18 +63,26 @@ from oracle.attitude import (
 from oracle.bound import MOMENT_DEGREES, BoundResult, relax_level, restrict
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
+from oracle.polish import polish, row_excess
 from oracle.problem import Problem, Requirement
 from oracle.results import Level, Solution
 
 DEFAULT_STARTS = 8
 ZERO_TOL = 1e-11
-"""A level optimum at most this (cosine units) is an exactly satisfied requirement."""
-FEAS_TOL = 1e-9
-"""Largest excess over the held rows for an IPOPT run to count."""
+"""An alignment whose optimum is at most this (1 - c) is held exactly (regular form)."""
+HOLD_SLACK = 1e-13
+"""Largest excess (cosine units) of a polished run over the held rows for it to count, and of
+the final attitude over any level's optimum: the exactness of the lexicographic holds."""
+BOUND_TOL = 1e-9
+"""A value below its own bound by more than this is an inconsistency, never a certificate
+(the conic solves' accuracy; the bound and the value describe the same held set)."""
 DISTINCT_ANGLE = 1e-6
 """Attitudes further apart than this (rad) are distinct local optima."""
 PIN_ANGLE = 1e-3
 """Largest angle (rad) between the relaxed and the NLP attitude for a pin."""
+PIN_SPREAD = 1e-10
+"""Largest relative second eigenvalue of the relaxed Z (plane: 1 - |y_1|) for a pin. Z mixing
+two minimisers theta rad apart has one of about theta^2 / 16: pins need theta below ~4e-5."""
 
 
 def perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -98,12 +116,6 @@ def exact_rows(req: Requirement) -> list[Row]:
     return [row] if np.isfinite(row.lb) or np.isfinite(row.ub) else []
 
 
-def row_excess(q: np.ndarray, rows: list[Row]) -> float:
-    """Largest violation of the held rows at unit quaternion q (cosine units)."""
-    excess = [max(r.lb - q @ r.M @ q, q @ r.M @ q - r.ub, 0.0) for r in rows]
-    return float(max(excess, default=0.0))
-
-
 @dataclass
 class _Run:
     q: np.ndarray
@@ -113,7 +125,20 @@ class _Run:
 
     @property
     def valid(self) -> bool:
-        return self.result.success and self.residual <= FEAS_TOL
+        return self.result.success and self.residual <= HOLD_SLACK
+
+
+def objective_form(q: np.ndarray, current: Row | None, T: np.ndarray | None) -> np.ndarray | None:
+    """The form F whose q^T F q a level minimises near q: -T for a pure T level, +-Mc where
+    the current requirement is violated above or below, None where it is met (feasibility)."""
+    if current is None:
+        return -T if T is not None else None
+    c = q @ current.M @ q
+    if c > current.ub:
+        return current.M
+    if c < current.lb:
+        return -current.M
+    return None
 
 
 class _Lexicographic:
@@ -131,12 +156,20 @@ class _Lexicographic:
         self.sdp_rows: list[Row] = []
         self.pin: tuple[np.ndarray, bool] | None = None
 
+    def polished(self, q: np.ndarray, value, current: Row | None, T: np.ndarray | None,
+                 met_rows: list[Row]) -> np.ndarray:
+        """q polished on the held rows (`oracle.polish`): the least `value` of q made feasible
+        to rounding, projected onto the requirement's exact rows too, or made stationary for
+        the level's objective where it is violated."""
+        return polish(q, self.nlp_rows, objective_form(q, current, T), value, met_rows)
+
     def runs(self, starts: list[np.ndarray], value, current: Row | None,
-             T: np.ndarray | None) -> list[_Run]:
+             T: np.ndarray | None, met_rows: list[Row]) -> list[_Run]:
         out = []
         for q0 in starts:
             res = solve_level(q0, self.nlp_rows, current, T)
-            out.append(_Run(res.q, float(value(res.q)), row_excess(res.q, self.nlp_rows), res))
+            q = self.polished(res.q, value, current, T, met_rows) if res.success else res.q
+            out.append(_Run(q, float(value(q)), row_excess(q, self.nlp_rows), res))
         return out
 
     def best(self, runs: list[_Run]) -> _Run:
@@ -145,39 +178,43 @@ class _Lexicographic:
             return min(runs, key=lambda r: (r.residual, r.value))
         low = min(r.value for r in valid)
         # Among equal optima prefer the one nearest [BN], the tie-break's choice.
-        return max((r for r in valid if r.value <= low + 1e-12),
+        return max((r for r in valid if r.value <= low + HOLD_SLACK),
                    key=lambda r: abs(r.q @ self.q_BN))
 
-    def already_met(self, index: int, kind: str, warm: list[np.ndarray], value) -> Level | None:
-        """The level without a solve when a warm start already meets its requirement and every
-        held row (the one nearest [BN] if several do): its optimum is then zero, certified by
-        the trivial bound 0 (a violation is never negative). None if no warm start does."""
-        met = [(float(value(q)), row_excess(q, self.nlp_rows), q) for q in warm]
-        met = [m for m in met if m[0] <= ZERO_TOL and m[1] <= FEAS_TOL]
+    def already_met(self, index: int, kind: str, warm: list[np.ndarray], value,
+                    met_rows: list[Row]) -> Level | None:
+        """The level without a solve when a warm start, polished onto the held rows and the
+        requirement's exact rows, meets the requirement exactly and every held row to
+        HOLD_SLACK (the one nearest [BN] if several do): its optimum is then zero, certified
+        by the trivial bound 0 (a violation is never negative). None if no warm start does."""
+        polished = [self.polished(q, value, None, None, met_rows) for q in warm]
+        met = [(float(value(q)), row_excess(q, self.nlp_rows), q) for q in polished]
+        met = [m for m in met if m[0] == 0.0 and m[1] <= HOLD_SLACK]
         if not met:
             return None
         v, residual, q = max(met, key=lambda m: abs(m[2] @ self.q_BN))  # unit quaternions
         self.q = q
         return Level(index, kind, v, status="warm start met", residual=residual, bound=0.0,
-                     gap=v, certified=True, bound_status="trivial",  # v <= ZERO_TOL
-                     optima=[(v, q)])
+                     gap=v, certified=True, bound_status="trivial", optima=[(v, q)])
 
     def optimise(self, index: int | None, kind: str, warm: list[np.ndarray], value,
-                 current: Row | None, T: np.ndarray | None, offset: float) -> Level:
+                 current: Row | None, T: np.ndarray | None, offset: float,
+                 met_rows: list[Row]) -> Level:
         """A level: warm starts, bound, multistart if uncertified. Relaxed value + offset is
-        the bound in the level's units."""
-        runs = self.runs(warm[:1], value, current, T)
+        the bound in the level's units, on the same held rows as the IPOPT runs."""
+        runs = self.runs(warm[:1], value, current, T, met_rows)
         relaxed = relax_level(self.V, self.sdp_rows, current, T)
         bound = None if relaxed.value is None else max(0.0, relaxed.value + offset)
 
         def certified(run: _Run) -> bool:
-            return run.valid and bound is not None and run.value - bound <= self.cert_tol
+            return (run.valid and bound is not None
+                    and -BOUND_TOL <= run.value - bound <= self.cert_tol)
 
         def until_certified(starts: list[np.ndarray]) -> None:
             for q0 in starts:
                 if certified(self.best(runs)) or len(runs) >= self.budget:
                     return
-                runs.extend(self.runs([q0], value, current, T))
+                runs.extend(self.runs([q0], value, current, T, met_rows))
 
         until_certified(warm[1:])
         for degree in MOMENT_DEGREES if self.V.shape[1] == 2 else ():
@@ -189,11 +226,27 @@ class _Lexicographic:
         until_certified(([relaxed.q] if relaxed.q is not None else [])
                         + self.global_starts())
         top = self.best(runs)
+        optima = _distinct(runs)
         level = Level(index, kind, top.value, status=top.result.status,
                       iterations=top.result.iterations, solves=len(runs), residual=top.residual,
                       bound=bound, gap=None if bound is None else top.value - bound,
                       certified=certified(top), bound_status=relaxed.status, rank=relaxed.rank,
-                      optima=_distinct(runs))
+                      optima=optima)
+        notes = []
+        if level.gap is not None and level.gap < -BOUND_TOL and top.valid:
+            level.status = "inconsistent"
+            notes.append(f"value below its own bound by {-level.gap:.3g}: inconsistent")
+        near = [q for v, q in optima if v <= top.value + self.cert_tol]
+        if len(near) > 1:
+            apart = max(attitude_distance(top.q, q) for q in near)
+            level.ambiguous = True
+            notes.append(f"{len(near)} minimisers within cert_tol, up to {apart:.3g} rad apart")
+        elif relaxed.rank == 1 and relaxed.spread > PIN_SPREAD:
+            level.ambiguous = True
+            notes.append(f"relaxation nearly rank one (spread {relaxed.spread:.3g}): "
+                         f"minimisers up to about {4 * np.sqrt(relaxed.spread):.3g} rad apart "
+                         "cannot be told from one; not pinned")
+        level.note = "; ".join(notes)
         self.relaxed, self.q = relaxed, top.q
         return level
 
@@ -214,28 +267,33 @@ class _Lexicographic:
                      residual=row_excess(q, self.nlp_rows), optima=[(float(value(q)), q)])
 
     def hold(self, req: Requirement, level: Level) -> None:
-        if level.value <= ZERO_TOL:
+        """Hold the level at its attained optimum v for every later level: an alignment met to
+        ZERO_TOL exactly (regular form, the attitude polished onto it), anything else as
+        lo - v - hold_tol <= c <= hi + v + hold_tol (v = 0: exactly), in the NLP and the
+        relaxation alike."""
+        aligned = req.lo >= 1.0 or req.hi <= -1.0
+        if aligned and level.value <= ZERO_TOL:
             self.nlp_rows += exact_rows(req)
-            if req.lo >= 1.0 or req.hi <= -1.0:
-                # An exact alignment (or anti-alignment) restricts Z to a plane of quaternions,
-                # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
-                sign = 1.0 if req.lo >= 1.0 else -1.0
-                self.V = restrict(self.V, sign * req.form())
-                if self.V.shape[1] == 1 and self.pin is None:
-                    # Two independent alignments leave one attitude (and IPOPT no freedom).
-                    self.pin = (self.q, level.certified)
-            else:
-                self.sdp_rows.append(effective_row(req))
+            self.q = polish(self.q, self.nlp_rows)
+            # An exact alignment (or anti-alignment) restricts Z to a plane of quaternions,
+            # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
+            sign = 1.0 if req.lo >= 1.0 else -1.0
+            self.V = restrict(self.V, sign * req.form())
+            if self.V.shape[1] == 1 and self.pin is None:
+                # Two independent alignments leave one attitude (and IPOPT no freedom).
+                self.pin = (self.q, level.certified)
             return
-        slack = level.value + self.hold_tol
+        slack = level.value + self.hold_tol if level.value > 0.0 else 0.0
         self.nlp_rows.append(effective_row(req, slack))
         self.sdp_rows.append(effective_row(req, slack))
-        if self.pin is None and level.certified and _pins(self.relaxed, self.q):
+        if (self.pin is None and level.value > 0.0 and level.certified
+                and not level.ambiguous and _pins(self.relaxed, self.q)):
             self.pin = (self.q, True)
 
 
 def _pins(relaxed: BoundResult, q: np.ndarray) -> bool:
-    return relaxed.q is not None and attitude_distance(relaxed.q, q) <= PIN_ANGLE
+    return (relaxed.q is not None and relaxed.spread <= PIN_SPREAD
+            and attitude_distance(relaxed.q, q) <= PIN_ANGLE)
 
 
 def _distinct(runs: list[_Run]) -> list[tuple[float, np.ndarray]]:
@@ -254,22 +312,35 @@ def _check_options(starts: object, hold_tol: object, cert_tol: object) -> None:
             raise InputError(name, f"must be a finite non-negative number, got {x!r}")
 
 
+def _verify_holds(levels: list[Level], reqs: tuple[Requirement, ...], RN: np.ndarray) -> None:
+    """Each level's violation at the final attitude and its excess over the level's optimum;
+    a level broken by more than HOLD_SLACK loses its certificate and says so."""
+    for lv in levels:
+        lv.violation = reqs[lv.index].violation(RN)
+        lv.hold_excess = lv.violation - lv.value
+        if lv.hold_excess > HOLD_SLACK:
+            lv.certified = False
+            lv.note = "; ".join(x for x in (lv.note, f"final attitude breaks this level's "
+                                            f"optimum by {lv.hold_excess:.3g}") if x)
+
+
 def solve(
     problem: Problem,
     *,
     starts: int = DEFAULT_STARTS,
-    hold_tol: float = 1e-10,
+    hold_tol: float = 0.0,
     cert_tol: float = 1e-8,
     tie_break: bool = True,
 ) -> Solution:
     """Lexicographic optimum of `problem` over the full attitude, with its evidence.
 
     starts: size of the super-Fibonacci multistart set (used only where the bound does not
-    certify the warm start; a level spends at most starts + 2 IPOPT runs); hold_tol: added to
-    a held positive optimum (cosine units);
-    cert_tol: largest gap (cosine units) that certifies a level; tie_break: end with the
-    attitude nearest [BN]. A failed IPOPT or conic solve is a status in the result, never an
-    exception; bad input raises oracle.InputError.
+    certify the warm start; a level spends at most starts + 2 IPOPT runs); hold_tol: extra
+    slack added to a held positive optimum (cosine units; 0: held at the attained optimum,
+    which the final attitude then meets to HOLD_SLACK); cert_tol: largest gap (cosine units)
+    that certifies a level; tie_break: end with the attitude nearest [BN]. A failed IPOPT or
+    conic solve is a status in the result, never an exception; bad input raises
+    oracle.InputError.
     """
     if not isinstance(problem, Problem):
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")
@@ -283,7 +354,8 @@ def solve(
             return req.violation(dcm_from_quaternion(q))
 
         if k == 0 and req.kind == "align":
-            q = aligned_quaternion(req.u_B, req.v_N, problem.BN)
+            q = polish(aligned_quaternion(req.u_B, req.v_N, problem.BN),
+                       alignment_rows(req.u_B, req.v_N))
             v = value(q)
             level = Level(0, "align", v, status="trivial", bound=0.0, gap=v,
                           certified=v <= cert_tol, optima=[(v, q)])
@@ -293,11 +365,13 @@ def solve(
             levels.append(level)
             warm = [lex.q_BN, q]  # IPOPT started exactly on the circle can stall
             continue
+        met_rows = exact_rows(req)
         if lex.pin is not None:
             level = lex.pinned(k, req.kind, value)
         else:
-            level = (lex.already_met(k, req.kind, warm, value)
-                     or lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0))
+            level = (lex.already_met(k, req.kind, warm, value, met_rows)
+                     or lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0,
+                                     met_rows))
         levels.append(level)
         lex.hold(req, level)
         warm = [q for v, q in level.optima if v <= level.value + cert_tol] or [lex.q]
@@ -310,14 +384,16 @@ def solve(
             tie = lex.pinned(None, "tie_break", slew)
         else:
             tie = lex.optimise(None, "tie_break", warm, slew, None,
-                               np.outer(lex.q_BN, lex.q_BN), 1.0)
+                               np.outer(lex.q_BN, lex.q_BN), 1.0, [])
     q_final = lex.q / np.linalg.norm(lex.q)
     q_final = q_final if q_final[0] >= 0 else -q_final
     RN = dcm_from_quaternion(q_final)
-    for lv in levels:
-        lv.violation = reqs[lv.index].violation(RN)
+    _verify_holds(levels, reqs, RN)
     if tie is not None:
         tie.violation = float(max(0.0, 1.0 - (q_final @ lex.q_BN) ** 2))
+        tie.hold_excess = tie.violation - tie.value
+        if not tie.certified and not tie.note:
+            tie.note = "tie-break uncertified: the nearest attitude is not proven"
     held = [angle_between(r.u_B, RN @ r.v_N) for r, lv in zip(reqs, levels, strict=True)
             if r.kind == "align" and lv.value <= ZERO_TOL]
     last = tie if tie is not None else levels[-1]

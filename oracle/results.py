@@ -37,9 +37,16 @@ class Level:
     already unique, see `oracle.lexicographic`); iterations: IPOPT iterations of the best run;
     solves: IPOPT runs spent; residual: largest excess of the best attitude over the held rows
     (cosine units); bound: the convex relaxation's lower bound on value (None if not computed);
-    gap: value - bound; certified: gap <= tolerance (or, for pinned levels, the certificate of
-    the level that pinned it); bound_status: conic solver status; rank: rank of the relaxed Z;
-    optima: distinct local optima found, [(value, q_RN), ...] best first.
+    gap: value - bound; certified: -BOUND_TOL <= gap <= cert_tol with value and bound on the
+    same held rows and the final attitude within HOLD_SLACK of value (or, for pinned levels,
+    the certificate of the level that pinned it); status "inconsistent" when the value lies
+    below its own bound by more than BOUND_TOL (never certified; see `note`); bound_status:
+    conic solver status; rank: rank of the relaxed Z; optima: distinct local optima found,
+    [(value, q_RN), ...] best first; hold_excess: violation - value, by how much the final
+    attitude exceeds this level's optimum (at most HOLD_SLACK = 1e-13 when certified);
+    ambiguous: two or more minimisers within cert_tol, or a relaxation too close to rank one
+    to tell one from two (see `note`; such a level never pins); note: what is wrong or
+    ambiguous, in words ("" if nothing).
     """
 
     index: int | None
@@ -56,12 +63,16 @@ class Level:
     bound_status: str = ""
     rank: int = 0
     optima: list[tuple[float, np.ndarray]] = field(default_factory=list)
+    hold_excess: float = float("nan")
+    ambiguous: bool = False
+    note: str = ""
 
     def to_dict(self) -> dict:
         """JSON-serialisable copy (quaternions as lists)."""
         d = {k: getattr(self, k) for k in (
             "index", "kind", "value", "violation", "status", "iterations", "solves", "residual",
-            "bound", "gap", "certified", "bound_status", "rank")}
+            "bound", "gap", "certified", "bound_status", "rank", "hold_excess", "ambiguous",
+            "note")}
         d["optima"] = [{"value": v, "q_RN": q} for v, q in self.optima]
         return plain(d)
 
@@ -70,7 +81,8 @@ class Level:
         return (f"{name:<12} value {_fmt(self.value)} bound {_fmt(self.bound)} gap "
                 f"{_fmt(self.gap)} {'certified' if self.certified else 'UNCERTIFIED'} "
                 f"[{self.status}, {self.iterations} it, {self.solves} solves, "
-                f"{len(self.optima)} optima]")
+                f"{len(self.optima)} optima, hold excess {_fmt(self.hold_excess)}]"
+                + (f" {self.note}" if self.note else ""))
 
 
 @dataclass
@@ -80,8 +92,10 @@ class Solution:
     levels: one Level per requirement, priority order; tie_break: the final level (None if off);
     RN: reference DCM [RN]; sigma_RN: its MRP (|sigma| <= 1); q_RN: its scalar-first quaternion
     (q0 >= 0); violations: each requirement's violation at RN; certified: every requirement level
-    certified; alignment_residual: largest angle (rad) between u_B and [RN] v_N over the held
-    alignments (None without one); local_optima: distinct optima of the last solved level.
+    certified (the levels it covers are `certified_levels`; the tie-break is certified on its
+    own, `tie_break.certified`, and `tie_break_certified` says it); alignment_residual:
+    largest angle (rad) between u_B and [RN] v_N over the held alignments (None without one);
+    local_optima: distinct optima of the last solved level.
     """
 
     levels: list[Level]
@@ -93,6 +107,16 @@ class Solution:
     certified: bool
     alignment_residual: float | None
     local_optima: list[np.ndarray]
+
+    @property
+    def certified_levels(self) -> list[str]:
+        """The levels `certified` covers, as "index:kind": every requirement level."""
+        return [f"{lv.index}:{lv.kind}" for lv in self.levels]
+
+    @property
+    def tie_break_certified(self) -> bool | None:
+        """The tie-break's own certificate (None without a tie-break)."""
+        return None if self.tie_break is None else self.tie_break.certified
 
     @property
     def solves(self) -> int:
@@ -111,11 +135,15 @@ class Solution:
             "tie_break": None if self.tie_break is None else self.tie_break.to_dict(),
             "RN": self.RN, "sigma_RN": self.sigma_RN, "q_RN": self.q_RN,
             "violations": self.violations, "certified": self.certified,
+            "certified_levels": self.certified_levels,
+            "tie_break_certified": self.tie_break_certified,
             "alignment_residual": self.alignment_residual, "local_optima": self.local_optima,
             "solves": self.solves})
 
     def __str__(self) -> str:
-        head = (f"oracle solution ({'certified' if self.certified else 'UNCERTIFIED'}), "
+        tie = {None: "", True: ", tie-break certified", False: ", tie-break UNCERTIFIED"}
+        head = (f"oracle solution ({'certified' if self.certified else 'UNCERTIFIED'} at "
+                f"{', '.join(self.certified_levels)}{tie[self.tie_break_certified]}), "
                 f"q_RN = {np.array2string(self.q_RN, precision=9)}, "
                 f"alignment residual {_fmt(self.alignment_residual)} rad")
         return "\n".join([head, *(f"  {lv}" for lv in self.all_levels)])
