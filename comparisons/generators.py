@@ -163,7 +163,11 @@ SECTION3_ORDERS: tuple[tuple[str, ...], ...] = tuple(
 """Priority orders of the paper's Section 3 problem (and of Basilisk's oneAxisSolarArrayPoint):
 alignment and maximum power in either order, optionally one cone about the Sun line."""
 
-FAMILIES = ("general", "section3")
+ADVERSARIAL_FAMILIES = ("near_tangent", "nearly_flat", "two_arcs", "near_parallel_cone",
+                        "power_first_miss")
+"""Degenerate geometry that fools a numerical truth (`adversarial_scenario`)."""
+
+FAMILIES = ("general", "section3", *ADVERSARIAL_FAMILIES)
 
 
 def _check_count(value: object, where: str) -> None:
@@ -172,9 +176,14 @@ def _check_count(value: object, where: str) -> None:
 
 
 def _family_order(family: str, order: Sequence[str] | None) -> tuple[str, ...] | None:
-    """The fixed priority order of a family (None: section3 draws one per scenario)."""
+    """The fixed priority order of a family (None: section3 and the adversarial families draw
+    one per scenario)."""
     if family not in FAMILIES:
         raise InputError("family", f"expected one of {FAMILIES}, got {family!r}")
+    if family in ADVERSARIAL_FAMILIES:
+        if order is not None:
+            raise InputError("order", f"the {family} family fixes its own orders")
+        return None
     if order is None:
         return DEFAULT_ORDER if family == "general" else None
     order = tuple(order)
@@ -201,6 +210,123 @@ def _section3_requirements(order: tuple[str, ...], rng: np.random.Generator
     return tuple(by_kind[k] for k in order)
 
 
+def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    return float(10.0 ** rng.uniform(math.log10(lo), math.log10(hi)))
+
+
+def _signed(rng: np.random.Generator, lo: float, hi: float) -> float:
+    """A magnitude log-uniform on [lo, hi] with a random sign."""
+    return _log_uniform(rng, lo, hi) * (1.0 if rng.uniform() < 0.5 else -1.0)
+
+
+def _circle(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A random current attitude (MRP sigma_BN) and alignment (h1_B, hR1_N), with the D frame
+    of Eq. 7."""
+    q = rng.normal(size=4)
+    sigma = frames.quat_to_mrp(q / np.linalg.norm(q))
+    h1, hR1 = np.array(_unit(rng)), np.array(_unit(rng))
+    return sigma, h1, hR1, smallest_rotation_DN(frames.mrp_to_dcm(sigma), h1, hR1)
+
+
+def _sinusoid(rng: np.random.Generator, amplitude: float | None = None
+              ) -> tuple[float, float, float]:
+    """A random realisable (m, p, q): |m| + |(p, q)| <= 1, the amplitude given or uniform."""
+    r = float(rng.uniform(0.05, 0.95)) if amplitude is None else amplitude
+    m = float(rng.uniform(-1.0, 1.0)) * (1.0 - r)
+    phase = float(rng.uniform(-math.pi, math.pi))
+    return m, r * math.cos(phase), r * math.sin(phase)
+
+
+def _cone_of(kind: str, mpq: tuple[float, float, float], bound: float, h1: np.ndarray,
+             DN: np.ndarray, name: str) -> Requirement:
+    """A keep_in or keep_out whose cosine on the circle is m + p cos(psi) + q sin(psi) and
+    whose bound on it is `bound` (cos theta, clipped into [-1, 1])."""
+    u, w = pair_from_sinusoid(*mpq, e_B=h1)
+    theta = math.acos(min(1.0, max(-1.0, bound)))
+    return Requirement(kind, _tuple(u), _tuple(DN.T @ w), theta=theta, name=name)  # type: ignore[arg-type]
+
+
+def _power_of(mpq: tuple[float, float, float], K: float, h1: np.ndarray, DN: np.ndarray
+              ) -> Requirement:
+    u, w = pair_from_sinusoid(*mpq, e_B=h1)
+    return Requirement("power", _tuple(u), _tuple(DN.T @ w), K=min(1.0, max(0.0, K)),
+                       name="array")
+
+
+def _near_tangent_band(rng: np.random.Generator, h1: np.ndarray, DN: np.ndarray,
+                       miss: float) -> Requirement:
+    """A keep-in, keep-out or power band whose boundary misses the circle's extreme cosine by
+    `miss` (> 0: the circle misses the band, < 0: it enters it by |miss|)."""
+    kind = ("keep_in", "keep_out", "power")[int(rng.integers(3))]
+    m, p, q = _sinusoid(rng)
+    r = math.hypot(p, q)
+    if kind == "keep_in":  # c >= cos theta, tangent at the top of the cosine
+        return _cone_of(kind, (m, p, q), m + r + miss, h1, DN, "band")
+    if kind == "keep_out":  # c <= cos theta, tangent at the bottom
+        return _cone_of(kind, (m, p, q), m - r - miss, h1, DN, "band")
+    m = abs(m) + 1e-3 if abs(m) < r else abs(m)  # the cosine keeps one sign: |c| >= m - r
+    m = min(m, 1.0 - r)
+    return _power_of((m, p, q), m - r - miss, h1, DN)
+
+
+def adversarial_scenario(family: str, rng: np.random.Generator
+                         ) -> tuple[tuple[Requirement, ...], np.ndarray, str]:
+    """Requirements, current attitude (MRP sigma_BN) and a note of one scenario of an
+    adversarial family.
+
+    near_tangent: align, then a keep-in, keep-out or power band missing the circle of aligned
+    attitudes by 1e-15 to 1e-6 in cosine (either sign: just missing or just entering), then a
+    random keep-out. nearly_flat: align, a power or cone requirement whose cosine varies by
+    1e-15 to 1e-6 around the circle with its bound inside or just outside that range, then a
+    random keep-out. two_arcs: align, power with K = 1e-9 to 1e-4 about a cosine crossing zero
+    twice (two narrow disjoint arcs), then a keep-out that nearly ties them. near_parallel_cone:
+    align, a cone whose inertial axis is 1e-12 to 1e-3 rad from the aligned direction (or body
+    axis from the aligned axis), then power. power_first_miss: power, align, keep-out, the band
+    missing the circle by 1e-15 to 1e-6 (the alignment then cannot be exact).
+    """
+    sigma, h1, hR1, DN = _circle(rng)
+    align = Requirement("align", _tuple(h1), _tuple(hR1), name="h1")
+    other = _random_requirement("keep_out", rng)
+    if family == "near_tangent":
+        miss = _signed(rng, 1e-15, 1e-6)
+        return (align, _near_tangent_band(rng, h1, DN, miss), other), sigma, f"miss {miss:.3g}"
+    if family == "nearly_flat":
+        variation = _log_uniform(rng, 1e-15, 1e-6)
+        m, p, q = _sinusoid(rng, 0.5 * variation)
+        bound = m + variation * float(rng.uniform(-1.5, 1.5))
+        kind = ("keep_in", "keep_out", "power")[int(rng.integers(3))]
+        flat = (_power_of((m, p, q), abs(bound), h1, DN) if kind == "power"
+                else _cone_of(kind, (m, p, q), bound, h1, DN, "flat"))
+        return (align, flat, other), sigma, f"variation {variation:.3g}"
+    if family == "two_arcs":
+        K = _log_uniform(rng, 1e-9, 1e-4)
+        r = float(rng.uniform(0.2, 0.5))
+        _, p, q = _sinusoid(rng, r)
+        m = float(rng.uniform(-0.9, 0.9)) * r  # |m| < r: the cosine crosses zero twice
+        power = _power_of((m, p, q), K, h1, DN)
+        # a keep-out violated nearly equally everywhere: it nearly ties the two arcs
+        mk, pk, qk = _sinusoid(rng, _log_uniform(rng, 1e-9, 1e-2))
+        cone = _cone_of("keep_out", (mk, pk, qk), mk - 0.5, h1, DN, "cone")
+        return (align, power, cone), sigma, f"K {K:.3g}"
+    if family == "near_parallel_cone":
+        eps = _log_uniform(rng, 1e-12, 1e-3)
+        kind = ("keep_in", "keep_out")[int(rng.integers(2))]
+        tilt = frames.prv(np.array(_unit(rng)), eps)
+        body, inertial = ((tilt @ h1, np.array(_unit(rng))) if rng.uniform() < 0.5
+                          else (np.array(_unit(rng)), tilt @ hR1))
+        c = float(body @ h1) * float(DN @ inertial @ h1)
+        theta = math.acos(min(1.0, max(-1.0, c + _signed(rng, 1e-15, 1e-6))))
+        cone = Requirement(kind, _tuple(body), _tuple(inertial), theta=theta, name="cone")  # type: ignore[arg-type]
+        return (align, cone, _random_requirement("power", rng)), sigma, f"tilt {eps:.3g} rad"
+    miss = _log_uniform(rng, 1e-15, 1e-6)
+    m, p, q = _sinusoid(rng)
+    r = math.hypot(p, q)
+    m = min(max(abs(m), r + 1e-3), 1.0 - r)
+    power = _power_of((m, p, q), m - r - miss, h1, DN)
+    return (power, align, other), sigma, f"miss {miss:.3g}"
+
+
+
 def random_scenarios(n: int, seed: int, order: Sequence[str] | None = None,
                      array: bool = True, family: str = "general") -> list[Scenario]:
     """n random scenarios, reproducible from seed.
@@ -209,7 +335,8 @@ def random_scenarios(n: int, seed: int, order: Sequence[str] | None = None,
     uniform on [0, 1], theta uniform on [0, pi]. family `section3`, the paper's Section 3
     problem that Basilisk's modules express: K = 0 and the cone (if any) about +-s, the
     order drawn per scenario from SECTION3_ORDERS unless `order` names one of them.
-    Both: the current attitude uniform on SO(3); with `array` and exactly one power
+    ADVERSARIAL_FAMILIES: degenerate geometry (`adversarial_scenario`), their own orders.
+    All: the current attitude uniform on SO(3); with `array` and exactly one power
     requirement, a random zero direction b perpendicular to the drive axis and a random
     current angle (rad). Scenario i depends on (seed, i) only, so a longer list extends a
     shorter one.
@@ -220,10 +347,14 @@ def random_scenarios(n: int, seed: int, order: Sequence[str] | None = None,
     prefix = "random" if family == "general" else family
     out = []
     for i in range(n):
-        rng = np.random.default_rng([seed, i] if family == "general" else [seed, i, 3])
+        tag = [] if family == "general" else [FAMILIES.index(family) + 2]  # section3: 3
+        rng = np.random.default_rng([seed, i, *tag])
         q = rng.normal(size=4)
         sigma = frames.quat_to_mrp(q / np.linalg.norm(q))
-        if family == "general":
+        extra = ""
+        if family in ADVERSARIAL_FAMILIES:
+            reqs, sigma, extra = adversarial_scenario(family, rng)
+        elif family == "general":
             reqs = tuple(_random_requirement(kind, rng) for kind in fixed)  # type: ignore[union-attr]
         else:
             drawn = SECTION3_ORDERS[int(rng.integers(len(SECTION3_ORDERS)))]
@@ -236,6 +367,7 @@ def random_scenarios(n: int, seed: int, order: Sequence[str] | None = None,
             geometry = ArrayGeometry(_tuple(b - (b @ a) * a), float(rng.uniform(-math.pi, math.pi)))
         note = f"random_scenarios(seed={seed}" + ("" if family == "general"
                                                   else f", family={family!r}") + f") #{i}"
+        note += f": {extra}" if extra else ""
         out.append(Scenario(f"{prefix}-{seed}-{i:05d}", tuple(float(x) for x in sigma), reqs,
                             array=geometry, notes=note))
     return out

@@ -50,6 +50,7 @@ OUTCOMES: tuple[str, ...] = (
     "agree",
     "worse",
     "tie",
+    "trade",
     "truth_uncertified",
     "solver_error",
     "unsupported",
@@ -155,9 +156,11 @@ def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
 
 
 def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
-                  m_c: dict[str, Any] | None, m_t: dict[str, Any] | None) -> Verdict:
+                  m_c: dict[str, Any] | None, m_t: dict[str, Any] | None,
+                  resolve: bool = True) -> Verdict:
     """judge, given the solution_metrics of the candidate (m_c) and of the truth (m_t), for a
-    caller that reports them too (computed once)."""
+    caller that reports them too (computed once). resolve: re-solve the truth holding the
+    candidate's values where the two answers trade between levels (`trade`)."""
     name = scenario.name
     if candidate.status == "unsupported":
         return Verdict("unsupported", name, candidate.message or "order not supported")
@@ -177,6 +180,8 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
         "slew_truth_rad": m_t["slew_rad"],
     }
     sign, i, amount = metrics.lexicographic_compare(v_c, v_t, tols)
+    if sign != 0 and resolve and _parted_before(v_c, v_t, i, sign) is not None:
+        return _trade(scenario, candidate, truth, m_c, v_c, v_t, tols, i, details)
     if sign > 0:
         return Verdict("worse", name, "violation larger than the truth's", i,
                        _level_name(scenario, i), amount, details)  # type: ignore[arg-type]
@@ -193,36 +198,166 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
                            abs(err), details)
     if details["distance_rad"] <= scenario.tolerances.attitude_rad:
         return Verdict("agree", name, details=details)
-    return _tie_break(scenario, candidate, m_c, m_t, details)
+    return _tie_break(scenario, candidate, truth, m_c, m_t, details, resolve)
 
 
-def _tie_break(scenario: Scenario, candidate: Solution, m_c: dict[str, Any],
-               m_t: dict[str, Any], details: dict[str, Any]) -> Verdict:
+def _parted_before(v_c: list[float], v_t: list[float], i: int, sign: int) -> int | None:
+    """The first level before i where the two answers differ at all, the other way round from
+    level i (the candidate better there when it is worse at i, and so on); None if none."""
+    for k in range(i):
+        if (v_c[k] - v_t[k]) * sign < 0:
+            return k
+        if v_c[k] != v_t[k]:
+            return None
+    return None
+
+
+def resolve_with_candidate(scenario: Scenario, candidate: Solution, truth: Solution,
+                           values: list[float], upto: int) -> Solution | None:
+    """The truth re-solved with requirements 0..upto-1 held at the candidate's values
+    (`values` as `_comparable`'s: angle for align, violation otherwise) and the candidate's
+    attitude as the first warm start; None when the truth is not the oracle (no evidence
+    `levels` to re-solve with)."""
+    if not isinstance(truth.extra.get("levels"), list):
+        return None
+    from comparisons.solvers.oracle import OracleSolver
+
+    return OracleSolver().solve_held(scenario, [max(0.0, float(x)) for x in values[:upto]],
+                                     candidate.RN)
+
+
+def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[str, Any],
+           v_c: list[float], v_t: list[float], tols: list[float], i: int,
+           details: dict[str, Any]) -> Verdict:
+    """The two answers part first at a level k < i within tolerance and the other one wins at
+    level i beyond it: the truth is re-solved holding the candidate's own values at levels
+    0..i-1, and the candidate is judged against that (see the module docstring)."""
+    name = scenario.name
+    k = _parted_before(v_c, v_t, i, 1 if v_c[i] > v_t[i] else -1)
+    assert k is not None
+    resolved = resolve_with_candidate(scenario, candidate, truth, v_c, i)
+    m_r = solution_metrics(scenario, resolved) if resolved is not None else None
+    details["parted_at"] = k
+    if resolved is None or m_r is None or not resolved.certified:
+        why = ("no re-solve: the truth is not the oracle" if resolved is None
+               else resolved.message or _uncertified(resolved))
+        return Verdict("truth_uncertified", name, f"the answers part at level {k} within "
+                       f"tolerance and level {i} decides; the truth held at the candidate's "
+                       f"values failed ({why})", i, _level_name(scenario, i), v_c[i] - v_t[i],
+                       details)
+    v_r, _ = _comparable(scenario, m_r)
+    details["violations_resolved"] = m_r["violations"]
+    sign, _, amount = metrics.lexicographic_compare(v_c[i:i + 1], v_r[i:i + 1], tols[i:i + 1])
+    if sign > 0:
+        return Verdict("worse", name, f"violation larger than the truth's even with the "
+                       f"candidate's own values held at levels 0..{i - 1}", i,
+                       _level_name(scenario, i), amount, details)
+    if sign < 0:
+        return Verdict("truth_uncertified", name, f"candidate better by {-amount:.3g} than "
+                       "the truth holding the candidate's own earlier values: the truth "
+                       "failed", i, _level_name(scenario, i), amount, details)
+    if v_c[k] > v_t[k]:
+        gained = v_t[i] - v_c[i]
+        details.update(gained=gained, gained_level=i, gained_level_name=_level_name(scenario, i))
+        return Verdict("trade", name, f"the candidate gave {v_c[k] - v_t[k]:.3g} at "
+                       f"{_level_name(scenario, k)} (within tolerance) to gain {gained:.3g} "
+                       f"at {_level_name(scenario, i)}; the truth holding the candidate's "
+                       "values there confirms the gain", k, _level_name(scenario, k),
+                       v_c[k] - v_t[k], details)
+    # The truth gave at level k and gained at i: judged again against the truth held at the
+    # candidate's (better) values.
+    verdict = judge_metrics(scenario, candidate, resolved, m_c, m_r, resolve=False)
+    verdict.reason = "; ".join(x for x in (verdict.reason, f"the truth gave {v_t[k] - v_c[k]:.3g} "
+                               f"at {_level_name(scenario, k)}: judged against it re-solved "
+                               "holding the candidate's values") if x)
+    verdict.details["parted_at"] = k
+    return verdict
+
+
+def flat_spread(scenario: Scenario) -> float:
+    """How far (rad) a level's optimal set on the aligned circle can move when its cosine is
+    known to ROUNDING only: sqrt(2 ROUNDING / r) over the requirements not met everywhere on
+    the circle (cosine range [m - r, m + r], m = cos(beta) cos(delta), r = sin(beta)
+    sin(delta) of Eq. 22, not inside [lo, hi]), the spread of an arc end at a tangency or of
+    a minimiser; 0 without the alignment first. Large for a nearly flat requirement."""
+    if scenario.order[:1] != ("align",):
+        return 0.0
+    h1 = np.asarray(scenario.requirements[0].body_B)
+    hR1 = np.asarray(scenario.requirements[0].inertial_N)
+    spread = 0.0
+    for r in scenario.requirements[1:]:
+        u, v = np.asarray(r.body_B), np.asarray(r.inertial_N)
+        m = float((u @ h1) * (v @ hR1))
+        amp = float(np.linalg.norm(np.cross(u, h1)) * np.linalg.norm(np.cross(v, hR1)))
+        lo, hi = r.bounds
+        if m - amp < lo or m + amp > hi:
+            spread = max(spread, min(math.pi, math.sqrt(2.0 * ROUNDING / max(amp, 1e-300))))
+    return spread
+
+
+def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[str, Any],
+               m_t: dict[str, Any], details: dict[str, Any], resolve: bool = True) -> Verdict:
     """Equal violations, different attitudes: the shared tie-break (least slew) decides.
 
-    One side loses only if the other is nearer the current attitude by more than
-    `attitude_rad` while at least as good at every level to rounding (ROUNDING: a truth
-    that is nearer only by spending part of the tolerance proves nothing, since near a
-    degenerate level the optimal set is ill-conditioned). A candidate with
-    `extra["honours_tie_break"] = False` (it declares another rule) gets a plain tie.
+    One side wins only if it is nearer the current attitude by more than `attitude_rad` plus
+    `flat_spread` (how far rounding alone moves the boundaries of the levels) while at least
+    as good at every level to rounding (ROUNDING, below the truth's HOLD_SLACK: a truth that
+    is nearer only by spending part of a level proves nothing); the truth wins only with its
+    tie-break certified. A candidate nearer by spending part of a level (by more than
+    ROUNDING, within tolerance) traded: `trade`, when the truth re-solved holding the
+    candidate's values gets as near. A candidate with `extra["honours_tie_break"] = False`
+    (it declares another rule) gets a plain tie.
     """
     tol = scenario.tolerances
     name = scenario.name
     level = len(scenario.requirements) + (1 if scenario.array is not None else 0)
     excess = m_c["slew_rad"] - m_t["slew_rad"]
+    spread = flat_spread(scenario)
     details["slew_excess_rad"] = excess
+    details["flat_spread_rad"] = spread
+    margin = tol.attitude_rad + spread
+
     def no_worse(a: dict[str, Any], b: dict[str, Any]) -> bool:
         return all(x <= y + ROUNDING for x, y in zip(a["violations"], b["violations"], strict=True))
 
+    tie_certified = truth.extra.get("tie_break_certified", True)
     if candidate.extra.get("honours_tie_break", True):
-        if excess > tol.attitude_rad and no_worse(m_t, m_c):
+        if excess > margin and no_worse(m_t, m_c):
+            if tie_certified is False:
+                return Verdict("tie", name, "the truth is nearer the current attitude, but its "
+                               "tie-break is uncertified", details=details)
             return Verdict("worse", name, "equal violations, but the truth is nearer the "
                            "current attitude", level, "tie-break", excess, details)
-        if -excess > tol.attitude_rad and no_worse(m_c, m_t):
+        if -excess > margin and no_worse(m_c, m_t):
             return Verdict("truth_uncertified", name, "candidate nearer the current attitude "
                            "than the truth: the truth's tie-break failed", level, "tie-break",
                            excess, details)
+        if -excess > margin and resolve:
+            return _tie_trade(scenario, candidate, truth, m_c, m_t, excess, details)
     return Verdict("tie", name, "different attitude, equal violations", details=details)
+
+
+def _tie_trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[str, Any],
+               m_t: dict[str, Any], excess: float, details: dict[str, Any]) -> Verdict:
+    """The candidate is nearer the current attitude but worse at some level by more than
+    ROUNDING (within tolerance): a trade if the truth, re-solved holding the candidate's
+    values at every level, gets as near; else the truth's tie-break failed."""
+    name = scenario.name
+    v_c, _ = _comparable(scenario, m_c)
+    resolved = resolve_with_candidate(scenario, candidate, truth, v_c, len(v_c))
+    m_r = solution_metrics(scenario, resolved) if resolved is not None else None
+    gaps = [c - t for c, t in zip(m_c["violations"], m_t["violations"], strict=True)]
+    k = int(np.argmax(gaps))
+    if m_r is not None and m_r["slew_rad"] <= m_c["slew_rad"] + scenario.tolerances.attitude_rad:
+        details.update(gained=-excess, gained_level_name="tie-break",
+                       slew_resolved_rad=m_r["slew_rad"])
+        return Verdict("trade", name, f"the candidate gave {gaps[k]:.3g} at "
+                       f"{_level_name(scenario, k)} (within tolerance) to be {-excess:.3g} rad "
+                       "nearer the current attitude; the truth holding the candidate's values "
+                       "is as near", k, _level_name(scenario, k), gaps[k], details)
+    return Verdict("truth_uncertified", name, "candidate nearer the current attitude than the "
+                   "truth, even with the candidate's values held: the truth's tie-break failed",
+                   len(scenario.requirements), "tie-break", excess, details)
 
 
 # --------------------------------------------------------------------------------- spaces

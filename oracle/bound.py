@@ -184,8 +184,11 @@ def _solve(prob: cp.Problem) -> tuple[str, str, float | None]:
                     prob.solve(solver=solver, **opts)
                     value = prob.value
             status = str(prob.status)
-        except (cp.error.SolverError, ArithmeticError, ValueError) as exc:
-            status = f"error: {exc}"
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as exc:  # Clarabel's Rust panics (pyo3's PanicException,
+            # e.g. "Eigval error" on a degenerate cone) are BaseExceptions
+            status = f"error: {type(exc).__name__}: {exc}"
             continue
         if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and value is not None:
             return status, solver, float(min(value, prob.value))

@@ -46,6 +46,7 @@ alignment held, q_BN and that set interleaved with attitudes evenly spread on it
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,7 +65,7 @@ from oracle.bound import MOMENT_DEGREES, BoundResult, relax_level, restrict
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
 from oracle.polish import polish, row_excess
-from oracle.problem import Problem, Requirement
+from oracle.problem import Problem, Requirement, rotation_matrix
 from oracle.results import Level, Solution
 
 DEFAULT_STARTS = 8
@@ -98,6 +99,17 @@ def alignment_rows(u: np.ndarray, v: np.ndarray) -> list[Row]:
     return [Row(cosine_form(np.outer(p1, v)), 0.0, 0.0),
             Row(cosine_form(np.outer(p2, v)), 0.0, 0.0),
             Row(cosine_form(np.outer(u, v)), 0.0, np.inf)]
+
+
+def cone_rows(u: np.ndarray, v: np.ndarray, angle: float) -> list[Row]:
+    """Angle(u, C v) <= angle, circumscribed by an octagon (regular, unlike 1 - c): the
+    components of C v along four directions perpendicular to u within +-sin(angle), and
+    u . C v >= 0. Holds the alignment to angle / cos(pi / 8), about 1.08 angle."""
+    p1, p2 = perpendicular_pair(u)
+    s = float(np.sin(angle))
+    rows = [Row(cosine_form(np.outer(np.cos(a) * p1 + np.sin(a) * p2, v)), -s, s)
+            for a in np.pi * np.arange(4) / 4]
+    return [*rows, Row(cosine_form(np.outer(u, v)), 0.0, np.inf)]
 
 
 def effective_row(req: Requirement, slack: float = 0.0) -> Row:
@@ -144,14 +156,15 @@ def objective_form(q: np.ndarray, current: Row | None, T: np.ndarray | None) -> 
 class _Lexicographic:
     """State of one lexicographic solve (held rows, pins) and the level procedures."""
 
-    def __init__(self, problem: Problem, starts: int, hold_tol: float, cert_tol: float) -> None:
+    def __init__(self, problem: Problem, starts: int, hold_tol: float, cert_tol: float,
+                 plane: bool) -> None:
         self.problem = problem
         self.q_BN = quaternion_from_dcm(problem.BN)
         self.multistart = super_fibonacci(starts) if starts else np.empty((0, 4))
         self.budget = starts + 2  # IPOPT runs a level may spend
         self.hold_tol, self.cert_tol = hold_tol, cert_tol
         reqs = problem.requirements
-        self.V = restrict(np.eye(4), reqs[0].form()) if problem.aligned_first else np.eye(4)
+        self.V = restrict(np.eye(4), reqs[0].form()) if plane else np.eye(4)
         self.nlp_rows: list[Row] = []
         self.sdp_rows: list[Row] = []
         self.pin: tuple[np.ndarray, bool] | None = None
@@ -268,13 +281,17 @@ class _Lexicographic:
 
     def hold(self, req: Requirement, level: Level) -> None:
         """Hold the level at its attained optimum v for every later level: an alignment met to
-        ZERO_TOL exactly (regular form, the attitude polished onto it), anything else as
+        ZERO_TOL exactly (regular form, the attitude polished onto it) where the held rows
+        allow it, anything else as
         lo - v - hold_tol <= c <= hi + v + hold_tol (v = 0: exactly), in the NLP and the
         relaxation alike."""
         aligned = req.lo >= 1.0 or req.hi <= -1.0
-        if aligned and level.value <= ZERO_TOL:
-            self.nlp_rows += exact_rows(req)
-            self.q = polish(self.q, self.nlp_rows)
+        exact = self.nlp_rows + exact_rows(req)
+        q_exact = polish(self.q, exact) if aligned and level.value <= ZERO_TOL else None
+        if q_exact is not None and row_excess(q_exact, exact) <= HOLD_SLACK:
+            # Exact only where the held rows allow it (a power band that just misses the
+            # circle leaves a positive optimum below ZERO_TOL, then held as a band).
+            self.nlp_rows, self.q = exact, q_exact
             # An exact alignment (or anti-alignment) restricts Z to a plane of quaternions,
             # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
             sign = 1.0 if req.lo >= 1.0 else -1.0
@@ -324,6 +341,42 @@ def _verify_holds(levels: list[Level], reqs: tuple[Requirement, ...], RN: np.nda
                                             f"optimum by {lv.hold_excess:.3g}") if x)
 
 
+def _check_held(held: object, start_RN: object, problem: Problem) -> tuple[list[float],
+                                                                          np.ndarray | None]:
+    try:
+        limits = [float(x) for x in held]  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise InputError("held", f"expected a sequence of numbers, got {held!r}") from None
+    if len(limits) > len(problem.requirements) or not all(
+            np.isfinite(x) and x >= 0 for x in limits):
+        raise InputError("held", "at most one finite non-negative limit per requirement, "
+                         f"got {limits!r}")
+    if start_RN is None:
+        return limits, None
+    return limits, quaternion_from_dcm(rotation_matrix(start_RN, "start_RN"))
+
+
+def _hold_limit(lex: _Lexicographic, k: int, req: Requirement, limit: float) -> Level:
+    """Requirement k held at a given limit (not optimised): an alignment's limit is an angle
+    (rad; 0 exactly), any other requirement's a violation (cosine units)."""
+    if req.kind == "align" and limit == 0.0:
+        lex.nlp_rows += exact_rows(req)
+        if not (k == 0 and lex.V.shape[1] == 2):
+            lex.V = restrict(lex.V, req.form())
+        value = 0.0
+    elif req.kind == "align":
+        lex.nlp_rows += cone_rows(req.u_B, req.v_N, limit)
+        lex.sdp_rows += cone_rows(req.u_B, req.v_N, limit)
+        value = float(1.0 - np.cos(limit / np.cos(np.pi / 8)))
+    else:
+        lex.nlp_rows.append(effective_row(req, limit))
+        lex.sdp_rows.append(effective_row(req, limit))
+        value = limit
+    lex.q = polish(lex.q, lex.nlp_rows)
+    return Level(k, req.kind, value, status="held", certified=True,
+                 note=f"held at the given limit {limit:.6g}, not optimised")
+
+
 def solve(
     problem: Problem,
     *,
@@ -331,6 +384,8 @@ def solve(
     hold_tol: float = 0.0,
     cert_tol: float = 1e-8,
     tie_break: bool = True,
+    held: Sequence[float] = (),
+    start_RN: np.ndarray | None = None,
 ) -> Solution:
     """Lexicographic optimum of `problem` over the full attitude, with its evidence.
 
@@ -338,21 +393,31 @@ def solve(
     certify the warm start; a level spends at most starts + 2 IPOPT runs); hold_tol: extra
     slack added to a held positive optimum (cosine units; 0: held at the attained optimum,
     which the final attitude then meets to HOLD_SLACK); cert_tol: largest gap (cosine units)
-    that certifies a level; tie_break: end with the attitude nearest [BN]. A failed IPOPT or
-    conic solve is a status in the result, never an exception; bad input raises
-    oracle.InputError.
+    that certifies a level; tie_break: end with the attitude nearest [BN]; held: limits for
+    the first len(held) requirements, held instead of optimised (an alignment's is an angle in
+    rad, within an octagon circumscribing that cone; others a violation in cosine units), e.g.
+    another solver's values, to ask what the later levels can reach given them; start_RN: a
+    DCM [RN] tried first as a warm start. A failed IPOPT or conic solve is a status in the
+    result, never an exception; bad input raises oracle.InputError.
     """
     if not isinstance(problem, Problem):
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")
     _check_options(starts, hold_tol, cert_tol)
-    lex = _Lexicographic(problem, int(starts), float(hold_tol), float(cert_tol))
+    limits, q_start = _check_held(held, start_RN, problem)
+    plane = problem.aligned_first and (not limits or limits[0] == 0.0)
+    lex = _Lexicographic(problem, int(starts), float(hold_tol), float(cert_tol), plane)
     reqs = problem.requirements
     levels: list[Level] = []
+    lex.q = q_start if q_start is not None else lex.q_BN
     warm = [lex.q_BN]
     for k, req in enumerate(reqs):
         def value(q: np.ndarray, req: Requirement = req) -> float:
             return req.violation(dcm_from_quaternion(q))
 
+        if k < len(limits):
+            levels.append(_hold_limit(lex, k, req, limits[k]))
+            warm = [lex.q, lex.q_BN]
+            continue
         if k == 0 and req.kind == "align":
             q = polish(aligned_quaternion(req.u_B, req.v_N, problem.BN),
                        alignment_rows(req.u_B, req.v_N))
@@ -364,7 +429,11 @@ def solve(
             lex.nlp_rows += alignment_rows(req.u_B, req.v_N)
             levels.append(level)
             warm = [lex.q_BN, q]  # IPOPT started exactly on the circle can stall
+            if q_start is not None:
+                warm.insert(0, polish(q_start, lex.nlp_rows))
             continue
+        if k == 0 and q_start is not None:
+            warm = [q_start, lex.q_BN]
         met_rows = exact_rows(req)
         if lex.pin is not None:
             level = lex.pinned(k, req.kind, value)

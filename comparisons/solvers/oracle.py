@@ -72,11 +72,12 @@ class OracleSolver:
         """The oracle takes any priority order."""
         return True
 
-    def solve_one(self, scenario: Scenario) -> Solution:
-        """Solve one scenario; never raises for a scenario (failed Solution instead)."""
+    def solve_one(self, scenario: Scenario, **options: Any) -> Solution:
+        """Solve one scenario (options: oracle.solve's, over the solver's own); never raises
+        for a scenario (failed Solution instead)."""
         start = time.perf_counter()
         try:
-            result = oracle.solve(oracle_problem(scenario), **self.options)
+            result = oracle.solve(oracle_problem(scenario), **{**self.options, **options})
             RN = np.asarray(result.RN, dtype=float)
         except Exception as err:  # the truth failing is recorded, not raised
             return _failed(err, start)
@@ -88,6 +89,13 @@ class OracleSolver:
             seconds=time.perf_counter() - start,
             extra=evidence(result),
         )
+
+    def solve_held(self, scenario: Scenario, held: list[float],
+                   start_RN: np.ndarray | None = None) -> Solution:
+        """The truth re-solved with the first len(held) requirements held at given limits
+        (an alignment's an angle in rad, others a violation; oracle.solve's `held`), from
+        start_RN first: what the later levels reach given another solver's earlier values."""
+        return self.solve_one(scenario, held=list(held), start_RN=start_RN)
 
     def solve(self, scenarios: list[Scenario]) -> list[Solution]:
         """One Solution per scenario, in order."""
