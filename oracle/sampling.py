@@ -3,9 +3,14 @@
 With the top requirement an alignment u_B = [RN] v_N, the oracle picks its own aligned
 attitude R0 (the smallest rotation of [BN] that aligns, by quaternion composition) and walks
 the circle RN(psi') = PRV(u_B, psi') @ R0 (contract convention). Every requirement's cosine is
-u_B . RN(psi') v_N from the full DCM, on a dense grid; every boundary of every level's feasible
-set is refined by bracketed root finding (brentq), and every interior extremum by brentq on the
-derivative of the DCM, so all arc ends are accurate to about 1e-13 rad. Levels are
+u_B . RN(psi') v_N from the full DCM, on a dense grid. Every cosine on the circle is a sinusoid
+of psi', so its derivative has two zeros half a turn apart, which the grid always brackets:
+they are refined first (brentq on the derivative of the DCM) and added to the samples, and
+between consecutive samples the cosine is then monotone, so every crossing of a bound is
+bracketed and refined (brentq) too. Arc ends are accurate to XTOL; an arc or a gap is found
+whenever the cosine in double precision crosses the bound, however narrow (at an extremum a
+cosine excess e opens a gap of 2 sqrt(2 e / r), r the amplitude: 6.05e-6 rad for e = 1e-12,
+r = 0.219, and 1e-9 rad for e = 2.7e-20 r, below the rounding of a cosine). Levels are
 lexicographic: each level's set lies within the previous one; if a level is infeasible there,
 its set is the minimiser(s) of its violation (zero-length arcs).
 """
@@ -40,7 +45,9 @@ class Sampling:
     R0: [R0 N], the aligned attitude at psi' = 0; axis_B: the aligned body axis u_B;
     arcs: per requirement, the set after that level as [(lo, lo + length), ...] (rad, lo in
     [-pi, pi), length in [0, 2 pi]); optimum: per requirement, the sampled optimal violation;
-    psi_tie: psi' of the attitude(s) nearest [BN] in the last set; RN: the first of them.
+    psi_tie: psi' of the attitude(s) nearest [BN] in the last set; RN: the first of them;
+    resolution: accuracy of every arc end (rad, 2 XTOL): no arc or gap that the cosines cross
+    into in double precision is missed, however narrow.
     """
 
     R0: np.ndarray
@@ -49,6 +56,7 @@ class Sampling:
     optimum: list[float]
     psi_tie: list[float]
     RN: np.ndarray
+    resolution: float = 2 * XTOL
 
     def psi(self, RN: np.ndarray) -> float:
         """psi' (rad) of an aligned attitude [RN] on this circle."""
@@ -59,10 +67,12 @@ class Sampling:
     def to_dict(self) -> dict:
         """JSON-serialisable copy."""
         return plain({"R0": self.R0, "axis_B": self.axis_B, "arcs": self.arcs,
-                       "optimum": self.optimum, "psi_tie": self.psi_tie, "RN": self.RN})
+                       "optimum": self.optimum, "psi_tie": self.psi_tie, "RN": self.RN,
+                       "resolution": self.resolution})
 
     def __str__(self) -> str:
-        lines = ["oracle sampling (psi' on the oracle's own circle, rad)"]
+        lines = [f"oracle sampling (psi' on the oracle's own circle, rad; ends to "
+                 f"{self.resolution:.1e} rad)"]
         for k, (arcs, v) in enumerate(zip(self.arcs, self.optimum, strict=True)):
             shown = ", ".join(f"[{a:+.12f}, {b:+.12f}]" for a, b in arcs)
             lines.append(f"  level {k}: optimum {v:.3e}, arcs {shown}")
@@ -134,11 +144,15 @@ def _feasible(circle: _Circle, req: Requirement, sets: list[Interval],
             if ok(0.5 * (a + b), COS_EPS):
                 pieces.append((a, b))
             continue
-        breaks = [a, b]
+        # The cosine is monotone between its extrema, so with them among the samples every
+        # crossing of a bound is bracketed, however narrow the arc or gap at an extremum.
+        extrema = _roots(dc, pts, circle.value(W, pts, derivative=True))
+        pts = np.unique(np.concatenate([pts, [t for t in extrema if a < t < b]]))
+        cs = circle.value(W, pts)
+        breaks = [a, b, *extrema]
         for bound in (req.lo, req.hi):
             if -1.0 < bound < 1.0:
                 breaks += _roots(lambda p, bound=bound: c(p) - bound, pts, cs - bound)
-        breaks += _roots(dc, pts, circle.value(W, pts, derivative=True))
         breaks = sorted(set(breaks))
         for t0, t1 in itertools.pairwise(breaks):
             if ok(0.5 * (t0 + t1), 0.0):
