@@ -172,6 +172,7 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
         return Verdict("truth_uncertified", name, why, details={"candidate": m_c})
     v_c, tols = _comparable(scenario, m_c)
     v_t, _ = _comparable(scenario, m_t)
+    tols = conditioning_tolerances(scenario, tols)
     details: dict[str, Any] = {
         "violations_candidate": m_c["violations"],
         "violations_truth": m_t["violations"],
@@ -274,25 +275,52 @@ def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[s
     return verdict
 
 
-def flat_spread(scenario: Scenario) -> float:
-    """How far (rad) a level's optimal set on the aligned circle can move when its cosine is
-    known to ROUNDING only: sqrt(2 ROUNDING / r) over the requirements not met everywhere on
-    the circle (cosine range [m - r, m + r], m = cos(beta) cos(delta), r = sin(beta)
-    sin(delta) of Eq. 22, not inside [lo, hi]), the spread of an arc end at a tangency or of
-    a minimiser; 0 without the alignment first. Large for a nearly flat requirement."""
-    if scenario.order[:1] != ("align",):
-        return 0.0
+def _circle_sinusoid(scenario: Scenario, r: Any) -> tuple[float, float]:
+    """(m, amplitude) of requirement r's cosine m + amp cos(psi - phi) on the aligned circle:
+    m = cos(beta) cos(delta), amp = sin(beta) sin(delta) (Eq. 22), frame-free."""
     h1 = np.asarray(scenario.requirements[0].body_B)
     hR1 = np.asarray(scenario.requirements[0].inertial_N)
-    spread = 0.0
+    u, v = np.asarray(r.body_B), np.asarray(r.inertial_N)
+    amp = float(np.linalg.norm(np.cross(u, h1)) * np.linalg.norm(np.cross(v, hR1)))
+    return float((u @ h1) * (v @ hR1)), amp
+
+
+def rounding_spreads(scenario: Scenario) -> list[float]:
+    """Per requirement, how far (rad) its level's optimal set on the aligned circle can move
+    when its cosine is known to ROUNDING only: ROUNDING / |dc/dpsi| at a bound's crossing,
+    at most sqrt(2 ROUNDING / amp) (a tangency or a minimiser at an extremum, and large for a
+    nearly flat requirement); 0 for requirements met everywhere on the circle, for the
+    alignment and without the alignment first."""
+    if scenario.order[:1] != ("align",):
+        return [0.0] * len(scenario.requirements)
+    out = [0.0]
     for r in scenario.requirements[1:]:
-        u, v = np.asarray(r.body_B), np.asarray(r.inertial_N)
-        m = float((u @ h1) * (v @ hR1))
-        amp = float(np.linalg.norm(np.cross(u, h1)) * np.linalg.norm(np.cross(v, hR1)))
+        m, amp = _circle_sinusoid(scenario, r)
         lo, hi = r.bounds
-        if m - amp < lo or m + amp > hi:
-            spread = max(spread, min(math.pi, math.sqrt(2.0 * ROUNDING / max(amp, 1e-300))))
-    return spread
+        worst = min(math.pi, math.sqrt(2.0 * ROUNDING / max(amp, 1e-300)))
+        if m - amp >= lo and m + amp <= hi:
+            out.append(0.0)
+        elif all(abs(b) >= 1.0 or not m - amp < b < m + amp for b in (lo, hi)):
+            out.append(worst)  # violated everywhere: a minimiser at an extremum
+        else:
+            slopes = [math.sqrt(amp * amp - (b - m) ** 2) for b in (lo, hi)
+                      if abs(b) < 1.0 and m - amp < b < m + amp]
+            out.append(min(worst, ROUNDING / max(min(slopes), 1e-300)))
+    return out
+
+
+def conditioning_tolerances(scenario: Scenario, tols: list[float]) -> list[float]:
+    """The tolerances of `_comparable` widened, at each level after the alignment, by what its
+    cosine can change (amplitude x spread) while the sets of the levels above move by their
+    `rounding_spreads`: a later level cannot separate two answers that rounding at an
+    ill-conditioned earlier level already leaves apart."""
+    spreads = rounding_spreads(scenario)
+    out = list(tols)
+    for i in range(1, len(out)):
+        above = max(spreads[:i])
+        if above > 0.0:
+            out[i] += _circle_sinusoid(scenario, scenario.requirements[i])[1] * above
+    return out
 
 
 def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[str, Any],
@@ -300,7 +328,7 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
     """Equal violations, different attitudes: the shared tie-break (least slew) decides.
 
     One side wins only if it is nearer the current attitude by more than `attitude_rad` plus
-    `flat_spread` (how far rounding alone moves the boundaries of the levels) while at least
+    the largest of `rounding_spreads` (how far rounding alone moves the levels' sets) while at least
     as good at every level to rounding (ROUNDING, below the truth's HOLD_SLACK: a truth that
     is nearer only by spending part of a level proves nothing); the truth wins only with its
     tie-break certified. A candidate nearer by spending part of a level (by more than
@@ -312,9 +340,9 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
     name = scenario.name
     level = len(scenario.requirements) + (1 if scenario.array is not None else 0)
     excess = m_c["slew_rad"] - m_t["slew_rad"]
-    spread = flat_spread(scenario)
+    spread = max(rounding_spreads(scenario))
     details["slew_excess_rad"] = excess
-    details["flat_spread_rad"] = spread
+    details["rounding_spread_rad"] = spread
     margin = tol.attitude_rad + spread
 
     def no_worse(a: dict[str, Any], b: dict[str, Any]) -> bool:

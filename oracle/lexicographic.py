@@ -18,12 +18,12 @@ qualifications):
 - A level with a positive optimum v (infeasible: the violation is minimised, not an error) is
   generically a single attitude. When the level is certified and its relaxation has a
   rank-one optimum at the NLP's attitude (an interior-point conic solver returns the relative
-  interior of the optimal face, so rank one means a unique minimiser) with a second eigenvalue
-  below PIN_SPREAD, every later level is *pinned*: evaluated at that attitude, which is then the
+  interior of the optimal face, so rank one means a unique minimiser) every later level is *pinned*: evaluated at that attitude, which is then the
   exact lexicographic solution, and inherits its certificate. Two exact alignments of
-  independent axes pin the same way. A level with two minimisers within cert_tol, or a
-  relaxation nearer rank one than RANK_TOL but not PIN_SPREAD, is `ambiguous` and says so
-  rather than pin one.
+  independent axes pin the same way. A rank-one Z whose second eigenvalue exceeds PIN_SPREAD
+  may mix two close minimisers: a probe (IPOPT from the mirror of the NLP's attitude through
+  Z's top eigenvector) looks for the second. A level with two minimisers within cert_tol is
+  `ambiguous`, says so and never pins.
 - The relaxation holds the NLP's attained values, never its own optima: they are no smaller
   than the true ones, so the relaxed set contains the true lexicographic set, each bound is a
   valid lower bound on the same held set, and a value below its bound by more than BOUND_TOL
@@ -82,8 +82,9 @@ DISTINCT_ANGLE = 1e-6
 PIN_ANGLE = 1e-3
 """Largest angle (rad) between the relaxed and the NLP attitude for a pin."""
 PIN_SPREAD = 1e-10
-"""Largest relative second eigenvalue of the relaxed Z (plane: 1 - |y_1|) for a pin. Z mixing
-two minimisers theta rad apart has one of about theta^2 / 16: pins need theta below ~4e-5."""
+"""Relative second eigenvalue of the relaxed Z (plane: 1 - |y_1|) above which a rank-one Z may
+mix two minimisers (theta rad apart give about theta^2 / 16, so up to ~4e-5 rad are seen as
+one) and a probe looks for the second before the level may pin."""
 
 
 def perpendicular_pair(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -239,6 +240,12 @@ class _Lexicographic:
         until_certified(([relaxed.q] if relaxed.q is not None else [])
                         + self.global_starts())
         top = self.best(runs)
+        if relaxed.rank == 1 and relaxed.spread > PIN_SPREAD and top.valid:
+            # Z nearly rank one may mix two close minimisers: probe the mirror of the NLP's
+            # attitude through Z's top eigenvector, where a second one would lie.
+            mirror = 2.0 * (relaxed.q @ top.q) * relaxed.q - top.q
+            runs.extend(self.runs([mirror], value, current, T, met_rows))
+            top = self.best(runs)
         optima = _distinct(runs)
         level = Level(index, kind, top.value, status=top.result.status,
                       iterations=top.result.iterations, solves=len(runs), residual=top.residual,
@@ -255,10 +262,9 @@ class _Lexicographic:
             level.ambiguous = True
             notes.append(f"{len(near)} minimisers within cert_tol, up to {apart:.3g} rad apart")
         elif relaxed.rank == 1 and relaxed.spread > PIN_SPREAD:
-            level.ambiguous = True
-            notes.append(f"relaxation nearly rank one (spread {relaxed.spread:.3g}): "
+            notes.append(f"relaxation nearly rank one (spread {relaxed.spread:.3g}, two "
                          f"minimisers up to about {4 * np.sqrt(relaxed.spread):.3g} rad apart "
-                         "cannot be told from one; not pinned")
+                         "would look so): a probe found no second one")
         level.note = "; ".join(notes)
         self.relaxed, self.q = relaxed, top.q
         return level
@@ -309,8 +315,7 @@ class _Lexicographic:
 
 
 def _pins(relaxed: BoundResult, q: np.ndarray) -> bool:
-    return (relaxed.q is not None and relaxed.spread <= PIN_SPREAD
-            and attitude_distance(relaxed.q, q) <= PIN_ANGLE)
+    return relaxed.q is not None and attitude_distance(relaxed.q, q) <= PIN_ANGLE
 
 
 def _distinct(runs: list[_Run]) -> list[tuple[float, np.ndarray]]:
