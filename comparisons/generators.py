@@ -237,6 +237,14 @@ def _sinusoid(rng: np.random.Generator, amplitude: float | None = None
     return m, r * math.cos(phase), r * math.sin(phase)
 
 
+def _one_signed(rng: np.random.Generator) -> tuple[float, float, float]:
+    """A random (m, p, q) whose cosine stays positive on the circle, m - r >= 1e-3 (so a power
+    band |c| <= K is tangent to it at its least cosine only)."""
+    r = float(rng.uniform(0.05, 0.45))
+    phase = float(rng.uniform(-math.pi, math.pi))
+    return float(rng.uniform(r + 1e-3, 1.0 - r)), r * math.cos(phase), r * math.sin(phase)
+
+
 def _cone_of(kind: str, mpq: tuple[float, float, float], bound: float, h1: np.ndarray,
              DN: np.ndarray, name: str) -> Requirement:
     """A keep_in or keep_out whose cosine on the circle is m + p cos(psi) + q sin(psi) and
@@ -264,9 +272,8 @@ def _near_tangent_band(rng: np.random.Generator, h1: np.ndarray, DN: np.ndarray,
         return _cone_of(kind, (m, p, q), m + r + miss, h1, DN, "band")
     if kind == "keep_out":  # c <= cos theta, tangent at the bottom
         return _cone_of(kind, (m, p, q), m - r - miss, h1, DN, "band")
-    m = abs(m) + 1e-3 if abs(m) < r else abs(m)  # the cosine keeps one sign: |c| >= m - r
-    m = min(m, 1.0 - r)
-    return _power_of((m, p, q), m - r - miss, h1, DN)
+    m, p, q = _one_signed(rng)
+    return _power_of((m, p, q), m - math.hypot(p, q) - miss, h1, DN)
 
 
 def adversarial_scenario(family: str, rng: np.random.Generator
@@ -319,10 +326,8 @@ def adversarial_scenario(family: str, rng: np.random.Generator
         cone = Requirement(kind, _tuple(body), _tuple(inertial), theta=theta, name="cone")  # type: ignore[arg-type]
         return (align, cone, _random_requirement("power", rng)), sigma, f"tilt {eps:.3g} rad"
     miss = _log_uniform(rng, 1e-15, 1e-6)
-    m, p, q = _sinusoid(rng)
-    r = math.hypot(p, q)
-    m = min(max(abs(m), r + 1e-3), 1.0 - r)
-    power = _power_of((m, p, q), m - r - miss, h1, DN)
+    m, p, q = _one_signed(rng)
+    power = _power_of((m, p, q), m - math.hypot(p, q) - miss, h1, DN)
     return (power, align, other), sigma, f"miss {miss:.3g}"
 
 

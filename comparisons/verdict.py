@@ -271,7 +271,7 @@ def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[s
     verdict.reason = "; ".join(x for x in (verdict.reason, f"the truth gave {v_t[k] - v_c[k]:.3g} "
                                f"at {_level_name(scenario, k)}: judged against it re-solved "
                                "holding the candidate's values") if x)
-    verdict.details["parted_at"] = k
+    verdict.details.update(parted_at=k, violations_resolved=m_r["violations"])
     return verdict
 
 

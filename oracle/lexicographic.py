@@ -18,8 +18,8 @@ qualifications):
 - A level with a positive optimum v (infeasible: the violation is minimised, not an error) is
   generically a single attitude. When the level is certified and its relaxation has a
   rank-one optimum at the NLP's attitude (an interior-point conic solver returns the relative
-  interior of the optimal face, so rank one means a unique minimiser) every later level is *pinned*: evaluated at that attitude, which is then the
-  exact lexicographic solution, and inherits its certificate. Two exact alignments of
+  interior of the optimal face, so rank one means a unique minimiser) every later level is
+  *pinned*: evaluated at that attitude, which is then the exact lexicographic solution, and inherits its certificate. Two exact alignments of
   independent axes pin the same way. A rank-one Z whose second eigenvalue exceeds PIN_SPREAD
   may mix two close minimisers: a probe (IPOPT from the mirror of the NLP's attitude through
   Z's top eigenvector) looks for the second. A level with two minimisers within cert_tol is
@@ -175,7 +175,8 @@ class _Lexicographic:
         """q polished on the held rows (`oracle.polish`): the least `value` of q made feasible
         to rounding, projected onto the requirement's exact rows too, or made stationary for
         the level's objective where it is violated."""
-        return polish(q, self.nlp_rows, objective_form(q, current, T), value, met_rows)
+        plane = self.V if self.V.shape[1] == 2 else None
+        return polish(q, self.nlp_rows, objective_form(q, current, T), value, met_rows, plane)
 
     def runs(self, starts: list[np.ndarray], value, current: Row | None,
              T: np.ndarray | None, met_rows: list[Row]) -> list[_Run]:

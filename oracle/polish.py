@@ -92,15 +92,26 @@ def stationary(q: np.ndarray, rows: list[Row], F: np.ndarray) -> np.ndarray | No
         x = x - np.linalg.lstsq(K, res, rcond=None)[0]
     q = x[:4] / np.linalg.norm(x[:4])
     H = F - sum(li * M for li, M in zip(x[4:], G, strict=True))
-    return q if np.all(np.isfinite(q)) and np.max(np.abs(H @ q)) <= 1e-12 else None
+    return q if np.all(np.isfinite(q)) and np.max(np.abs(H @ q)) <= 1e-14 else None
+
+
+def circle_extrema(V: np.ndarray, F: np.ndarray) -> list[np.ndarray]:
+    """The two stationary quaternions of q^T F q on the plane q = V (cos(t/2), sin(t/2)),
+    where it is a0 + a1 cos(t) + a2 sin(t): t = atan2(a2, a1) and t + pi. Exact however flat
+    the form is, where Newton's basins are not."""
+    P = V.T @ F @ V
+    t = float(np.arctan2(P[0, 1] + P[1, 0], P[0, 0] - P[1, 1]))
+    return [V @ np.array([np.cos(h), np.sin(h)]) for h in (0.5 * t, 0.5 * (t + np.pi))]
 
 
 def polish(q: np.ndarray, rows: list[Row], F: np.ndarray | None = None,
            value: Callable[[np.ndarray], float] | None = None,
-           met_rows: list[Row] | None = None) -> np.ndarray:
+           met_rows: list[Row] | None = None, plane: np.ndarray | None = None) -> np.ndarray:
     """q feasible to rounding (`project`), then the best by `value` (default q^T F q) of that,
     the point also projected onto `met_rows` (a requirement's exact rows) and, with an
-    objective form F, its `stationary` point, among those that keep the held rows as well."""
+    objective form F, its `stationary` point and (with the 4 x 2 basis `plane` of the held
+    alignment's quaternions) the form's `circle_extrema`, among those that keep the held rows
+    as well."""
     q = project(q, rows)
     score = value if value is not None else (lambda x: x @ F @ x) if F is not None else None
     if score is None or (F is None and not met_rows):
@@ -113,5 +124,7 @@ def polish(q: np.ndarray, rows: list[Row], F: np.ndarray | None = None,
         s = stationary(q, rows, F)
         if s is not None:
             found.append(project(s, rows))
+        if plane is not None:
+            found += [project(x, rows) for x in circle_extrema(plane, F)]
     ok = [x for x in found if row_excess(x, rows) <= limit]
     return min(ok, key=score)

@@ -206,3 +206,88 @@ def test_figure2_incidence_follows_eq23_and_dense_sampling() -> None:
         assert gamma == pytest.approx(eq23(betas[i], deltas[j]), abs=1e-9)
     assert float(analytic.best_incidence(betas[2], deltas[1])) == pytest.approx(
         eq23(betas[2], deltas[1]), abs=1e-12)
+
+
+# --------------------------------------------------------------------- adversarial families
+
+
+def on_circle(align: scenario.Requirement, r: scenario.Requirement) -> tuple[float, float]:
+    """(m, amplitude) of r's cosine on the circle aligning `align` (Eq. 22: cos b cos d,
+    sin b sin d)."""
+    h1, hR1 = np.asarray(align.body_B), np.asarray(align.inertial_N)
+    u, v = np.asarray(r.body_B), np.asarray(r.inertial_N)
+    return (float((u @ h1) * (v @ hR1)),
+            float(np.linalg.norm(np.cross(u, h1)) * np.linalg.norm(np.cross(v, hR1))))
+
+
+@pytest.mark.parametrize("family", generators.ADVERSARIAL_FAMILIES)
+def test_adversarial_families_are_seeded_and_named(family) -> None:
+    a = generators.random_scenarios(12, seed=4, family=family)
+    assert a == generators.random_scenarios(12, seed=4, family=family)
+    assert a[:3] == generators.random_scenarios(3, seed=4, family=family)
+    assert a != generators.random_scenarios(12, seed=5, family=family)
+    assert all(s.name.startswith(f"{family}-4-") for s in a) and family in generators.FAMILIES
+    with pytest.raises(InputError) as info:
+        generators.random_scenarios(2, seed=0, family=family, order=("align", "power"))
+    assert info.value.field == "order"
+
+
+def test_near_tangent_bands_miss_the_circle_by_what_they_promise() -> None:
+    signs = set()
+    for s in generators.random_scenarios(60, seed=0, family="near_tangent"):
+        band = s.requirements[1]
+        m, amp = on_circle(s.requirements[0], band)
+        lo, hi = band.bounds
+        # the bound's distance beyond the circle's extreme cosine (> 0: missed)
+        miss = {"keep_in": lo - (m + amp), "keep_out": (m - amp) - hi,
+                "power": (m - amp) - hi}[band.kind]
+        if band.kind == "power":
+            assert m - amp > 0  # |c| = c on the circle: the band is tangent at one extreme
+        assert 1e-15 * 0.5 - 3e-16 <= abs(miss) <= 1e-6 * 1.001, (s.notes, miss)
+        signs.add(miss > 0)
+    assert signs == {True, False}
+
+
+def test_nearly_flat_requirements_vary_by_1e_15_to_1e_6() -> None:
+    for s in generators.random_scenarios(60, seed=0, family="nearly_flat"):
+        _, amp = on_circle(s.requirements[0], s.requirements[1])
+        assert 0.5e-15 - 3e-16 <= 2 * amp <= 1e-6 * 1.001, s.notes
+
+
+def test_two_arcs_give_two_narrow_disjoint_arcs() -> None:
+    for s in generators.random_scenarios(10, seed=0, family="two_arcs"):
+        arcs = AnalyticSolver().solve([s])[0].spaces[0]
+        assert len(arcs) == 2 and all(0.0 < hi - lo < 1e-3 for lo, hi in arcs), (s.notes, arcs)
+
+
+def test_near_parallel_cones_and_power_first_misses() -> None:
+    for s in generators.random_scenarios(30, seed=0, family="near_parallel_cone"):
+        h1, hR1 = s.requirements[0].body_B, s.requirements[0].inertial_N
+        cone = s.requirements[1]
+        tilt = min(frames.vector_angle(cone.body_B, h1), frames.vector_angle(cone.inertial_N, hR1))
+        assert 0.5e-12 <= tilt <= 1.001e-3, s.notes
+    for s in generators.random_scenarios(30, seed=0, family="power_first_miss"):
+        assert s.order == ("power", "align", "keep_out")
+        m, amp = on_circle(s.requirements[1], s.requirements[0])
+        miss = (m - amp) - s.requirements[0].K
+        assert 0.5e-15 - 3e-16 <= miss <= 1.001e-6 and m - amp > 0, s.notes
+
+
+# The old oracle spent sub-tolerance slack at the band and certified the gain: its certified
+# answers lay below the exact optimum by up to 1.1 (cosine) on these scenarios.
+SPENT = [("nearly_flat", 43), ("nearly_flat", 11), ("nearly_flat", 34), ("nearly_flat", 64),
+         ("near_tangent", 41), ("near_tangent", 65), ("near_tangent", 72)]
+
+
+@pytest.mark.parametrize(("family", "index"), SPENT)
+def test_certified_oracle_answers_are_never_below_the_sampling_truth(family, index) -> None:
+    import oracle
+    from comparisons.solvers.oracle import oracle_problem
+
+    s = generators.random_scenarios(index + 1, seed=0, family=family)[index]
+    problem = oracle_problem(s)
+    sol, sampled = oracle.solve(problem), oracle.sample(problem)
+    for lv, best in zip(sol.levels, sampled.optimum, strict=True):
+        if lv.certified:
+            assert lv.violation >= best - 1e-10, (s.notes, str(lv), best)
+        assert lv.hold_excess <= 1e-13 or not lv.certified

@@ -370,3 +370,70 @@ def test_a_level_below_a_minimiser_keeps_the_minimisers_tolerance() -> None:
         assert below["hausdorff_rad"] == pytest.approx(shift, rel=1e-6)
     assert v.level == 1  # the shift is caught where it happens, at the power level
     assert "inherited_limit_rad" in below and below["inherited_limit_rad"] > 3e-6
+
+
+# --------------------------------------------------------------------- the tolerance model
+
+
+def test_an_uncertified_truth_tie_break_never_makes_the_candidate_worse() -> None:
+    near, far = sorted((RN_OF(p) for p in ROOTS), key=slew)
+    truth = ok(near, certified=True, extra={"tie_break_certified": False})
+    v = verdict.judge(S, ok(far), truth)
+    assert v.outcome == "tie" and "uncertified" in v.reason
+    assert verdict.judge(S, ok(far), ok(near, certified=True)).outcome == "worse"
+
+
+# Align, a keep-in band the circle enters by 1e-12 (an arc 4e-6 rad wide about psi = 0 of
+# the standard circle), a keep-out c2 = 0.6 sin(psi) violated everywhere: the exact answer
+# is the arc's end at negative psi.
+BAND = generators.aligned_scenario("band", [
+    generators.requirement_on_circle("keep_in", 0.2, 0.5, 0.0,
+                                     theta=math.acos(0.7 - 1e-12), name="band"),
+    generators.requirement_on_circle("keep_out", 0.0, 0.0, 0.6, theta=math.acos(-0.3))])
+BAND_DN, BAND_RN = circle(BAND)
+
+
+def band_end(spent: float) -> float:
+    """psi (< 0) of the band's end when it is spent by `spent` (c1 = 0.7 - 1e-12 - spent)."""
+    return -math.acos((0.5 - 1e-12 - spent) / 0.5)
+
+
+def test_a_truth_that_spends_an_earlier_level_within_tolerance_cannot_make_exact_worse() -> None:
+    exact = ok(BAND_RN(band_end(0.0)))
+    spent = ok(BAND_RN(band_end(5e-9)), certified=True, extra={"levels": []})
+    m = verdict.solution_metrics(BAND, spent)
+    assert 4e-9 < m["violations"][1] < 6e-9  # within the 1e-8 tolerance at the band
+    gain = (verdict.solution_metrics(BAND, exact)["violations"][2] - m["violations"][2])
+    assert gain > 1e-5  # and far beyond it at the keep-out
+    v = verdict.judge(BAND, exact, spent)
+    assert v.outcome == "agree", v  # judged against the truth holding the exact values
+    assert v.details["parted_at"] in (0, 1)  # the alignment angles differ by rounding
+    assert abs(v.details["violations_resolved"][2] - m["violations"][2] - gain) < 1e-9
+
+
+def test_a_candidate_that_trades_the_alignment_for_power_is_a_trade() -> None:
+    from comparisons.solvers.oracle import OracleSolver
+
+    # power infeasible on the circle by 0.05: off the circle, the incidence improves linearly
+    sc = generators.coefficients_scenario("trade", 0.777, -1.112, -0.826, 0.0)
+    cosines = np.array([power_cosine(sc, circle(sc)[1](p)) for p in np.linspace(-3, 3, 601)])
+    sc = replace(sc, requirements=(sc.requirements[0], replace(
+        sc.requirements[1], K=float(np.min(np.abs(cosines))) - 0.05)))
+    truth = OracleSolver().solve_one(sc)
+    assert truth.certified
+    best = None
+    for axis in np.eye(3):
+        for sign in (1.0, -1.0):
+            RN = frames.prv(axis, sign * 5.4e-8) @ truth.RN
+            m = verdict.solution_metrics(sc, ok(RN))
+            if m["alignment_rad"] < 1e-7 and (best is None or m["violations"][1]
+                                               < best[1]["violations"][1]):
+                best = (RN, m)
+    m_t = verdict.solution_metrics(sc, truth)
+    assert m_t["violations"][1] - best[1]["violations"][1] > 2e-8  # gained beyond 1e-8
+    v = verdict.judge(sc, ok(best[0]), truth)
+    assert v.outcome == "trade", v
+    assert v.level == 0 and v.amount == pytest.approx(best[1]["alignment_rad"], rel=1e-6)
+    assert v.details["gained"] == pytest.approx(
+        m_t["violations"][1] - best[1]["violations"][1], rel=1e-6)
+    assert "trade" in verdict.OUTCOMES

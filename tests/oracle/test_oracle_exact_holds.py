@@ -145,3 +145,26 @@ def test_bad_held_limits_are_refused():
     with pytest.raises(oracle.InputError) as info:
         oracle.solve(problem, start_RN=np.ones((3, 3)))
     assert info.value.field == "start_RN"
+
+
+def test_sampling_finds_the_figure5_gap_just_below_the_critical_k():
+    # Figure 5's Eq. 13 coefficients A, B, C = -0.863, -0.216, -0.483: c = m + p cos + q sin
+    # with |c| at most |m| + r (the critical K). At K = |m| + r - 1e-12 the power space misses
+    # a gap of 2 acos(1 - 1e-12 / r) = 6.05e-6 rad about the extremum.
+    A, B, C = -0.863, -0.216, -0.483
+    m, p, q = 0.5 * (A + C), 0.5 * (C - A), 0.5 * B
+    u, v = on_z(m, p, q)
+    r = float(np.linalg.norm(np.cross(u, Z)) * np.linalg.norm(np.cross(v, Z)))
+    K = abs(float((u @ Z) * (v @ Z))) + r - 1e-12
+    sampled = oracle.sample(Problem([R.align(Z, Z), R.power(u, v, K)], np.eye(3)))
+    gap = 2 * math.pi - sum(b - a for a, b in sampled.arcs[1])
+    expected = 2 * math.acos(1 - 1e-12 / r)
+    assert expected == pytest.approx(6.05e-6, rel=1e-3)
+    assert gap == pytest.approx(expected, rel=1e-4)  # the cosine's rounding: 1e-16 / 1e-12
+    assert sampled.optimum[1] == 0.0 and sampled.resolution <= 1e-12
+    # and the mirror case: a 4e-6-rad arc of a keep-in whose bound is 1e-12 below the top
+    u1, v1 = on_z(0.2, 0.5, 0.0)
+    tiny = oracle.sample(Problem([R.align(Z, Z), R.keep_in(u1, v1, math.acos(0.7 - 1e-12))],
+                                 np.eye(3)))
+    width = sum(b - a for a, b in tiny.arcs[1])
+    assert width == pytest.approx(2 * math.acos(1 - 2e-12), rel=1e-3)
