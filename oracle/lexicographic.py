@@ -20,9 +20,10 @@ qualifications):
   rank-one optimum at the NLP's attitude (an interior-point conic solver returns the relative
   interior of the optimal face, so rank one means a unique minimiser) every later level is
   *pinned*: evaluated at that attitude, which is then the exact lexicographic solution, and
-  inherits its certificate. Two exact alignments of independent axes pin the same way. A rank-one Z whose second eigenvalue exceeds PIN_SPREAD
-  may mix two close minimisers: a probe (IPOPT from the mirror of the NLP's attitude through
-  Z's top eigenvector) looks for the second. A level with two minimisers within cert_tol is
+  inherits its certificate. Two exact alignments of independent axes pin the same way. A
+  rank-one Z whose second eigenvalue exceeds PIN_SPREAD may mix two close minimisers: a
+  probe (IPOPT from the mirror of the NLP's attitude through Z's top eigenvector) looks for
+  the second. A level with two minimisers within cert_tol is
   `ambiguous`, says so and never pins.
 - The relaxation holds the NLP's attained values, never its own optima: they are no smaller
   than the true ones, so the relaxed set contains the true lexicographic set, each bound is a
