@@ -12,14 +12,24 @@ Outcomes (`OUTCOMES`):
 - `tie`: equal violations, different attitudes, and the shared tie-break (least slew from
   the current attitude) cannot separate them; else the farther one loses at level
   `tie-break` (see `_tie_break`). The slews are in `details`.
+- `trade`: the answers part first at a level k within tolerance and the other one wins at a
+  later level i beyond it, and the truth re-solved holding the candidate's own values at
+  levels 0..i-1 reaches the candidate's value at i: the candidate gave `amount` at level k
+  (`level`, `level_name`) to gain `details["gained"]` at `details["gained_level_name"]`
+  (the tie-break: rad of slew). Neither solver failed; the candidate spent its tolerance.
+  When it is the truth that gave at k, the candidate is judged against the re-solved truth
+  instead (`details["parted_at"]`, `details["violations_resolved"]`).
 - `truth_uncertified`: the oracle failed, is not certified, or the candidate beats it (a
-  candidate better than the truth means the truth failed).
+  candidate better than the truth, also with its own earlier values held, means the truth
+  failed).
 - `solver_error`: the candidate failed or returned something that is not an attitude.
 - `unsupported`: the candidate cannot express the scenario's priority order.
 
 Tolerances come from `Scenario.tolerances` (defaults in comparisons.scenario.Tolerances):
 
-- `violation` = 1e-8: absolute, on each violation `max(0, lo - c, c - hi)` (cosine units).
+- `violation` = 1e-8: absolute, on each violation `max(0, lo - c, c - hi)` (cosine units),
+  widened at a level after an ill-conditioned one by what rounding there leaves open
+  (`conditioning_tolerances`; the tolerance model of docs/architecture.md).
 - `alignment_rad` = 1e-7: on the alignment residual angle (the align level compares angles,
   since 1 - c is quadratic in the angle).
 - `attitude_rad` = 1e-6: attitudes closer than this are the same (agree, not tie).
