@@ -80,6 +80,8 @@ BOUND_TOL = 1e-9
 (the conic solves' accuracy; the bound and the value describe the same held set)."""
 DISTINCT_ANGLE = 1e-6
 """Attitudes further apart than this (rad) are distinct local optima."""
+EXACT_ANGLE = 1e-12
+"""A held alignment limit (rad) up to this is held exactly: rounding, not a choice."""
 PIN_ANGLE = 1e-3
 """Largest angle (rad) between the relaxed and the NLP attitude for a pin."""
 PIN_SPREAD = 1e-10
@@ -103,15 +105,18 @@ def alignment_rows(u: np.ndarray, v: np.ndarray) -> list[Row]:
             Row(cosine_form(np.outer(u, v)), 0.0, np.inf)]
 
 
-def cone_rows(u: np.ndarray, v: np.ndarray, angle: float) -> list[Row]:
+def cone_rows(u: np.ndarray, v: np.ndarray, angle: float, relaxed: bool = False) -> list[Row]:
     """Angle(u, C v) <= angle, circumscribed by an octagon (regular, unlike 1 - c): the
     components of C v along four directions perpendicular to u within +-sin(angle), and
-    u . C v >= 0. Holds the alignment to angle / cos(pi / 8), about 1.08 angle."""
+    u . C v >= 0. Holds the alignment to angle / cos(pi / 8), about 1.08 angle. relaxed: the
+    last row u . C v >= cos(angle / cos(pi / 8)) instead, which every such attitude meets and
+    which keeps the relaxation from mixing C v = u with C v = -u."""
     p1, p2 = perpendicular_pair(u)
     s = float(np.sin(angle))
     rows = [Row(cosine_form(np.outer(np.cos(a) * p1 + np.sin(a) * p2, v)), -s, s)
             for a in np.pi * np.arange(4) / 4]
-    return [*rows, Row(cosine_form(np.outer(u, v)), 0.0, np.inf)]
+    floor = float(np.cos(angle / np.cos(np.pi / 8))) if relaxed else 0.0
+    return [*rows, Row(cosine_form(np.outer(u, v)), floor, np.inf)]
 
 
 def effective_row(req: Requirement, slack: float = 0.0) -> Row:
@@ -365,15 +370,15 @@ def _check_held(held: object, start_RN: object, problem: Problem) -> tuple[list[
 
 def _hold_limit(lex: _Lexicographic, k: int, req: Requirement, limit: float) -> Level:
     """Requirement k held at a given limit (not optimised): an alignment's limit is an angle
-    (rad; 0 exactly), any other requirement's a violation (cosine units)."""
-    if req.kind == "align" and limit == 0.0:
+    (rad; up to EXACT_ANGLE held exactly), any other requirement's a violation (cosine)."""
+    if req.kind == "align" and limit <= EXACT_ANGLE:
         lex.nlp_rows += exact_rows(req)
         if not (k == 0 and lex.V.shape[1] == 2):
             lex.V = restrict(lex.V, req.form())
         value = 0.0
     elif req.kind == "align":
         lex.nlp_rows += cone_rows(req.u_B, req.v_N, limit)
-        lex.sdp_rows += cone_rows(req.u_B, req.v_N, limit)
+        lex.sdp_rows += cone_rows(req.u_B, req.v_N, limit, relaxed=True)
         value = float(1.0 - np.cos(limit / np.cos(np.pi / 8)))
     else:
         lex.nlp_rows.append(effective_row(req, limit))
@@ -411,7 +416,7 @@ def solve(
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")
     _check_options(starts, hold_tol, cert_tol)
     limits, q_start = _check_held(held, start_RN, problem)
-    plane = problem.aligned_first and (not limits or limits[0] == 0.0)
+    plane = problem.aligned_first and (not limits or limits[0] <= EXACT_ANGLE)
     lex = _Lexicographic(problem, int(starts), float(hold_tol), float(cert_tol), plane)
     reqs = problem.requirements
     levels: list[Level] = []

@@ -414,8 +414,9 @@ def test_a_truth_that_spends_an_earlier_level_within_tolerance_cannot_make_exact
 def test_a_candidate_that_trades_the_alignment_for_power_is_a_trade() -> None:
     from comparisons.solvers.oracle import OracleSolver
 
-    # power infeasible on the circle by 0.05: off the circle, the incidence improves linearly
-    sc = generators.coefficients_scenario("trade", 0.777, -1.112, -0.826, 0.0)
+    # c = 0.5 + 0.3 cos + 0.1 sin >= 0.18 on the circle, K 0.05 below: power infeasible there,
+    # and off the circle the incidence improves linearly
+    sc = generators.coefficients_scenario("trade", 0.2, 0.2, 0.8, 0.0)
     cosines = np.array([power_cosine(sc, circle(sc)[1](p)) for p in np.linspace(-3, 3, 601)])
     sc = replace(sc, requirements=(sc.requirements[0], replace(
         sc.requirements[1], K=float(np.min(np.abs(cosines))) - 0.05)))

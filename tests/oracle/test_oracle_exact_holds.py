@@ -15,10 +15,11 @@ import pytest
 import oracle
 from oracle import Problem, Requirement
 from oracle.attitude import attitude_distance, prv, quaternion_from_dcm
-from oracle.lexicographic import HOLD_SLACK
 
 R = Requirement
 Z = np.array([0.0, 0.0, 1.0])
+HOLD_SLACK = 1e-13
+"""The exactness the oracle promises: the final attitude within it of every level's optimum."""
 
 
 def on_z(m: float, p: float, q: float) -> tuple[np.ndarray, np.ndarray]:
@@ -63,12 +64,13 @@ def test_final_attitude_holds_every_level_to_the_slack(miss):
     sol = oracle.solve(problem)
     sampled = oracle.sample(problem)
     for lv, best in zip(sol.levels, sampled.optimum, strict=True):
-        assert lv.hold_excess <= HOLD_SLACK, (lv, lv.note)
+        assert lv.violation - lv.value <= HOLD_SLACK, str(lv)
         # never better than the exact optimum by what a spent slack would buy (a band end
         # at slope 1e-6 moves 1e-10 rad per 1e-16 of cosine rounding: 6e-11 at the keep-out)
         assert lv.violation >= best - 1e-10, (lv, best)
         if lv.certified and lv.bound is not None:
             assert lv.bound - 1e-9 <= lv.value <= lv.bound + 1e-8
+        assert lv.hold_excess == lv.violation - lv.value
     # the band's optimum and the keep-out's, both exact to far below the verdict tolerance
     assert abs(sol.levels[1].violation - max(miss, 0.0)) <= 1e-13
     assert abs(sol.violations[2] - sampled.optimum[2]) <= 1e-10
@@ -93,7 +95,7 @@ def test_random_near_tangent_and_flat_levels_are_never_below_sampling(seed):
         for lv, best in zip(sol.levels, sampled.optimum, strict=True):
             if sol.certified:
                 assert lv.violation >= best - 1e-10, (miss, amp, lv, best)
-            assert lv.hold_excess <= HOLD_SLACK or not lv.certified
+            assert lv.violation - lv.value <= HOLD_SLACK or not lv.certified
 
 
 def test_close_minimisers_are_reported_not_pinned():
