@@ -1,4 +1,4 @@
-"""The oracle's self-check campaign (issue 3 acceptance): seeded random problems, every level
+"""The oracle's self-check campaign: seeded random problems, every level
 certified or flagged, IPOPT against the sampling check, alignment residuals.
 
 Families: "apk" align, power, keep_out (the paper's order); "pak" power first; "apkk" two

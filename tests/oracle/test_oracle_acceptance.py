@@ -1,4 +1,4 @@
-"""Issue 3 acceptance on seeded random problems: certified or flagged, never silently wrong.
+"""The oracle's acceptance on seeded random problems: certified or flagged, never silently wrong.
 
 The default run uses a SMALLER SEEDED SUBSET (60 align-power-keep_out, 20 power-first, 20 with
 two keep-out cones) so that it takes well under a minute; the full 1000 / 200 / 200 run is
@@ -21,7 +21,7 @@ def check(fig: acceptance.Figures) -> None:
     assert fig.silently_wrong == 0, fig.failures
     assert fig.disagree == 0, fig.failures          # IPOPT and sampling agree to 1e-10
     assert fig.worst_alignment <= 1e-10
-    # The issue's 99.5 % of levels, with at least one flagged level allowed in a small subset.
+    # 99.5 % of levels certified, with at least one flagged level allowed in a small subset.
     assert fig.levels - fig.certified <= max(1, int(0.005 * fig.levels)), fig.failures
 
 
