@@ -3,6 +3,12 @@ Ctrl-C, and a pathological scenario whose oracle hits its time cap.
 
 Every resumed campaign must end with exactly the rows of an uninterrupted run of the same
 spec (compared per scenario x solver, timings aside): none lost, none duplicated.
+
+The kills are event-driven: the candidate is `gated_solver.GatedAnalytic`, whose every chunk
+waits for a token the test hands out, so a campaign cannot finish before the test lets it
+and each kill lands on a running campaign by construction. The test waits (bounded) for an
+event (a token taken, the results file grown by whole chunks, a worker waiting), never for
+a fixed time.
 """
 
 from __future__ import annotations
@@ -15,21 +21,26 @@ import signal
 import subprocess
 import sys
 import time
+from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from gated_solver import GATE_ENV, SPEC, Gate
 from reliability_helpers import ROOT
 
 from comparisons import campaign, cli, generators
 
 TIMINGS = ("seconds", "truth_seconds")
-CAMPAIGN = ["campaign", "--name", "dying", "--random", "24", "--seed", "11", "--chunk-size",
-            "2", "--quiet"]
-N_ROWS = 24  # 24 scenarios x one candidate (analytic), truth the oracle
+CHUNK = 2
+N_ROWS = 24  # 24 scenarios x one candidate (the gated analytic solver), truth the oracle
+N_CHUNKS = N_ROWS // CHUNK
+CAMPAIGN = ["campaign", "--name", "dying", "--random", str(N_ROWS), "--seed", "11",
+            "--chunk-size", str(CHUNK), "--solver", SPEC, "--quiet"]
 FINISHED = (cli.EXIT_OK, cli.EXIT_DISAGREE)
 """Exit codes of a campaign that ran to the end (whatever its verdicts)."""
 HANG_GUARD = 300.0
-"""Seconds after which a campaign that has not finished counts as hung (not a timing test)."""
+"""Seconds after which an awaited event counts as never coming (a failure, not a timing)."""
 
 
 def rows_of(path: Path) -> dict[tuple[str, str], dict]:
@@ -43,15 +54,43 @@ def rows_of(path: Path) -> dict[tuple[str, str], dict]:
     return out
 
 
-def line_count(path: Path) -> int:
-    return path.read_bytes().count(b"\n") if path.exists() else 0
+def done_chunks(path: Path) -> int:
+    """Chunks with all their rows in the results file (lines that do not parse are ignored)."""
+    scenarios: dict[int, set[str]] = defaultdict(set)
+    for line in path.read_bytes().splitlines() if path.exists() else []:
+        try:
+            row = json.loads(line)
+            scenarios[row["chunk"]].add(row["scenario"])
+        except (ValueError, KeyError, TypeError):
+            continue
+    return sum(len(s) == CHUNK for s in scenarios.values())
+
+
+@pytest.fixture
+def gate(tmp_path):
+    """A closed gate; opened at teardown so no abandoned worker waits for a token."""
+    g = Gate(tmp_path / "gate")
+    yield g
+    g.open()
+
+
+@pytest.fixture
+def open_gate(gate, monkeypatch) -> Gate:
+    """An open gate for campaigns run in this process (cli.main)."""
+    gate.open()
+    monkeypatch.setenv(GATE_ENV, str(gate.folder))
+    return gate
 
 
 @pytest.fixture(scope="module")
 def reference_run(tmp_path_factory) -> Path:
     """The reference: the same campaign run in one go, in this process."""
     out = tmp_path_factory.mktemp("uninterrupted")
-    assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(out)]) in FINISHED
+    gate = Gate(out.parent / (out.name + "-gate"))
+    gate.open()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv(GATE_ENV, str(gate.folder))
+        assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(out)]) in FINISHED
     return out
 
 
@@ -63,20 +102,32 @@ def uninterrupted(reference_run) -> dict[tuple[str, str], dict]:
     return rows
 
 
-def start(out: Path, workers: int, *extra: str) -> subprocess.Popen:
+def start(out: Path, gate: Gate, *execution: str) -> subprocess.Popen:
     """The CLI campaign as a process group of its own (its pool workers die with it)."""
     return subprocess.Popen(
-        [sys.executable, "-m", "comparisons.cli", *CAMPAIGN, "--workers", str(workers),
-         "--out", str(out), *extra],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        [sys.executable, "-m", "comparisons.cli", *CAMPAIGN, "--out", str(out), *execution],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        text=True, env=gate.env())
 
 
-def wait_for_rows(proc: subprocess.Popen, path: Path, more_than: int) -> None:
-    """Poll until the results file has more than `more_than` lines or the process ended."""
+def wait_until(event: Callable[[], bool], proc: subprocess.Popen, what: str) -> None:
+    """Poll until `event()` holds; fail, naming it, if the campaign ends first or it never
+    comes within HANG_GUARD seconds."""
     deadline = time.monotonic() + HANG_GUARD
-    while line_count(path) <= more_than and proc.poll() is None:
-        assert time.monotonic() < deadline, "campaign hung"
-        time.sleep(0.01)
+    while not event():
+        if proc.poll() is not None:
+            pytest.fail(f"the campaign exited ({proc.returncode}) before {what}: "
+                        f"{proc.stderr.read()}")
+        if time.monotonic() > deadline:
+            pytest.fail(f"no {what} within {HANG_GUARD} s")
+        time.sleep(0.005)
+
+
+def sigkill(proc: subprocess.Popen) -> None:
+    """SIGKILL the campaign's process group; it must still have been running."""
+    assert proc.poll() is None, f"the campaign ended before the kill: {proc.stderr.read()}"
+    os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.wait(timeout=HANG_GUARD) == -signal.SIGKILL
 
 
 def tear_last_line(path: Path, rng: random.Random) -> None:
@@ -88,24 +139,33 @@ def tear_last_line(path: Path, rng: random.Random) -> None:
 
 
 @pytest.mark.slow
-def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, uninterrupted):
+def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, gate,
+                                                                    uninterrupted):
+    """Killed at once (starting up), while its first chunk waits, then five times after
+    1-2 more chunks (at random: as the last allowed chunk starts, or once its rows are
+    written), once on a pool of 2; a torn last line and a duplicated row in between. At
+    most 10 of the 12 chunks are allowed before the end, so every kill finds it running."""
     rng = random.Random(20261213)
-    results = tmp_path / campaign.RESULTS
-    kills, torn, duplicated = 0, 0, 0
-    proc = start(tmp_path, workers=0)  # killed while starting up, before any row
-    time.sleep(rng.uniform(0.2, 1.0))
-    if proc.poll() is None and line_count(results) == 0:
-        os.killpg(proc.pid, signal.SIGKILL)
-        kills += 1
-    proc.wait(timeout=HANG_GUARD)
+    out = tmp_path / "out"
+    results = out / campaign.RESULTS
+    sigkill(start(out, gate, "--workers", "0"))
+    proc = start(out, gate, "--workers", "0")
+    wait_until(lambda: bool(gate.waiting()), proc, "the first chunk waiting")
+    sigkill(proc)
+    kills, torn, duplicated = 2, 0, 0
     for round_ in range(5):
-        proc = start(tmp_path, workers=2 if round_ == 2 else 0)
-        wait_for_rows(proc, results, line_count(results) + rng.randrange(0, 4))
-        time.sleep(rng.uniform(0.0, 0.2))
-        if proc.poll() is None and line_count(results) < N_ROWS:
-            os.killpg(proc.pid, signal.SIGKILL)
-            kills += 1
-        proc.wait(timeout=HANG_GUARD)
+        before, claimed, allowed = done_chunks(results), gate.claimed(), rng.randint(1, 2)
+        assert before + allowed < N_CHUNKS
+        proc = start(out, gate, "--workers", "2" if round_ == 2 else "0")
+        gate.allow(allowed)
+        if rng.random() < 0.5:
+            wait_until(lambda: gate.claimed() == claimed + allowed, proc,  # noqa: B023
+                       f"{allowed} chunk(s) started")
+        else:
+            wait_until(lambda: done_chunks(results) >= before + allowed, proc,  # noqa: B023
+                       f"{allowed} more chunk(s) written")
+        sigkill(proc)
+        kills += 1
         if round_ == 1:
             tear_last_line(results, rng)
             torn += 1
@@ -113,15 +173,16 @@ def test_sigkill_at_random_moments_then_resume_equals_uninterrupted(tmp_path, un
             with results.open("ab") as fh:  # a row written twice
                 fh.write(results.read_bytes().splitlines(keepends=True)[0])
             duplicated += 1
-    assert kills >= 5, "the kills must land while the campaign runs"
-    print(f"SIGKILLs survived: {kills}; torn lines: {torn}; duplicated rows: {duplicated}")
-    proc = start(tmp_path, workers=0)
+    print(f"SIGKILLs survived: {kills}; torn lines: {torn}; duplicated rows: {duplicated}; "
+          f"chunks complete before the last run: {done_chunks(results)} of {N_CHUNKS}")
+    gate.open()
+    proc = start(out, gate, "--workers", "0")
     assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
     assert rows_of(results) == uninterrupted
 
 
 def test_finished_file_cut_anywhere_resumes_to_the_same_rows(tmp_path, reference_run,
-                                                            uninterrupted):
+                                                            uninterrupted, open_gate):
     out = tmp_path / "run"
     shutil.copytree(reference_run, out)
     results = out / campaign.RESULTS
@@ -134,20 +195,30 @@ def test_finished_file_cut_anywhere_resumes_to_the_same_rows(tmp_path, reference
 
 
 @pytest.mark.dask
-def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, uninterrupted):
+def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeypatch,
+                                                         uninterrupted):
+    """The Dask worker killed is one whose chunk waits at the gate (its task is lost for
+    sure); the gate opens after the kill."""
     distributed = pytest.importorskip("distributed")
-    results = tmp_path / campaign.RESULTS
+    out = tmp_path / "out"
+    results = out / campaign.RESULTS
+    for key, value in gate.env().items():  # the cluster's workers start from this process
+        if key in (GATE_ENV, "PYTHONPATH"):
+            monkeypatch.setenv(key, value)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
-        pids = client.run(os.getpid)
-        assert len(set(pids.values())) == 2
-        proc = start(tmp_path, 0, "--dask", cluster.scheduler_address)
-        wait_for_rows(proc, results, 0)
-        assert proc.poll() is None and line_count(results) < N_ROWS
-        victim = sorted(pids.values())[0]
-        print(f"killed Dask worker {victim} with {line_count(results)} of {N_ROWS} rows written")
+        pids = set(client.run(os.getpid).values())
+        assert len(pids) == 2
+        proc = start(out, gate, "--workers", "0", "--dask", cluster.scheduler_address)
+        gate.allow(1)
+        wait_until(lambda: done_chunks(results) >= 1 and bool(gate.waiting() & pids), proc,
+                   "a chunk written and a worker waiting")
+        victim = min(gate.waiting() & pids)
+        print(f"killed Dask worker {victim} with {done_chunks(results)} of {N_CHUNKS} chunks "
+              "written")
         os.kill(victim, signal.SIGKILL)
+        gate.open()
         assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
         client.wait_for_workers(2, timeout=60)
         assert victim not in client.run(os.getpid).values()
@@ -156,31 +227,35 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, uninterrupted
 
 @pytest.mark.parametrize("execution", [["--workers", "2"], ["--workers", "0", "--dask", "local:2"]],
                          ids=["pool", "dask-local"])
-def test_ctrl_c_stops_a_campaign_and_it_resumes(execution, tmp_path,
+def test_ctrl_c_stops_a_campaign_and_it_resumes(execution, tmp_path, gate, monkeypatch,
                                                 uninterrupted):
     """SIGINT to the campaign's whole process group (what Ctrl-C in a terminal sends) once
-    rows are written: exit 130 with the resume hint last, no process left; the same command
-    then finishes with the uninterrupted rows. (What a worker prints as it stops depends on
-    where the signal finds it: IPOPT's warning, numba compiling, a Dask heartbeat meeting
-    the closed scheduler; so stderr is printed, not asserted.)"""
+    a chunk is written and a worker waits at the gate: exit 130 with the resume hint last,
+    no process left; the same command then finishes with the uninterrupted rows. (What a
+    worker prints as it stops depends on where the signal finds it: IPOPT's warning, numba
+    compiling, a Dask heartbeat meeting the closed scheduler; so stderr is printed, not
+    asserted.)"""
     psutil = pytest.importorskip("psutil")
     if "--dask" in execution:
         pytest.importorskip("distributed")
-    results = tmp_path / campaign.RESULTS
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "comparisons.cli", *CAMPAIGN, "--out", str(tmp_path), *execution],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        text=True)
-    wait_for_rows(proc, results, 0)
+    out = tmp_path / "out"
+    results = out / campaign.RESULTS
+    proc = start(out, gate, *execution)
+    gate.allow(1)
+    wait_until(lambda: done_chunks(results) >= 1 and bool(gate.waiting()), proc,
+               "a chunk written and a worker waiting")
     assert proc.poll() is None, "the campaign ended before the interrupt"
     processes = psutil.Process(proc.pid).children(recursive=True)
     os.killpg(proc.pid, signal.SIGINT)
+    gate.open()  # a pool worker interrupted mid-chunk takes the next chunk already queued
     err = proc.communicate(timeout=HANG_GUARD)[1]
-    print(f"rows before the interrupt: {line_count(results)} of {N_ROWS}; stderr:\n{err}")
+    print(f"rows before the interrupt: {done_chunks(results)} of {N_CHUNKS} chunks; "
+          f"stderr:\n{err}")
     assert proc.returncode == 130, err
     assert "interrupted" in err.splitlines()[-1]
     assert not psutil.wait_procs(processes, timeout=30)[1]  # none left alive
-    assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(tmp_path)]) in FINISHED
+    monkeypatch.setenv(GATE_ENV, str(gate.folder))
+    assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(out)]) in FINISHED
     assert rows_of(results) == uninterrupted
 
 
