@@ -102,12 +102,19 @@ def uninterrupted(reference_run) -> dict[tuple[str, str], dict]:
     return rows
 
 
+def default_sigint() -> None:
+    """In the child before exec: SIGINT to its default, so that Python raises
+    KeyboardInterrupt for it even when the test runs with SIGINT ignored (a background job
+    of a non-interactive shell, nohup in CI), which the child would otherwise inherit."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(out: Path, gate: Gate, *execution: str) -> subprocess.Popen:
     """The CLI campaign as a process group of its own (its pool workers die with it)."""
     return subprocess.Popen(
         [sys.executable, "-m", "comparisons.cli", *CAMPAIGN, "--out", str(out), *execution],
         cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        text=True, env=gate.env())
+        text=True, env=gate.env(), preexec_fn=default_sigint)
 
 
 def wait_until(event: Callable[[], bool], proc: subprocess.Popen, what: str) -> None:
