@@ -227,7 +227,7 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeyp
         os.kill(victim, signal.SIGKILL)
         gate.open()
         assert proc.wait(timeout=HANG_GUARD) in FINISHED, proc.stderr.read()
-        client.wait_for_workers(2, timeout=60)
+        client.wait_for_workers(2, timeout=HANG_GUARD)  # the nanny restarts the victim
         assert victim not in client.run(os.getpid).values()
     assert rows_of(results) == uninterrupted
 
