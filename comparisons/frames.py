@@ -38,6 +38,19 @@ def apply(M: Rows, v: Vec3) -> Vec3:
     return dot(M[0], v), dot(M[1], v), dot(M[2], v)
 
 
+def unit(v: np.ndarray) -> tuple[np.ndarray, float]:
+    """(v / |v|, |v|) for a finite vector of any magnitude: scaled by its largest component
+    before the norm, so that neither |v|^2 overflows (1e200) nor underflows (1e-170). A zero
+    vector gives (v, 0.0)."""
+    v = np.asarray(v, dtype=float)
+    scale = float(np.max(np.abs(v)))
+    if scale == 0.0:
+        return v, 0.0
+    w = v / scale
+    n = float(np.linalg.norm(w))
+    return w / n, n * scale
+
+
 def tilde(v: np.ndarray) -> np.ndarray:
     """The cross-product matrix [v~] with [v~] w = v x w."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
@@ -106,8 +119,8 @@ def dcm_to_mrp(C: np.ndarray) -> np.ndarray:
 def mrp_shadow(sigma: np.ndarray) -> np.ndarray:
     """The MRP of the same attitude with |sigma| <= 1 (shadow set -sigma/|sigma|^2 if > 1)."""
     s = np.asarray(sigma, dtype=float)
-    s2 = s @ s
-    return -s / s2 if s2 > 1.0 else s
+    u, n = unit(s)
+    return -u / n if n > 1.0 else s
 
 
 def rotation_angle(C: np.ndarray | Rows) -> float:

@@ -12,13 +12,19 @@ file reads back to an identical Scenario.
 
 File keys beyond docs/architecture.md: a power requirement without K, gamma or gamma_deg
 has K = 0 (maximum power, Section 3); a requirement may carry a `name`; the attitude's MRP
-is replaced by its shadow set when |sigma| > 1; files are limited to MAX_FILE_BYTES.
+is replaced by its shadow set when |sigma| > 1; a quaternion q_BN of any non-zero magnitude is
+normalised. Limits: files are regular files of at most MAX_FILE_BYTES (no FIFOs or devices),
+at most MAX_REQUIREMENTS requirements, names of at most MAX_NAME printable characters on one
+line (no `|`, which would split a Markdown table), no key given twice (TOML refuses it, and so
+does the JSON reader here).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 import tomllib
 from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
@@ -30,13 +36,20 @@ import numpy as np
 import tomli_w
 
 from comparisons import frames
-from comparisons.errors import InputError
+from comparisons.errors import InputError, excerpt
 
 RequirementKind = Literal["align", "power", "keep_in", "keep_out"]
 KINDS: tuple[str, ...] = ("align", "power", "keep_in", "keep_out")
 
 MAX_FILE_BYTES = 1_000_000
 """Largest scenario file accepted, bytes."""
+
+MAX_REQUIREMENTS = 64
+"""Most requirements a scenario may have (the paper's problems have a handful; each costs
+the oracle a lexicographic level)."""
+
+MAX_NAME = 200
+"""Longest scenario or requirement name accepted, characters."""
 
 PERPENDICULAR_TOL = 1e-9
 """Largest |b . a| accepted for the array zero direction b and drive axis a (unit vectors)."""
@@ -50,7 +63,8 @@ _UNIT_KEEP = 4e-16
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(where, f"expected a number, got {type(value).__name__} {value!r}")
+        raise InputError(where, f"expected a number, got {type(value).__name__} "
+                         f"{excerpt(value)}")
     try:
         x = float(value)
     except OverflowError:
@@ -64,20 +78,36 @@ def _vector(value: Any, where: str, n: int = 3) -> tuple[float, ...]:
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or len(value) != n:
-        raise InputError(where, f"expected a list of {n} numbers, got {value!r}")
+        raise InputError(where, f"expected a list of {n} numbers, got {excerpt(value)}")
     return tuple(_number(x, f"{where}[{i}]") for i, x in enumerate(value))
 
 
 def unit_vector(value: Any, where: str) -> tuple[float, float, float]:
     """Validate a 3-vector and normalise it; zero or non-finite vectors raise InputError."""
     v = np.array(_vector(value, where))
-    scale = float(np.max(np.abs(v)))
-    n = float(np.linalg.norm(v / scale)) * scale if scale > 0.0 else 0.0  # no over/underflow
+    u, n = frames.unit(v)
     if not n > 1e-300:
         raise InputError(where, f"must be a non-zero vector (norm > 1e-300), got {v.tolist()!r}")
     if not math.isfinite(n) or abs(n - 1.0) > _UNIT_KEEP:
-        v = (v / scale) / np.linalg.norm(v / scale)
+        v = u
     return tuple(float(x) for x in v)  # type: ignore[return-value]
+
+
+def printable_text(value: Any, where: str, free: bool = False) -> str:
+    """A name: a string of at most MAX_NAME printable characters, no `|`; free text (notes)
+    may be longer and hold line breaks and tabs. Control characters and lone surrogates are
+    refused in both, so that no input reaches a terminal or a report raw."""
+    if not isinstance(value, str):
+        raise InputError(where, f"expected a string, got {excerpt(value)}")
+    if not free and len(value) > MAX_NAME:
+        raise InputError(where, f"at most {MAX_NAME} characters, got {len(value)}")
+    allowed = "\n\t" if free else ""
+    for i, ch in enumerate(value):
+        if not (ch.isprintable() or ch in allowed) or (ch == "|" and not free):
+            raise InputError(where, f"character {ch!a} at {i} is not allowed (names are "
+                             "printable text on one line without '|'; no control characters "
+                             "or lone surrogates)")
+    return value
 
 
 def _in_range(x: float, lo: float, hi: float, where: str, unit: str = "") -> float:
@@ -105,7 +135,8 @@ class Requirement:
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
-            raise InputError("kind", f"must be one of {', '.join(KINDS)}, got {self.kind!r}")
+            raise InputError("kind", f"must be one of {', '.join(KINDS)}, got "
+                             f"{excerpt(self.kind)}")
         object.__setattr__(self, "body_B", unit_vector(self.body_B, "body_B"))
         object.__setattr__(self, "inertial_N", unit_vector(self.inertial_N, "inertial_N"))
         K = _in_range(_number(self.K, "K"), 0.0, 1.0, "K")
@@ -116,8 +147,7 @@ class Requirement:
             raise InputError("theta", f"only keep_in/keep_out have theta, this is {self.kind}")
         object.__setattr__(self, "K", K)
         object.__setattr__(self, "theta", theta)
-        if not isinstance(self.name, str):
-            raise InputError("name", f"expected a string, got {self.name!r}")
+        printable_text(self.name, "name")
 
     @property
     def bounds(self) -> tuple[float, float]:
@@ -190,26 +220,30 @@ class Scenario:
     notes: str = ""
 
     def __post_init__(self) -> None:
-        for key in ("name", "notes"):
-            if not isinstance(getattr(self, key), str):
-                raise InputError(key, f"expected a string, got {getattr(self, key)!r}")
+        printable_text(self.name, "name")
+        printable_text(self.notes, "notes", free=True)
         sigma = frames.mrp_shadow(np.array(_vector(self.sigma_BN, "attitude.sigma_BN")))
         object.__setattr__(self, "sigma_BN", tuple(float(x) for x in sigma))
         reqs = tuple(self.requirements)
         if not reqs:
             raise InputError("requirements", "at least one requirement is needed")
+        if len(reqs) > MAX_REQUIREMENTS:
+            raise InputError("requirements", f"at most {MAX_REQUIREMENTS} requirements, got "
+                             f"{len(reqs)}")
         for i, r in enumerate(reqs):
             if not isinstance(r, Requirement):
-                raise InputError(f"requirements[{i}]", f"expected a Requirement, got {r!r}")
+                raise InputError(f"requirements[{i}]",
+                                 f"expected a Requirement, got {excerpt(r)}")
         object.__setattr__(self, "requirements", reqs)
         if self.array is not None:
             self._check_array()
         if not isinstance(self.tolerances, Tolerances):
-            raise InputError("tolerances", f"expected Tolerances, got {self.tolerances!r}")
+            raise InputError("tolerances", f"expected Tolerances, got "
+                             f"{excerpt(self.tolerances)}")
 
     def _check_array(self) -> None:
         if not isinstance(self.array, ArrayGeometry):
-            raise InputError("array", f"expected ArrayGeometry, got {self.array!r}")
+            raise InputError("array", f"expected ArrayGeometry, got {excerpt(self.array)}")
         powers = [r for r in self.requirements if r.kind == "power"]
         if len(powers) != 1:
             raise InputError(
@@ -291,15 +325,18 @@ def _attitude(value: Any) -> tuple[float, float, float]:
     if key == "sigma_BN":
         return _vector(d[key], where)
     if key == "q_BN":
-        q = np.array(_vector(d[key], where, 4))
-        n = float(np.linalg.norm(q))
+        q, n = frames.unit(np.array(_vector(d[key], where, 4)))
         if not n > 1e-300:
-            raise InputError(where, "must be a non-zero quaternion")
-        return tuple(frames.quat_to_mrp(q / n))  # type: ignore[return-value]
+            raise InputError(where, "must be a non-zero quaternion (norm > 1e-300)")
+        return tuple(frames.quat_to_mrp(q))  # type: ignore[return-value]
     rows = d[key]
     if not isinstance(rows, list | tuple) or len(rows) != 3:
         raise InputError(where, "expected 3 rows of 3 numbers")
     C = np.array([_vector(r, f"{where}[{i}]") for i, r in enumerate(rows)])
+    big = float(np.max(np.abs(C)))
+    if big > 1.0 + ORTHONORMAL_TOL:  # before C C^T, which could overflow
+        raise InputError(where, f"must be a rotation matrix (entries within [-1, 1], got "
+                         f"{big:.3g})")
     err = float(np.max(np.abs(C @ C.T - np.eye(3))))
     if err > ORTHONORMAL_TOL or np.linalg.det(C) < 0.0:
         raise InputError(where, f"must be a rotation matrix (|BN BN^T - I| = {err:.3g}, det > 0)")
@@ -322,7 +359,8 @@ def _requirement(value: Any, i: int) -> Requirement:
             raise InputError(f"{where}.{key}", "missing")
     kind = d["kind"]
     if kind not in KINDS:
-        raise InputError(f"{where}.kind", f"must be one of {', '.join(KINDS)}, got {kind!r}")
+        raise InputError(f"{where}.kind", f"must be one of {', '.join(KINDS)}, got "
+                         f"{excerpt(kind)}")
     K_item = _exclusive(d, where, ("K", "gamma", "gamma_deg"))
     K = None
     if K_item is not None:
@@ -372,6 +410,9 @@ def from_dict(data: Any) -> Scenario:
     reqs = d.get("requirements")
     if not isinstance(reqs, list) or not reqs:
         raise InputError("requirements", "expected a non-empty list of requirement tables")
+    if len(reqs) > MAX_REQUIREMENTS:
+        raise InputError("requirements", f"at most {MAX_REQUIREMENTS} requirements, got "
+                         f"{len(reqs)}")
     requirements = tuple(_requirement(r, i) for i, r in enumerate(reqs))
     tolerances = Tolerances()
     if "tolerances" in d:
@@ -434,10 +475,23 @@ def dumps_toml(scenario: Scenario) -> str:
     return tomli_w.dumps(to_dict(scenario))
 
 
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object as a dict, refusing a key given twice (json keeps the last silently)."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise InputError("file", f"malformed JSON: the key {excerpt(key)} is given twice "
+                             "in one object")
+        out[key] = value
+    return out
+
+
 def loads_json(text: str) -> Scenario:
-    """Parse and validate a scenario from JSON text."""
+    """Parse and validate a scenario from JSON text (a key given twice is refused)."""
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=_unique_keys)
+    except InputError:
+        raise
     except RecursionError:
         raise InputError("file", "malformed JSON: nested too deeply") from None
     except ValueError as err:  # JSONDecodeError, and integers beyond int_max_str_digits
@@ -457,19 +511,56 @@ def _format(path: Path) -> str:
     return suffix
 
 
-def load(path: str | Path) -> Scenario:
-    """Read a scenario file (TOML or JSON by suffix), at most MAX_FILE_BYTES."""
+def source_path(path: str | Path) -> str:
+    """The absolute form of a scenario file's path as given (its suffix checked, symbolic
+    links kept, so that the suffix stays the one the user named and a link loop is refused
+    when the file is read)."""
     path = Path(path)
-    suffix = _format(path)
+    _format(path)
+    return os.path.abspath(path)
+
+
+_OPEN_FLAGS = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+"""Non-blocking, so that opening a FIFO with no writer returns at once (then refused)."""
+_NOT_REGULAR = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"),
+                (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                (stat.S_ISSOCK, "a socket"))
+
+
+def read_text(path: Path) -> str:
+    """The UTF-8 text of a regular file of at most MAX_FILE_BYTES. Anything else (a FIFO, a
+    device such as /dev/zero behind a link, a folder, a link loop) is refused without
+    blocking: the file is opened non-blocking, checked with fstat, and read to at most one
+    byte past the limit."""
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise InputError("path", f"{path} is {size} bytes, the limit is {MAX_FILE_BYTES}")
-        text = path.read_bytes().decode("utf-8")
+        fd = os.open(path, _OPEN_FLAGS)
     except OSError as err:
         raise InputError("path", f"cannot read {path}: {err.strerror}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = next((name for test, name in _NOT_REGULAR if test(mode)), "not a file")
+            raise InputError("path", f"{path} is {kind}, not a regular file")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as err:
+        raise InputError("path", f"cannot read {path}: {err.strerror}") from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_FILE_BYTES:
+        raise InputError("path", f"{path} is larger than the limit of {MAX_FILE_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError("path", f"{path} is not UTF-8 text") from None
+
+
+def load(path: str | Path) -> Scenario:
+    """Read a scenario file (TOML or JSON by the suffix of the name given), a regular file of
+    at most MAX_FILE_BYTES (read_text)."""
+    path = Path(path)
+    suffix = _format(path)
+    text = read_text(path)
     return loads_toml(text) if suffix == ".toml" else loads_json(text)
 
 
