@@ -371,6 +371,7 @@ def format_reference(d: dict[str, Any]) -> str:
 
 def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
     """The campaign sources chosen on the command line."""
+    from comparisons import scenario
     from comparisons.campaign import Source
 
     sources = []
@@ -391,7 +392,7 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
             raise InputError("--k-sweep", f"expected A B C N numbers, got {args.k_sweep}") from None
         sources.append(Source("k_sweep", {"A": A, "B": B, "C": C, "n": n}))
     if args.scenario:
-        sources.append(Source("files", {"paths": [str(p.resolve()) for p in args.scenario]}))
+        sources.append(Source("files", {"paths": [scenario.source_path(p) for p in args.scenario]}))
     if not sources:
         raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
                          "--figure2 N, --k-sweep A B C N or --scenario FILE")
