@@ -31,17 +31,8 @@ class Refused:
 
 
 ACCEPTED = None
-BASE: dict = {
-    "name": "base",
-    "attitude": {"sigma_BN": [0.1, -0.2, 0.05]},
-    "requirements": [
-        {"kind": "align", "body_B": [0.0, 0.0, 1.0], "inertial_N": [0.6, 0.8, 0.0]},
-        {"kind": "power", "body_B": [0.0, 1.0, 0.0], "inertial_N": [1.0, 0.0, 0.0], "K": 0.0},
-        {"kind": "keep_out", "body_B": [1.0, 0.0, 0.0], "inertial_N": [1.0, 0.0, 0.0],
-         "theta_deg": 30.0},
-    ],
-    "array": {"zero_B": [1.0, 0.0, 0.0], "angle": 0.0},
-}
+BASE: dict = scenario.to_dict(scenario.default_scenario())
+"""The built-in example as a file's structure (an align, a power with the array, a keep-out)."""
 GOOD_TOML = tomli_w.dumps(BASE)
 
 Builder = Callable[[Path], "str | bytes | Path"]
@@ -163,15 +154,22 @@ def via_dot_dot(folder: Path) -> str:
     return f"{folder}/sub/../good.toml"
 
 
+def item(key: str, value: object) -> str:
+    """`"key": value` as json.dumps writes it inside an object."""
+    return f"{json.dumps(key)}: {json.dumps(value)}"
+
+
 def duplicate_json(name: str, needle: str, extra: str) -> Builder:
-    """The JSON of BASE with `extra` inserted after the first `needle` (a key given twice)."""
+    """The JSON of BASE with `, extra` inserted after the first `needle` (a key given twice)."""
     text = json.dumps(BASE)
     i = text.index(needle) + len(needle)
-    return write(name, text[:i] + extra + text[i:])
+    return write(name, f"{text[:i]}, {extra}{text[i:]}")
 
 
 LIMIT = scenario.MAX_FILE_BYTES
+GOOD_BYTES = len(GOOD_TOML.encode())
 REQS = BASE["requirements"]
+SIGMA = BASE["attitude"]["sigma_BN"]
 KEEP = {"kind": "keep_out", "body_B": [1.0, 0.0, 0.0], "inertial_N": [0.0, 0.0, 1.0],
         "theta": 0.1}
 NAME_ERR = "not allowed"
@@ -197,9 +195,9 @@ CASES: dict[str, tuple[Builder, Refused | None]] = {
     "dangling-link": (link("gone.toml", "nowhere.toml"), Refused("path", "no such file")),
     "socket": (unix_socket("s.toml"), Refused("path", "")),
     "sparse-10GB": (sparse("big.toml", 10 * 2**30), Refused("path", "larger than the limit")),
-    "one-byte-over-limit": (write("over.toml", GOOD_TOML + "#" * (LIMIT - len(GOOD_TOML)) + "\n"),
+    "one-byte-over-limit": (write("over.toml", GOOD_TOML + "#" * (LIMIT - GOOD_BYTES) + "\n"),
                             Refused("path", "larger than the limit")),
-    "exactly-the-limit": (write("at.toml", GOOD_TOML + "#" * (LIMIT - len(GOOD_TOML) - 1) + "\n"),
+    "exactly-the-limit": (write("at.toml", GOOD_TOML + "#" * (LIMIT - GOOD_BYTES - 1) + "\n"),
                           ACCEPTED),
     "txt-link-to-toml": (link("looks.txt", lambda f: write("real.toml", GOOD_TOML)(f)),
                          Refused("path", "end in .toml or .json")),
@@ -273,20 +271,20 @@ CASES: dict[str, tuple[Builder, Refused | None]] = {
     "key-100k-characters": (as_json("key.json", {**BASE, "k" * 100_000: 1}),
                             Refused("kkkk", "unknown key")),
     # keys given twice
-    "json-duplicate-name": (duplicate_json("d.json", '"name": "base"', ', "name": "other"'),
-                            Refused("file", "given twice")),
-    "json-duplicate-K": (duplicate_json("d.json", '"K": 0.0', ', "K": 1.0'),
+    "json-duplicate-name": (duplicate_json("d.json", item("name", BASE["name"]),
+                                           item("name", "other")), Refused("file", "given twice")),
+    "json-duplicate-K": (duplicate_json("d.json", item("K", REQS[1]["K"]), item("K", 1.0)),
                          Refused("file", "given twice")),
-    "json-duplicate-sigma": (duplicate_json("d.json", '"sigma_BN": [0.1, -0.2, 0.05]',
-                                            ', "sigma_BN": [0.0, 0.0, 0.0]'),
+    "json-duplicate-sigma": (duplicate_json("d.json", item("sigma_BN", SIGMA),
+                                            item("sigma_BN", [0.0, 0.0, 0.0])),
                              Refused("file", "given twice")),
-    "json-duplicate-zero-B": (duplicate_json("d.json", '"angle": 0.0', ', "angle": 1.0'),
-                              Refused("file", "given twice")),
-    "json-duplicate-requirements": (
-        duplicate_json("d.json", '"name": "base"', ', "requirements": []'),
-        Refused("file", "given twice")),
-    "json-duplicate-kind": (duplicate_json("d.json", '"kind": "align"', ', "kind": "power"'),
-                            Refused("file", "given twice")),
+    "json-duplicate-angle": (duplicate_json("d.json", item("angle", BASE["array"]["angle"]),
+                                            item("angle", 1.0)), Refused("file", "given twice")),
+    "json-duplicate-requirements": (duplicate_json("d.json", item("name", BASE["name"]),
+                                                   item("requirements", [])),
+                                    Refused("file", "given twice")),
+    "json-duplicate-kind": (duplicate_json("d.json", item("kind", "align"),
+                                           item("kind", "power")), Refused("file", "given twice")),
     "toml-duplicate-key": (write("d.toml", 'name = "a"\n' + GOOD_TOML),
                            Refused("file", "malformed TOML")),
     "toml-duplicate-table": (write("d.toml", GOOD_TOML + '\n[attitude]\nsigma_BN = [0, 0, 0]\n'),
@@ -309,8 +307,8 @@ CASES: dict[str, tuple[Builder, Refused | None]] = {
                            Refused("file", "")),
     "toml-nested-100000": (write("n.toml", "a = " + "[" * 100_000 + "]" * 100_000),
                            Refused("file", "malformed TOML")),
-    "K-a-megabyte-of-digits": (write("k.json", json.dumps(BASE).replace('"K": 0.0',
-                                                                    '"K": ' + "9" * 900_000)),
+    "K-a-megabyte-of-digits": (write("k.json", json.dumps(BASE).replace(
+        item("K", REQS[1]["K"]), '"K": ' + "9" * 900_000)),
                                Refused("file", "malformed JSON")),
     # magnitudes: scaled before normalising
     "q-1e200": (as_toml("q.toml", variant(attitude={"q_BN": [1e200] * 4})), ACCEPTED),
@@ -346,7 +344,7 @@ CASES: dict[str, tuple[Builder, Refused | None]] = {
     "toml-with-bom": (write("e.toml", "\ufeff" + GOOD_TOML), Refused("file", "malformed TOML")),
     "json-with-bom": (write("e.json", "\ufeff" + json.dumps(BASE)), Refused("file", "malformed")),
     "toml-utf16": (write("e.toml", GOOD_TOML.encode("utf-16")), Refused("path", "UTF-8")),
-    "toml-nul-bytes": (write("e.toml", GOOD_TOML.replace("base", "ba\x00se")),
+    "toml-nul-bytes": (write("e.toml", GOOD_TOML.replace("cruise", "cru\x00ise")),
                        Refused("file", "malformed TOML")),
     "json-surrogate-pair-escaped-name": (write("e.json", json.dumps(variant(name="\U0001f31e"))),
                                          ACCEPTED),

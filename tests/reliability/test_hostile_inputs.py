@@ -278,7 +278,7 @@ def test_a_json_key_given_twice_is_refused(text):
     with pytest.raises(InputError, match="given twice") as info:
         scenario.loads_json(text)
     assert info.value.field == "file"
-    assert scenario.loads_json(json.dumps(BASE)).name == "base"
+    assert scenario.loads_json(json.dumps(BASE)).name == BASE["name"]
 
 
 @pytest.mark.parametrize("name", ["\ud800", "a\nb", "\x1b[31m", "x|y", "\u2028", "\x00"])
