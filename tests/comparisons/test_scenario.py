@@ -46,13 +46,20 @@ finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 vectors = st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 1e-3)
 
 
+# printable text (S.printable_text): no control, format, private, unassigned or separator
+# characters but the space; no `|` in names; notes may hold line breaks and tabs
+_UNPRINTABLE = ("Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp", "Zs")
+NAME_CHARS = st.characters(blacklist_categories=_UNPRINTABLE, blacklist_characters="|",
+                           whitelist_characters=" ")
+NOTES_CHARS = st.characters(blacklist_categories=_UNPRINTABLE, whitelist_characters=" \n\t|")
+
 @st.composite
 def requirements(draw, kind=None):
     kind = kind or draw(st.sampled_from(S.KINDS))
     K = draw(st.floats(0.0, 1.0)) if kind == "power" else 0.0
     theta = draw(st.floats(0.0, math.pi)) if kind in ("keep_in", "keep_out") else 0.0
     return S.Requirement(kind, draw(vectors), draw(vectors), K=K, theta=theta,
-                         name=draw(st.text(max_size=5)))
+                         name=draw(st.text(NAME_CHARS, max_size=5)))
 
 
 @st.composite
@@ -70,8 +77,8 @@ def scenarios(draw):
             array = S.ArrayGeometry(tuple(b), draw(finite), sigma)
     tol = S.Tolerances(violation=draw(st.floats(1e-15, 1.0)))
     sigma_BN = draw(st.tuples(finite, finite, finite))
-    return S.Scenario(draw(st.text(max_size=8)), sigma_BN, tuple(reqs), array, tol,
-                      draw(st.text(max_size=20)))
+    return S.Scenario(draw(st.text(NAME_CHARS, max_size=8)), sigma_BN, tuple(reqs), array, tol,
+                      draw(st.text(NOTES_CHARS, max_size=20)))
 
 
 @settings(max_examples=150, deadline=None)
