@@ -15,7 +15,7 @@ Outcomes (`OUTCOMES`):
 - `trade`: the answers part first at a level k within tolerance and the other one wins at a
   later level i beyond it, and the truth re-solved holding the candidate's own values at
   levels 0..i-1 reaches the candidate's value at i: the candidate gave `amount` at level k
-  (`level`, `level_name`) to gain `details["gained"]` at `details["gained_level_name"]`
+  (`level`, `level_name`) to gain `details["gained"]` at `details["gainedlevel_name"]`
   (the tie-break: rad of slew). Neither solver failed; the candidate spent its tolerance.
   When it is the truth that gave at k, the candidate is judged against the re-solved truth
   instead (`details["parted_at"]`, `details["violations_resolved"]`).
@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from comparisons import frames, metrics
+from comparisons import metrics
 from comparisons.errors import InputError
 from comparisons.scenario import Scenario, dump
 from comparisons.solvers import Solution
@@ -127,7 +127,7 @@ def _uncertified(truth: Solution) -> str:
     return "truth not certified at " + ", ".join(bad) if bad else "truth not certified"
 
 
-def _level_name(scenario: Scenario, level: int) -> str:
+def level_name(scenario: Scenario, level: int) -> str:
     if level >= len(scenario.requirements):
         return "array"
     r = scenario.requirements[level]
@@ -195,11 +195,11 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
         return _trade(scenario, candidate, truth, m_c, v_c, v_t, tols, i, details)
     if sign > 0:
         return Verdict("worse", name, "violation larger than the truth's", i,
-                       _level_name(scenario, i), amount, details)  # type: ignore[arg-type]
+                       level_name(scenario, i), amount, details)  # type: ignore[arg-type]
     if sign < 0:
         return Verdict("truth_uncertified", name,
                        f"candidate better than the truth by {-amount:.3g}: the truth failed",
-                       i, _level_name(scenario, i), amount, details)  # type: ignore[arg-type]
+                       i, level_name(scenario, i), amount, details)  # type: ignore[arg-type]
     if "array_error_rad" in m_c:
         err = m_c["array_error_rad"]
         details["array_error_rad"] = err
@@ -254,7 +254,7 @@ def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[s
                else resolved.message or _uncertified(resolved))
         return Verdict("truth_uncertified", name, f"the answers part at level {k} within "
                        f"tolerance and level {i} decides; the truth held at the candidate's "
-                       f"values failed ({why})", i, _level_name(scenario, i), v_c[i] - v_t[i],
+                       f"values failed ({why})", i, level_name(scenario, i), v_c[i] - v_t[i],
                        details)
     v_r, _ = _comparable(scenario, m_r)
     details["violations_resolved"] = m_r["violations"]
@@ -262,24 +262,24 @@ def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[s
     if sign > 0:
         return Verdict("worse", name, f"violation larger than the truth's even with the "
                        f"candidate's own values held at levels 0..{i - 1}", i,
-                       _level_name(scenario, i), amount, details)
+                       level_name(scenario, i), amount, details)
     if sign < 0:
         return Verdict("truth_uncertified", name, f"candidate better by {-amount:.3g} than "
                        "the truth holding the candidate's own earlier values: the truth "
-                       "failed", i, _level_name(scenario, i), amount, details)
+                       "failed", i, level_name(scenario, i), amount, details)
     if v_c[k] > v_t[k]:
         gained = v_t[i] - v_c[i]
-        details.update(gained=gained, gained_level=i, gained_level_name=_level_name(scenario, i))
+        details.update(gained=gained, gained_level=i, gainedlevel_name=level_name(scenario, i))
         return Verdict("trade", name, f"the candidate gave {v_c[k] - v_t[k]:.3g} at "
-                       f"{_level_name(scenario, k)} (within tolerance) to gain {gained:.3g} "
-                       f"at {_level_name(scenario, i)}; the truth holding the candidate's "
-                       "values there confirms the gain", k, _level_name(scenario, k),
+                       f"{level_name(scenario, k)} (within tolerance) to gain {gained:.3g} "
+                       f"at {level_name(scenario, i)}; the truth holding the candidate's "
+                       "values there confirms the gain", k, level_name(scenario, k),
                        v_c[k] - v_t[k], details)
     # The truth gave at level k and gained at i: judged again against the truth held at the
     # candidate's (better) values.
     verdict = judge_metrics(scenario, candidate, resolved, m_c, m_r, resolve=False)
     verdict.reason = "; ".join(x for x in (verdict.reason, f"the truth gave {v_t[k] - v_c[k]:.3g} "
-                               f"at {_level_name(scenario, k)}: judged against it re-solved "
+                               f"at {level_name(scenario, k)}: judged against it re-solved "
                                "holding the candidate's values") if x)
     verdict.details.update(parted_at=k, violations_resolved=m_r["violations"])
     return verdict
@@ -387,226 +387,15 @@ def _tie_trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
     gaps = [c - t for c, t in zip(m_c["violations"], m_t["violations"], strict=True)]
     k = int(np.argmax(gaps))
     if m_r is not None and m_r["slew_rad"] <= m_c["slew_rad"] + scenario.tolerances.attitude_rad:
-        details.update(gained=-excess, gained_level_name="tie-break",
+        details.update(gained=-excess, gainedlevel_name="tie-break",
                        slew_resolved_rad=m_r["slew_rad"])
         return Verdict("trade", name, f"the candidate gave {gaps[k]:.3g} at "
-                       f"{_level_name(scenario, k)} (within tolerance) to be {-excess:.3g} rad "
+                       f"{level_name(scenario, k)} (within tolerance) to be {-excess:.3g} rad "
                        "nearer the current attitude; the truth holding the candidate's values "
-                       "is as near", k, _level_name(scenario, k), gaps[k], details)
+                       "is as near", k, level_name(scenario, k), gaps[k], details)
     return Verdict("truth_uncertified", name, "candidate nearer the current attitude than the "
                    "truth, even with the candidate's values held: the truth's tie-break failed",
                    len(scenario.requirements), "tie-break", excess, details)
-
-
-# --------------------------------------------------------------------------------- spaces
-
-
-def sinusoid(u_B: np.ndarray, w_D: np.ndarray, e_B: np.ndarray) -> tuple[float, float, float]:
-    """(m, p, q) with u . PRV(e, psi) w = m + p cos(psi) + q sin(psi) (paper Eqs. 10-13).
-
-    u_B: body vector; w_D: the inertial vector in D components (DN v_N); e_B: the unit
-    rotation axis (h1). With e = h1: m = (u.e)(w.e), p = u.w - m, q = -u.(e x w); the
-    paper's Eq. 13 coefficients are A = m - p, B = 2 q, C = m + p.
-    """
-    u, w, e = (np.asarray(x, dtype=float) for x in (u_B, w_D, e_B))
-    m = float((u @ e) * (w @ e))
-    return m, float(u @ w) - m, float(-(u @ np.cross(e, w)))
-
-
-def circle_frame(scenario: Scenario, candidate: Solution) -> np.ndarray:
-    """The candidate's D frame: `extra["DN"]` if given, else from RN = PRV(h1, psi) DN."""
-    if "DN" in candidate.extra:
-        return np.asarray(candidate.extra["DN"], dtype=float)
-    if candidate.RN is None or candidate.psi is None:
-        raise InputError("candidate", "needs RN and psi to define its circle")
-    h1 = np.asarray(scenario.requirements[0].body_B)
-    return frames.prv(h1, candidate.psi).T @ np.asarray(candidate.RN)
-
-
-def psi_offset(scenario: Scenario, DN: np.ndarray, R0: np.ndarray) -> float:
-    """phi with psi = psi' + phi: the angle of R0 DN^T about h1 (docs/architecture.md), rad."""
-    h1 = np.asarray(scenario.requirements[0].body_B)
-    return frames.angle_about(np.asarray(R0) @ DN.T, h1)
-
-
-def _own_ends(arcs: metrics.Arcs, inherited: metrics.Arcs) -> tuple[list[float], bool]:
-    """The arc ends (rad) that are this level's own, not the level above's; and whether any
-    end is the level above's."""
-    above = [x for arc in inherited for x in arc]
-    ends = [x for arc in arcs for x in arc if arc[1] - arc[0] < 2 * math.pi]
-    own = [x for x in ends if all(abs(math.remainder(x - y, 2 * math.pi)) > 1e-9 for y in above)]
-    return own, len(own) < len(ends)
-
-
-def _slope_min(mpq: tuple[float, float, float], arcs: metrics.Arcs,
-               inherited: metrics.Arcs) -> float:
-    """Least |dc/dpsi| over the arc ends that are this level's own (not the level above's)."""
-    _, p, q = mpq
-    own, _ = _own_ends(arcs, inherited)
-    return min((abs(-p * math.sin(x) + q * math.cos(x)) for x in own), default=math.inf)
-
-
-TIE_SAMPLES = 65
-"""Points per arc (ends included) at which `_optimal_within` evaluates a level's violation."""
-
-
-def _arc_points(arcs: metrics.Arcs) -> np.ndarray:
-    """TIE_SAMPLES evenly spaced psi (rad) on each arc, ends included (one point if closed)."""
-    pts = [np.linspace(lo, hi, TIE_SAMPLES if hi > lo else 1) for lo, hi in arcs]
-    return np.concatenate(pts) if pts else np.empty(0)
-
-
-def _violation_on_circle(r: Any, mpq: tuple[float, float, float], psi: np.ndarray
-                         ) -> np.ndarray:
-    """Violation of requirement r at psi (rad) from its cosine m + p cos + q sin (cosine
-    units; 1 - c for an alignment)."""
-    m, p, q = mpq
-    c = m + p * np.cos(psi) + q * np.sin(psi)
-    if r.kind == "align":
-        return 1.0 - c
-    lo, hi = r.bounds
-    return np.maximum(0.0, np.maximum(lo - c, c - hi))
-
-
-def _optimal_within(scenario: Scenario, sinusoids: list[tuple[float, float, float]],
-                    sets: tuple[metrics.Arcs, metrics.Arcs], level: int) -> float:
-    """The largest excess, over levels 1..level, of a violation at a point of either arc set
-    (the two sets of one level, same psi) over that level's best value on both: every point
-    of both sets is equally optimal within the violation tolerance when this is below it."""
-    psi = np.concatenate([_arc_points(a) for a in sets])
-    excess = 0.0
-    for j in range(1, level + 1):
-        v = _violation_on_circle(scenario.requirements[j], sinusoids[j - 1], psi)
-        excess = max(excess, float(v.max() - v.min()))
-    return excess
-
-
-def judge_spaces(
-    scenario: Scenario,
-    candidate: Solution,
-    sampled: Solution,
-    extrema: list[tuple[float, float] | None] | None = None,
-) -> Verdict:
-    """Judge the candidate's arcs per level against the sampling oracle's.
-
-    Needs the alignment first. Both circles must hold the alignment (the sampling oracle's
-    R0 within `alignment_rad`, else truth_uncertified; the candidate's DN, else worse at
-    level 0). The sampling arcs (its own psi', with `extra["R0"]`) are
-    mapped onto the candidate's psi. A level whose boundaries are near tangency (|dc/dpsi| <
-    `tangency`) is judged by the extrema of its cosine instead (`extrema[i]` = (min, max)
-    from `oracle.extrema` for requirement i), and the verdict says so; without extrema such
-    a level is judged by its arcs with the tolerance widened by 2 sqrt(2 violation / r), r
-    the amplitude of its cosine; a level with ends taken from such a level keeps its widened
-    tolerance (a minimiser located to sqrt(violation) carries into every level below).
-    Extrema given for a well-conditioned level are checked too.
-    Arcs that differ are still equally optimal, a `tie` (`details["ties"]` names the levels),
-    when at every point of both sets each level's violation so far is within the violation
-    tolerance of its best value there (e.g. a minimiser level whose two candidate points
-    differ by rounding: keep-h1-parallel-1e-12).
-    """
-    name = scenario.name
-    tol = scenario.tolerances
-    if scenario.order[:1] != ("align",):
-        return Verdict("unsupported", name, "solution spaces need the alignment first")
-    if candidate.status == "unsupported":
-        return Verdict("unsupported", name, candidate.message or "order not supported")
-    if candidate.status != "ok" or candidate.spaces is None or candidate.psi is None:
-        return Verdict("solver_error", name, candidate.message or "no solution spaces")
-    if sampled.status != "ok" or sampled.spaces is None or "R0" not in sampled.extra:
-        return Verdict("truth_uncertified", name, sampled.message or "sampling failed")
-    DN = circle_frame(scenario, candidate)
-    R0 = np.asarray(sampled.extra["R0"], dtype=float)
-    top = scenario.requirements[0]
-    for label, frame in (("the sampling oracle's R0", R0), ("the candidate's DN", DN)):
-        miss = frames.vector_angle(np.asarray(top.body_B), frame @ np.asarray(top.inertial_N))
-        if miss > tol.alignment_rad:
-            outcome = "truth_uncertified" if frame is R0 else "worse"
-            return Verdict(outcome, name, f"{label} misses the alignment by {miss:.3g} rad",
-                           0, _level_name(scenario, 0), miss)
-    phi = psi_offset(scenario, DN, R0)
-    resolution = float(sampled.extra.get("resolution_rad", 0.0))
-    space_tol = tol.psi_rad + resolution
-    h1 = np.asarray(scenario.requirements[0].body_B)
-    levels: list[dict[str, Any]] = []
-    worst: tuple[float, int, str] | None = None
-    if len(candidate.spaces) != len(sampled.spaces):
-        return Verdict("solver_error", name, f"{len(candidate.spaces)} levels of arcs, the "
-                       f"sampling oracle has {len(sampled.spaces)}")
-    above_c: metrics.Arcs = []
-    above_s: metrics.Arcs = []
-    above_limit = 0.0
-    sinusoids: list[tuple[float, float, float]] = []
-    ties: list[int] = []
-    for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=True)):
-        i = k + 1
-        r = scenario.requirements[i]
-        mapped = [(lo + phi, hi + phi) for lo, hi in arcs_s]
-        mpq = sinusoid(np.asarray(r.body_B), DN @ np.asarray(r.inertial_N), h1)
-        sinusoids.append(mpq)
-        slope = min(_slope_min(mpq, arcs_c, above_c),
-                    _slope_min(_shift(mpq, phi), arcs_s, above_s))
-        inherits = _own_ends(arcs_c, above_c)[1]
-        above_c, above_s = arcs_c, arcs_s
-        d: dict[str, Any] = {
-            "level": i,
-            "hausdorff_rad": metrics.hausdorff_circle(arcs_c, mapped),
-            "symmetric_difference_rad": metrics.symmetric_difference_measure(arcs_c, mapped),
-            "min_boundary_slope": slope,
-            "ill_conditioned": slope < tol.tangency,
-        }
-        amplitude = math.hypot(mpq[1], mpq[2])
-        d["extrema_candidate"] = (mpq[0] - amplitude, mpq[0] + amplitude)
-        if extrema is not None and extrema[i] is not None:
-            d["extrema_oracle"] = tuple(extrema[i])
-            d["extremum_error"] = max(
-                abs(a - b) for a, b in zip(d["extrema_candidate"], extrema[i], strict=True)
-            )
-        levels.append(d)
-        # near tangency a cosine error e moves a boundary by up to sqrt(2 e / amplitude)
-        loose = 2.0 * math.sqrt(2.0 * tol.violation / max(amplitude, 1e-300))
-        limit = space_tol + (loose if d["ill_conditioned"] else 0.0)
-        if inherits and above_limit > limit:
-            # ends taken from an ill-conditioned level above are as uncertain as there
-            limit = d["inherited_limit_rad"] = above_limit
-        above_limit = limit
-        if d["ill_conditioned"] and "extremum_error" in d:
-            d["judged_by"] = "extrema"
-            bad = d["extremum_error"] > tol.extremum
-            amount, what = d["extremum_error"], "extrema"
-        else:
-            d["judged_by"] = ("arcs (loose, near tangency)" if d["ill_conditioned"] else
-                              "arcs (loose, ends of the level above)"
-                              if "inherited_limit_rad" in d else "arcs")
-            bad = d.get("extremum_error", 0.0) > tol.extremum
-            amount, what = d["hausdorff_rad"], "arcs"
-            if d["hausdorff_rad"] > limit and not bad:
-                d["tie_excess"] = _optimal_within(scenario, sinusoids, (arcs_c, mapped), i)
-                bad = d["tie_excess"] > tol.violation
-                if not bad:
-                    ties.append(i)
-        if bad and (worst is None or amount > worst[0]):
-            worst = (amount, i, what)
-    details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels,
-               "ties": ties}
-    notes = [f"level {d['level']} judged by the {d['judged_by']} (boundary near tangency or "
-             "minimiser)" for d in levels if d["ill_conditioned"] or "inherited_limit_rad" in d]
-    if worst is not None:
-        amount, i, what = worst
-        why = f"{what} differ from the sampling oracle's"
-        return Verdict("worse", name, "; ".join([why, *notes]), i, _level_name(scenario, i),
-                       amount, details)
-    if ties:
-        why = (f"arcs differ at level(s) {', '.join(map(str, ties))}, every point of both "
-               f"equally optimal within the violation tolerance {tol.violation:g}")
-        return Verdict("tie", name, "; ".join([why, *notes]), details=details)
-    return Verdict("agree", name, "; ".join(notes), details=details)
-
-
-def _shift(mpq: tuple[float, float, float], phi: float) -> tuple[float, float, float]:
-    """The sinusoid in the sampling oracle's psi' = psi - phi."""
-    m, p, q = mpq
-    c, s = math.cos(phi), math.sin(phi)
-    return m, p * c + q * s, q * c - p * s
 
 
 def write_reproducer(scenario: Scenario, verdict: Verdict, folder: str | Path) -> Path:

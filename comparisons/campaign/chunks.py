@@ -162,7 +162,7 @@ def space_metrics(v: Any) -> dict[str, float]:
 def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
     """Solve a chunk with the truth and every candidate; one row per scenario x candidate,
     plus one per scenario x candidate of `task.spaces` judging its arcs against sampling."""
-    from comparisons import verdict
+    from comparisons import verdict, verdict_spaces
 
     scenarios = list(task.scenarios)
     truths = solve_safely(task.truth, scenarios)
@@ -178,7 +178,7 @@ def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
             rows.append(verdict_row(sid, name, v, row_metrics(cand, truths[i], m_c, m_t),
                                     cand.seconds, truths[i].seconds, cand.message))
             if name in task.spaces:
-                v = verdict.judge_spaces(sc, cand, sampled[i])
+                v = verdict_spaces.judge_spaces(sc, cand, sampled[i])
                 rows.append(verdict_row(sid, name + SPACES_SUFFIX, v, space_metrics(v),
                                         cand.seconds, sampled[i].seconds, cand.message))
     return [sanitise(r) for r in rows]

@@ -42,7 +42,7 @@ class CampaignSpec:
     """A campaign: the scenario sources, the solvers checked, the truth, the chunk size.
 
     spaces: candidates whose solution spaces (arcs of psi per level) are also judged against
-    the sampling oracle (verdict.judge_spaces), as extra rows named `<solver>/spaces`.
+    the sampling oracle (verdict_spaces.judge_spaces), as extra rows named `<solver>/spaces`.
     """
 
     name: str

@@ -247,9 +247,9 @@ class PsiKData:
 def psi_k_data(abc: tuple[float, float, float], n_analytic: int, n_oracle: int, *,
                workers: int | None = None) -> PsiKData:
     """analytic.power_space over K in [0, 1], and the sampling oracle's power-level arcs on
-    scenarios from generators.k_sweep (mapped onto the analytic psi, verdict.psi_offset)."""
+    scenarios from generators.k_sweep (mapped onto the analytic psi, verdict_spaces.psi_offset)."""
     import analytic
-    from comparisons import campaign, generators, metrics, verdict
+    from comparisons import campaign, generators, metrics, verdict_spaces
 
     A, B, C = abc
     K = np.linspace(0.0, 1.0, n_analytic)
@@ -266,7 +266,8 @@ def psi_k_data(abc: tuple[float, float, float], n_analytic: int, n_oracle: int, 
             distances.append(math.nan)
             continue
         level = s.order.index("power") - 1
-        phi = verdict.psi_offset(s, verdict.circle_frame(s, ana), np.asarray(samp.extra["R0"]))
+        DN = verdict_spaces.circle_frame(s, ana)
+        phi = verdict_spaces.psi_offset(s, DN, np.asarray(samp.extra["R0"]))
         mapped = [(lo + phi, hi + phi) for lo, hi in samp.spaces[level]]
         boundaries.append([x for lo, hi in mapped if hi - lo < 2 * math.pi for x in (lo, hi)])
         distances.append(metrics.hausdorff_circle(ana.spaces[level], mapped))

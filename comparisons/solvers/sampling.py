@@ -3,7 +3,7 @@
 `oracle.sample` builds the circle `RN(psi') = PRV(h1_B, psi') R0` from an aligned attitude R0
 of its choice; the Solution keeps its arcs in psi' (`spaces`, one list per requirement after
 the alignment, as the analytic solver's), its tie-break attitude and psi', and `R0` (and a
-sampling resolution, if the oracle reports one) in `extra`; comparisons.verdict.judge_spaces
+sampling resolution, if the oracle reports one) in `extra`; comparisons.verdict_spaces.judge_spaces
 maps them onto the analytic psi. With `extrema=True` it also asks `oracle.extrema` for the
 min and max cosine of every requirement after the alignment, in `extra["extrema"]` (None
 for the alignment itself).

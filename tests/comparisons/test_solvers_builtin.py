@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import analytic
-from comparisons import edge_cases, generators, metrics, scenario, verdict
+from comparisons import edge_cases, generators, metrics, scenario, verdict, verdict_spaces
 from comparisons.errors import InputError
 from comparisons.solvers import Solution, Solver, registry
 from comparisons.solvers.analytic import AnalyticSolver
@@ -54,7 +54,7 @@ def test_analytic_solutions_hold_the_alignment_on_their_own_circle() -> None:
         assert m["alignment_rad"] < 1e-12
         assert len(sol.spaces) == len(s.requirements) - 1
         DN = np.asarray(sol.extra["DN"])
-        psi_frame = verdict.circle_frame(s, Solution("ok", RN=sol.RN, psi=sol.psi))
+        psi_frame = verdict_spaces.circle_frame(s, Solution("ok", RN=sol.RN, psi=sol.psi))
         np.testing.assert_allclose(psi_frame, DN, atol=1e-12)  # RN = PRV(h1, psi) DN
 
 
@@ -129,7 +129,7 @@ def test_sampling_spaces_match_analytic_on_the_builtins() -> None:
         assert z.extra["extrema"][0] is None and len(z.extra["extrema"]) == 3
         lo, hi = z.extra["extrema"][1]
         assert -1.0 <= lo <= hi <= 1.0
-        assert verdict.judge_spaces(s, c, z, z.extra["extrema"]).outcome == "agree"
+        assert verdict_spaces.judge_spaces(s, c, z, z.extra["extrema"]).outcome == "agree"
 
 
 def test_sampling_needs_the_alignment_first() -> None:
@@ -248,7 +248,7 @@ def test_figure4_sweep_spaces_match_sampling() -> None:
     cand = AnalyticSolver().solve(sweep)
     sampled = SamplingSolver().solve(sweep)
     for s, c, z in zip(sweep, cand, sampled, strict=True):
-        v = verdict.judge_spaces(s, c, z)
+        v = verdict_spaces.judge_spaces(s, c, z)
         assert v.outcome == "agree", v
         # the measure of Psi grows with K (Figure 4), from two points to the whole circle
     measures = [metrics.measure(c.spaces[0]) for c in cand]
@@ -264,7 +264,7 @@ def test_random_spaces_agree_with_the_sampling_oracle(seed: int, order) -> None:
     s = generators.random_scenarios(1, seed=seed, order=order)[0]
     cand = AnalyticSolver().solve([s])[0]
     sampled = SamplingSolver().solve([s])[0]
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome == "agree", v
 
 

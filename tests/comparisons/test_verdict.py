@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from comparisons import frames, generators, scenario, verdict
+from comparisons import frames, generators, scenario, verdict, verdict_spaces
 from comparisons.scenario import ArrayGeometry, Scenario
 from comparisons.solvers import Solution
 
@@ -177,7 +177,7 @@ def band_arcs(K: float):
 def test_spaces_agree_after_the_offset_and_find_it() -> None:
     s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
     cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome == "agree", v
     assert v.details["psi_offset_rad"] == pytest.approx(0.7, abs=1e-12)
     assert v.details["levels"][0]["judged_by"] == "arcs"
@@ -186,7 +186,7 @@ def test_spaces_agree_after_the_offset_and_find_it() -> None:
 def test_shifted_spaces_are_worse_by_the_shift() -> None:
     s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
     cand, sampled = spaces_solutions(band_arcs(0.1), phi=-2.0, shift=1e-4)
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome == "worse" and v.level == 1
     assert v.amount == pytest.approx(1e-4, rel=1e-6)
 
@@ -204,17 +204,17 @@ def test_tangent_level_is_judged_by_the_extrema() -> None:
     cand, sampled = spaces_solutions(exact, phi=0.3)
     sampled.spaces = spaces_solutions(merged, phi=0.3)[1].spaces
     truth = [None, (M - R, M + R)]
-    v = verdict.judge_spaces(s, cand, sampled, truth)
+    v = verdict_spaces.judge_spaces(s, cand, sampled, truth)
     assert v.outcome == "agree" and "extrema" in v.reason
     level = v.details["levels"][0]
     assert level["judged_by"] == "extrema" and level["hausdorff_rad"] > 1e-4
-    v = verdict.judge_spaces(s, cand, sampled, [None, (M - R - 1e-4, M + R)])
+    v = verdict_spaces.judge_spaces(s, cand, sampled, [None, (M - R - 1e-4, M + R)])
     assert v.outcome == "worse" and v.amount == pytest.approx(1e-4, rel=1e-6)
     # without the extrema: the arcs, within 2 sqrt(2 * 1e-8 / r) = 3.7e-4 rad near tangency
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome == "agree" and "loose" in v.reason
     far = spaces_solutions([(lo + 1e-3, hi + 1e-3) for lo, hi in exact], phi=0.3)[1]
-    assert verdict.judge_spaces(s, cand, far).outcome == "worse"
+    assert verdict_spaces.judge_spaces(s, cand, far).outcome == "worse"
 
 
 def test_misaligned_sampling_circle_is_not_trusted() -> None:
@@ -222,18 +222,18 @@ def test_misaligned_sampling_circle_is_not_trusted() -> None:
     tilt = frames.prv(np.array([1.0, 0.0, 0.0]), 1e-6)
     sampled.extra["R0"] = (tilt @ np.asarray(sampled.extra["R0"])).tolist()
     s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
-    assert verdict.judge_spaces(s, cand, sampled).outcome == "truth_uncertified"
+    assert verdict_spaces.judge_spaces(s, cand, sampled).outcome == "truth_uncertified"
 
 
 def test_spaces_need_alignment_first_and_both_answers() -> None:
     s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
     cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
     swapped = Scenario("p", s.sigma_BN, s.requirements[::-1])
-    assert verdict.judge_spaces(swapped, cand, sampled).outcome == "unsupported"
-    assert verdict.judge_spaces(s, Solution("failed"), sampled).outcome == "solver_error"
-    assert verdict.judge_spaces(s, cand, Solution("failed")).outcome == "truth_uncertified"
+    assert verdict_spaces.judge_spaces(swapped, cand, sampled).outcome == "unsupported"
+    assert verdict_spaces.judge_spaces(s, Solution("failed"), sampled).outcome == "solver_error"
+    assert verdict_spaces.judge_spaces(s, cand, Solution("failed")).outcome == "truth_uncertified"
     cand.spaces = cand.spaces * 2
-    assert verdict.judge_spaces(s, cand, sampled).outcome == "solver_error"
+    assert verdict_spaces.judge_spaces(s, cand, sampled).outcome == "solver_error"
 
 
 def test_uncertified_truth_names_its_levels() -> None:
@@ -267,7 +267,7 @@ def test_a_minimiser_level_is_a_tie_when_its_points_differ_within_the_tolerance(
     sampled = Solution("ok", RN=R0, spaces=[[(x - phi, x - phi) for x, _ in both],
                                             [(better - phi, better - phi)]],
                        extra={"R0": R0.tolist()})
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome == outcome, v
     level = v.details["levels"][1]
     assert level["hausdorff_rad"] > 1.0 and level["tie_excess"] == pytest.approx(gap, rel=1e-3)
@@ -277,7 +277,7 @@ def test_a_minimiser_level_is_a_tie_when_its_points_differ_within_the_tolerance(
         assert v.details["ties"] == [2]
         # the same arcs with a tolerance below the gap are worse at the keep-out level
         tight = replace(s, tolerances=replace(s.tolerances, violation=gap / 10))
-        assert verdict.judge_spaces(tight, cand, sampled).level == 2
+        assert verdict_spaces.judge_spaces(tight, cand, sampled).level == 2
 
 
 def exact_minimiser_gap(s: Scenario) -> Decimal:
@@ -341,7 +341,7 @@ def test_keep_h1_parallel_1e_12_is_a_tie_by_the_exact_gap() -> None:
     gap = float(exact_minimiser_gap(s))
     assert 1e-13 < gap < 1e-12
     cand, sampled = AnalyticSolver().solve([s])[0], SamplingSolver().solve([s])[0]
-    v = verdict.judge_spaces(s, cand, sampled)
+    v = verdict_spaces.judge_spaces(s, cand, sampled)
     assert v.outcome in ("agree", "tie"), v
     if v.outcome == "tie":
         assert v.details["ties"] == [2]
@@ -364,7 +364,7 @@ def test_a_level_below_a_minimiser_keeps_the_minimisers_tolerance() -> None:
     for shift, outcome in ((3e-6, "agree"), (3e-2, "worse")):
         x = psi_star + shift
         sampled = Solution("ok", RN=R0, spaces=[[(x, x)]] * 2, extra={"R0": R0.tolist()})
-        v = verdict.judge_spaces(s, cand, sampled)
+        v = verdict_spaces.judge_spaces(s, cand, sampled)
         assert v.outcome == outcome, v
         below = v.details["levels"][1]
         assert below["hausdorff_rad"] == pytest.approx(shift, rel=1e-6)
