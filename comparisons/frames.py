@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+
+from comparisons.errors import InputError
 
 Vec3 = tuple[float, float, float]
 Rows = tuple[Vec3, Vec3, Vec3]
@@ -128,3 +131,130 @@ def vector_angle(u: Sequence[float] | np.ndarray, w: Sequence[float] | np.ndarra
     """Angle between two vectors in [0, pi], rad: atan2(|u x w|, u . w), exact near 0 and pi."""
     u, w = vec3(u), vec3(w)
     return math.atan2(math.hypot(*cross(u, w)), dot(u, w))
+
+
+# --------------------------------------------------------------------------------- Attitude
+
+ORTHONORMAL_TOL = 1e-9
+"""Largest entry of |C C^T - I| that Attitude.from_dcm accepts as a rotation matrix."""
+
+
+def _finite(value: Any, shape: tuple[int, ...], field: str) -> np.ndarray:
+    """value as a float array of the given shape, finite, else InputError naming field."""
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(field, f"expected numbers of shape {shape}, got {value!r}") from None
+    if a.shape != shape:
+        raise InputError(field, f"expected shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(field, f"must be finite, got {a.tolist()!r}")
+    return a
+
+
+def _pair(pair: str) -> str:
+    if not (isinstance(pair, str) and len(pair) == 2 and pair.isalpha() and pair.isupper()):
+        raise InputError("pair", f"expected two frame letters such as 'BN', got {pair!r}")
+    return pair
+
+
+class Attitude:
+    """One attitude of frame X relative to frame Y, whatever representation built it.
+
+    Build it with a `from_*` constructor and read it back with the matching property or
+    method: the DCM `[XY]` (`v_X = dcm @ v_Y`), the MRP `sigma_XY` (shadow set, |sigma| <= 1),
+    the quaternion (scalar first by default) and a scipy `Rotation`. `pair` names the frames,
+    `"BN"` for the body relative to inertial, `"RN"` for a reference attitude.
+
+    The scipy convention differs in one place only: `Rotation.as_matrix()` of the rotation
+    that carries Y's axes onto X's is the transpose `[XY]^T`, while its quaternion is the
+    same one, written scalar last. `from_scipy` and `as_scipy` apply that once, here.
+
+    Examples
+    --------
+    >>> from scipy.spatial.transform import Rotation
+    >>> att = Attitude.from_quat([0.0, 0.0, 0.0, 1.0], scalar_first=True)  # 180 deg about z
+    >>> att
+    Attitude.from_mrp([0.0, 0.0, 1.0], pair='BN')
+    >>> att.quat(scalar_first=False).tolist()
+    [0.0, 0.0, 1.0, 0.0]
+    >>> r = Rotation.from_rotvec([0.0, 0.0, 0.5])   # carries N's axes onto B's
+    >>> bool(np.allclose(Attitude.from_scipy(r).dcm, r.as_matrix().T))
+    True
+    >>> bool(np.allclose(Attitude.from_scipy(r).as_scipy().as_quat(), r.as_quat()))
+    True
+    """
+
+    __slots__ = ("_dcm", "pair")
+
+    def __init__(self, dcm: np.ndarray, pair: str = "BN") -> None:
+        """Prefer the from_* constructors; this one takes a DCM already checked."""
+        self._dcm = np.array(dcm, dtype=float)
+        self._dcm.setflags(write=False)
+        self.pair = _pair(pair)
+
+    @classmethod
+    def from_dcm(cls, dcm: Sequence[Sequence[float]] | np.ndarray, pair: str = "BN") -> Attitude:
+        """From the direction cosine matrix [XY] (rows: X's axes in Y components).
+
+        A matrix that is not a rotation (|C C^T - I| > ORTHONORMAL_TOL or det < 0) raises
+        InputError("dcm").
+        """
+        C = _finite(dcm, (3, 3), "dcm")
+        err = float(np.max(np.abs(C @ C.T - np.eye(3))))
+        if err > ORTHONORMAL_TOL or np.linalg.det(C) < 0.0:
+            raise InputError("dcm", f"must be a rotation matrix (|C C^T - I| = {err:.3g}, "
+                             "det > 0)")
+        return cls(C, pair)
+
+    @classmethod
+    def from_mrp(cls, sigma: Sequence[float] | np.ndarray, pair: str = "BN") -> Attitude:
+        """From the modified Rodrigues parameters sigma_XY = tan(Phi/4) e, any set (shadow or
+        not)."""
+        return cls(mrp_to_dcm(_finite(sigma, (3,), "sigma")), pair)
+
+    @classmethod
+    def from_quat(cls, q: Sequence[float] | np.ndarray, scalar_first: bool = True,
+                  pair: str = "BN") -> Attitude:
+        """From a quaternion, normalised on the way in.
+
+        scalar_first=True: q = (q0, q1, q2, q3) with q0 = cos(Phi/2), the Euler parameters
+        of Schaub and Junkins (this project's order). scalar_first=False: q = (q1, q2, q3, q0),
+        scipy's default order.
+        """
+        q = _finite(q, (4,), "q")
+        n = float(np.linalg.norm(q))
+        if not n > 1e-300:
+            raise InputError("q", "must be a non-zero quaternion")
+        q = q / n
+        return cls(quat_to_dcm(q if scalar_first else np.roll(q, 1)), pair)
+
+    @classmethod
+    def from_scipy(cls, rotation: Any, pair: str = "BN") -> Attitude:
+        """From a scipy Rotation that carries Y's axes onto X's: [XY] = as_matrix().T."""
+        return cls(np.asarray(rotation.as_matrix(), dtype=float).T, pair)
+
+    @property
+    def dcm(self) -> np.ndarray:
+        """The DCM [XY] (read-only), v_X = dcm @ v_Y."""
+        return self._dcm
+
+    @property
+    def mrp(self) -> np.ndarray:
+        """The MRP sigma_XY with |sigma| <= 1."""
+        return dcm_to_mrp(self._dcm)
+
+    def quat(self, scalar_first: bool = True) -> np.ndarray:
+        """The unit quaternion with non-negative scalar part: (q0, q1, q2, q3) when
+        scalar_first, else (q1, q2, q3, q0) as scipy orders it."""
+        q = dcm_to_quat(self._dcm)
+        return q if scalar_first else np.roll(q, -1)
+
+    def as_scipy(self) -> Any:
+        """The scipy Rotation carrying Y's axes onto X's (its as_matrix() is dcm.T)."""
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_quat(self.quat(scalar_first=False))
+
+    def __repr__(self) -> str:
+        return f"Attitude.from_mrp({self.mrp.tolist()!r}, pair={self.pair!r})"

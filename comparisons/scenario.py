@@ -241,6 +241,46 @@ class Scenario:
         """The first power requirement (the array drive axis), or None."""
         return next((r for r in self.requirements if r.kind == "power"), None)
 
+    @property
+    def attitude(self) -> frames.Attitude:
+        """The current attitude [BN] as a frames.Attitude (DCM, MRP, quaternion, scipy)."""
+        return frames.Attitude(self.BN, "BN")
+
+    @classmethod
+    def load(cls, source: str | Path) -> Scenario:
+        """A scenario from a file path (TOML or JSON by suffix), a built-in name
+        (`builtin_names()`, e.g. "psyche-cruise") or "-" for standard input (JSON when it
+        starts with "{", else TOML).
+
+        Examples
+        --------
+        >>> Scenario.load("psyche-cruise").order
+        ('align', 'power', 'keep_out')
+        """
+        return load_source(source)
+
+    def solve(self, solver: str = "analytic", **options: Any) -> Any:
+        """Solve this scenario with a registered solver (`comparisons.solvers.registry`:
+        a built-in name such as "analytic", "oracle", "sampling", "basilisk", or
+        "module:function"), constructor options as keywords. Returns its
+        comparisons.solvers.Solution; a solver that raises gives status "failed".
+
+        Examples
+        --------
+        >>> solution = Scenario.load("psyche-cruise").solve("analytic")
+        >>> solution.status, solution.rotation.as_matrix().shape
+        ('ok', (3, 3))
+        """
+        from comparisons.solvers import Solution, registry
+
+        try:
+            (solution,) = registry.get(solver, **options).solve([self])
+        except InputError:
+            raise
+        except Exception as exc:  # a solver's fault is its Solution's, not the caller's
+            return Solution("failed", message=f"{type(exc).__name__}: {exc}")
+        return solution
+
 
 # --------------------------------------------------------------------------------- dicts
 
@@ -497,6 +537,30 @@ def builtin(name: str) -> Scenario:
         raise InputError("name", f"no built-in scenario {name!r}; have {builtin_names()}")
     text = resources.files("comparisons").joinpath(f"{_EXAMPLES}/{name}.toml").read_text()
     return loads_toml(text)
+
+
+STDIN = "-"
+"""The source name that reads a scenario from standard input."""
+
+
+def load_source(source: str | Path, stdin: Any = None) -> Scenario:
+    """Scenario.load: a path, a built-in name, or STDIN (read from `stdin`, default
+    sys.stdin, at most MAX_FILE_BYTES)."""
+    text = str(source)
+    if text == STDIN:
+        import sys
+
+        data = (stdin or sys.stdin).read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise InputError("stdin", f"more than {MAX_FILE_BYTES} characters")
+        return loads_json(data) if data.lstrip().startswith("{") else loads_toml(data)
+    path = Path(source)
+    if not path.exists() and text in builtin_names():
+        return builtin(text)
+    if path.suffix.lower() not in (".toml", ".json") and not path.exists():
+        raise InputError("path", f"{text!r} is neither a .toml or .json file nor a built-in "
+                         f"scenario ({', '.join(builtin_names())})")
+    return load(path)
 
 
 def default_scenario() -> Scenario:

@@ -142,7 +142,7 @@ def build_scenarios(spec: CampaignSpec) -> list[Any]:
                 K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
                 out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
             elif src.kind == "files":
-                out += [scenario.load(p) for p in o["paths"]]
+                out += [scenario.Scenario.load(p) for p in o["paths"]]
             else:
                 raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
         except (KeyError, TypeError) as exc:

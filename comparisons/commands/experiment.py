@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from comparisons import experiment, generators, scenario
 
     if args.scenario:
-        scenarios = [scenario.load(p) for p in args.scenario]
+        scenarios = [scenario.Scenario.load(p) for p in args.scenario]
     else:
         scenarios = generators.random_scenarios(args.random, seed=args.seed)
     orders = None

@@ -80,7 +80,8 @@ def add_sources(p: argparse.ArgumentParser) -> None:
         help="N scenarios with power coefficients A, B, C and K from 0 to 1",
     )
     g.add_argument("--scenario", action="append", type=Path, default=[], metavar="FILE",
-                   help="a scenario file (TOML or JSON); repeatable")
+                   help="a scenario file (TOML or JSON) or a built-in scenario's name "
+                   "(xcheck scenarios lists them); repeatable")
 
 
 def out_folder(args: argparse.Namespace, name: str) -> Path:
