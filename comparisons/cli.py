@@ -9,10 +9,12 @@ were found, 2 for bad input or usage (one line on stderr, no traceback), 130 on 
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from collections.abc import Sequence
 from types import ModuleType
+from typing import Any
 
 from comparisons.commands import campaign, cluster, experiment, figures, regress, run, solve
 from comparisons.commands.options import EXIT_DISAGREE, EXIT_INPUT, EXIT_OK, Parser
@@ -28,6 +30,19 @@ COMMANDS: dict[str, ModuleType] = {
 """Each sub-command's module, in the order `xcheck --help` lists them."""
 
 
+class VersionAction(argparse.Action):
+    """`--version`: comparisons.versions.code_version, one `name version` per line, exit 0."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        from comparisons.versions import version_lines
+
+        print("\n".join(version_lines()))
+        parser.exit(EXIT_OK)
+
+
 def build_parser() -> Parser:
     """The argument parser of `xcheck` and its sub-commands."""
     root = Parser(
@@ -36,6 +51,8 @@ def build_parser() -> Parser:
         "first) against a certified numerical oracle.",
         epilog="Exit codes: 0 all agree, 1 disagreements found, 2 bad input or usage.",
     )
+    root.add_argument("--version", action=VersionAction,
+                      help="print the versions of this package and the libraries it runs on")
     sub = root.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
     for command in COMMANDS.values():

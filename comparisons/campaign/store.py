@@ -97,28 +97,74 @@ def clear_campaign(directory: Path) -> None:
     shutil.rmtree(directory)
 
 
+def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
+    """Content hash of every file a campaign reads besides its spec: the scenario files of its
+    `files` sources and the modules of its `module:function` solvers (imported by then)."""
+    import sys
+
+    from comparisons.solvers import registry
+    from comparisons.versions import file_digest
+
+    paths = [Path(p) for src in spec.sources if src.kind == "files"
+             for p in src.options.get("paths", ())]
+    for name in (spec.truth, *spec.solvers):
+        module_name, colon, _ = name.partition(":")
+        module = sys.modules.get(module_name) if colon and module_name not in \
+            registry.BUILTIN else None
+        if getattr(module, "__file__", None):
+            paths.append(Path(module.__file__))
+    return {str(p): file_digest(p) for p in paths}
+
+
+def _manifest(spec: CampaignSpec) -> dict[str, Any]:
+    from comparisons.versions import code_version
+
+    return {"spec": spec.to_dict(), "inputs": campaign_inputs(spec), "code": code_version()}
+
+
+def _mismatch(found: Any, wanted: dict[str, Any]) -> tuple[str, str] | None:
+    """The field and what differs between a stored manifest and the one this run would write
+    (None: the same)."""
+    if not isinstance(found, dict) or found.get("spec") != wanted["spec"]:
+        return "spec", "holds a different campaign"
+    stored = found.get("inputs")
+    for path, digest in wanted["inputs"].items():
+        if not isinstance(stored, dict) or stored.get(path) != digest:
+            return "inputs", f"was computed from another version of {path}"
+    code = found.get("code")
+    for name, version in wanted["code"].items():
+        was = code.get(name) if isinstance(code, dict) else None
+        if not isinstance(code, dict) or was != version:
+            return "code", f"was computed with {name} {was or '-'}, this is {version or '-'}"
+    return None
+
+
 def check_manifest(directory: Path, spec: CampaignSpec) -> None:
-    """Write the manifest, or refuse (InputError) if the directory holds another spec."""
+    """Write the manifest (the spec, the content hash of its input files, the code version), or
+    refuse (InputError) if the directory holds another campaign, rows computed from other
+    inputs or by other code, or rows without a manifest."""
     path = directory / MANIFEST
-    wanted = spec.to_dict()
+    wanted = _manifest(spec)
     found = None
     if path.exists():
         try:
             found = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            # torn by a kill while it was written: harmless while no result exists
-            if (directory / RESULTS).exists():
-                raise InputError("manifest", f"{path} is not valid JSON") from None
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            found = None  # torn by a kill while it was written: harmless while no result exists
+        if found is None and (directory / RESULTS).exists():
+            raise InputError("manifest", f"{path} is not valid JSON; start over with --fresh")
+    elif (directory / RESULTS).exists():
+        raise InputError("manifest", f"{directory} holds results without a manifest; "
+                         "start over with --fresh")
     if found is not None:
-        if not isinstance(found, dict) or found.get("spec") != wanted:
-            raise InputError(
-                "spec",
-                f"{directory} holds a different campaign; use another --out or delete it",
-            )
+        problem = _mismatch(found, wanted)
+        if problem:
+            raise InputError(problem[0], f"{directory} {problem[1]}; use another --out, or "
+                             "--fresh to start over")
         return
     from datetime import UTC, datetime
 
-    manifest = {"spec": wanted, "created_utc": datetime.now(UTC).isoformat(timespec="seconds")}
+    manifest = {**wanted, "created_utc": datetime.now(UTC).isoformat(timespec="seconds")}
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     os.replace(tmp, path)
