@@ -14,6 +14,7 @@ from typing import Any
 
 from comparisons.campaign.executors import map_chunks
 from comparisons.campaign.spec import SPACES_SUFFIX, CampaignSpec, row_solvers
+from comparisons.schemas import SCHEMA_VERSION
 
 
 @dataclass(frozen=True)
@@ -136,6 +137,7 @@ def verdict_row(sid: str, solver: str, v: Any, metrics: dict[str, float],
                 seconds: float, truth_seconds: float, message: str) -> dict[str, Any]:
     """One results row (the runner adds the chunk index)."""
     return {
+        "schema_version": SCHEMA_VERSION,
         "scenario": sid,
         "solver": solver,
         "verdict": v.to_dict(),

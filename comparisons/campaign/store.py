@@ -102,11 +102,12 @@ def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
     `files` sources and the modules of its `module:function` solvers (imported by then)."""
     import sys
 
+    from comparisons.scenario import builtin_names
     from comparisons.solvers import registry
     from comparisons.versions import file_digest
 
     paths = [Path(p) for src in spec.sources if src.kind == "files"
-             for p in src.options.get("paths", ())]
+             for p in src.options.get("paths", ()) if p not in builtin_names()]
     for name in (spec.truth, *spec.solvers):
         module_name, colon, _ = name.partition(":")
         module = sys.modules.get(module_name) if colon and module_name not in \
@@ -117,9 +118,11 @@ def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
 
 
 def _manifest(spec: CampaignSpec) -> dict[str, Any]:
+    from comparisons.schemas import SCHEMA_VERSION
     from comparisons.versions import code_version
 
-    return {"spec": spec.to_dict(), "inputs": campaign_inputs(spec), "code": code_version()}
+    return {"schema_version": SCHEMA_VERSION, "spec": spec.to_dict(),
+            "inputs": campaign_inputs(spec), "code": code_version()}
 
 
 def _mismatch(found: Any, wanted: dict[str, Any]) -> tuple[str, str] | None:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from comparisons.campaign.spec import CampaignSpec
+from comparisons.schemas import SCHEMA_VERSION
 
 PERCENTILES = (50, 90, 99, 100)
 WORST_PER_SOLVER = 5
@@ -90,6 +91,7 @@ def summarise(
             ],
         }
     return {
+        "schema_version": SCHEMA_VERSION,
         "campaign": spec.name,
         "complete": complete,
         "scenarios": len({r["scenario"] for r in rows}),

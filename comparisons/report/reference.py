@@ -27,10 +27,12 @@ def describe(sc: Any, solution: Any) -> dict[str, Any]:
         "psi_rad": solution.psi,
         "alpha_rad": solution.alpha,
         "spaces": solution.spaces,
+        "DN": solution.extra.get("DN"),
         "requirements": [
-            {k: d[k] for k in ("kind", "cosine", "violation", "margin_rad") if k in d}
+            {"name": r.name}
+            | {k: d[k] for k in ("kind", "cosine", "violation", "margin_rad") if k in d}
             | {"holds": d["violation"] <= sc.tolerances.violation}
-            for d in m["requirements"]
+            for r, d in zip(sc.requirements, m["requirements"], strict=True)
         ],
         "incidence_rad": m["incidence_rad"],
         "slew_rad": m["slew_rad"],
@@ -59,10 +61,11 @@ def format_reference(d: dict[str, Any]) -> str:
         for i, arcs in enumerate(d["spaces"], start=1):
             text = ", ".join(f"[{lo:.6f}, {hi:.6f}]" for lo, hi in arcs) or "(empty)"
             lines.append(f"space {i}   {text}")
-    lines.append("requirement  cosine           violation   margin (deg)  holds")
+    lines.append("requirement           cosine           violation   margin (deg)  holds")
     for r in d["requirements"]:
         margin = r.get("margin_rad")
         m = "-" if margin is None else f"{math.degrees(margin):.6g}"
-        lines.append(f"{r['kind']:<12} {r['cosine']: .12f}  {r['violation']:.3e}   {m:<13} "
+        label = f"{r['kind']} {r['name']}".strip()
+        lines.append(f"{label:<21} {r['cosine']: .12f}  {r['violation']:.3e}   {m:<13} "
                      f"{'yes' if r['holds'] else 'NO'}")
     return "\n".join(lines)
