@@ -531,12 +531,17 @@ def builtin_names() -> list[str]:
     return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+def builtin_text(name: str) -> str:
+    """The TOML file of a built-in example scenario, as shipped (comments, `*_deg` keys)."""
+    if name not in builtin_names():
+        raise InputError("name", f"no built-in scenario {name!r}; have "
+                         f"{', '.join(builtin_names())}")
+    return resources.files("comparisons").joinpath(f"{_EXAMPLES}/{name}.toml").read_text()
+
+
 def builtin(name: str) -> Scenario:
     """A built-in example scenario by name (see builtin_names())."""
-    if name not in builtin_names():
-        raise InputError("name", f"no built-in scenario {name!r}; have {builtin_names()}")
-    text = resources.files("comparisons").joinpath(f"{_EXAMPLES}/{name}.toml").read_text()
-    return loads_toml(text)
+    return loads_toml(builtin_text(name))
 
 
 STDIN = "-"
@@ -561,6 +566,14 @@ def load_source(source: str | Path, stdin: Any = None) -> Scenario:
         raise InputError("path", f"{text!r} is neither a .toml or .json file nor a built-in "
                          f"scenario ({', '.join(builtin_names())})")
     return load(path)
+
+
+def source_name(source: str | Path) -> str:
+    """How a campaign's manifest keeps a scenario source: a built-in name as given, a file's
+    absolute path."""
+    text = str(source)
+    return text if not Path(text).exists() and text in builtin_names() else str(
+        Path(text).resolve())
 
 
 def default_scenario() -> Scenario:

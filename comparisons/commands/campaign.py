@@ -117,16 +117,11 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
             raise InputError("--k-sweep", f"expected A B C N numbers, got {args.k_sweep}") from None
         sources.append(Source("k_sweep", {"A": A, "B": B, "C": C, "n": n}))
     if args.scenario:
-        sources.append(Source("files", {"paths": [scenario_path(p) for p in args.scenario]}))
+        from comparisons.scenario import source_name
+
+        sources.append(Source("files", {"paths": [source_name(p) for p in args.scenario]}))
     if not sources:
         raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
                          "--figure2 N, --k-sweep A B C N or --scenario FILE")
     return tuple(sources)
 
-
-def scenario_path(path: Path) -> str:
-    """A --scenario argument as the manifest keeps it: a built-in scenario's name as given,
-    a file's absolute path."""
-    from comparisons.scenario import builtin_names
-
-    return str(path) if not path.exists() and str(path) in builtin_names() else str(path.resolve())
