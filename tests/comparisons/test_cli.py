@@ -25,7 +25,7 @@ from comparisons.solvers import Solution, registry
 
 ROOT = Path(__file__).resolve().parents[2]
 XCHECK = [sys.executable, "-m", "comparisons.cli"]
-COMMANDS = ("run", "solve", "campaign", "figures", "experiment", "regress", "cluster",
+COMMANDS = ("run", "solve", "scenarios", "campaign", "figures", "experiment", "regress", "cluster",
             "timeline")
 
 
