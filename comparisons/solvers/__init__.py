@@ -69,7 +69,8 @@ class Solution:
 
     @property
     def psi_rad(self) -> float | None:
-        """The rotation about the aligned axis, rad, relative to DN (the field psi)."""
+        """The rotation about the aligned axis, rad (the field psi), on the solver's own
+        circle: measured from DN when the solver reports DN, as the analytic solver does."""
         return self.psi
 
     @property
