@@ -43,3 +43,5 @@ put perpendicular to the drive axis: zero incidence.
 >>> round(verdict.solution_metrics(sc, solution)["incidence_rad"], 12)
 0.0
 """
+
+from comparisons.solvers import registry as _registry  # noqa: F401 (gives Scenario.solve its lookup)

@@ -178,6 +178,12 @@ class Tolerances:
             object.__setattr__(self, f.name, x)
 
 
+SOLVER_LOOKUP: dict[str, Any] = {}
+"""`get`: the solver registry's lookup by name, which comparisons.solvers.registry puts here
+when it is imported (the package comparisons imports it), so that Scenario.solve resolves
+names without this module importing the solvers, which are built on it."""
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One problem: current attitude (MRP sigma_BN), requirements in priority order, array."""
@@ -263,7 +269,8 @@ class Scenario:
         """Solve this scenario with a registered solver (`comparisons.solvers.registry`:
         a built-in name such as "analytic", "oracle", "sampling", "basilisk", or
         "module:function"), constructor options as keywords. Returns its
-        comparisons.solvers.Solution; a solver that raises gives status "failed".
+        comparisons.solvers.Solution (a Solver never raises for a scenario it cannot
+        handle: its status says "unsupported" or "failed").
 
         Examples
         --------
@@ -271,14 +278,7 @@ class Scenario:
         >>> solution.status, solution.rotation.as_matrix().shape
         ('ok', (3, 3))
         """
-        from comparisons.solvers import Solution, registry
-
-        try:
-            (solution,) = registry.get(solver, **options).solve([self])
-        except InputError:
-            raise
-        except Exception as exc:  # a solver's fault is its Solution's, not the caller's
-            return Solution("failed", message=f"{type(exc).__name__}: {exc}")
+        (solution,) = SOLVER_LOOKUP["get"](solver, **options).solve([self])
         return solution
 
 

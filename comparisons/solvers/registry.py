@@ -20,7 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 from comparisons.errors import InputError
-from comparisons.scenario import Scenario
+from comparisons.scenario import SOLVER_LOOKUP, Scenario
 from comparisons.solvers import Solution, Solver
 
 BUILTIN: tuple[str, ...] = ("analytic", "oracle", "sampling", "basilisk", "orekit",
@@ -156,3 +156,6 @@ def get(name: str, **options: Any) -> Solver:
         return _user(name)
     raise InputError("solver", f"unknown solver {name!r}; built-ins: {', '.join(BUILTIN)}, "
                      "or module:function")
+
+
+SOLVER_LOOKUP["get"] = get
