@@ -1,4 +1,4 @@
-"""The `xcheck` command: run, solve, campaign, figures, experiment, regress, cluster,
+"""The `xcheck` command: run, solve, scenarios, campaign, figures, experiment, regress, cluster,
 timeline.
 
 Every sub-command is a module with an `add_parser(subparsers)`, `run(args) -> exit code` pair
@@ -9,12 +9,23 @@ were found, 2 for bad input or usage (one line on stderr, no traceback), 130 on 
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from collections.abc import Sequence
 from types import ModuleType
+from typing import Any
 
-from comparisons.commands import campaign, cluster, experiment, figures, regress, run, solve
+from comparisons.commands import (
+    campaign,
+    cluster,
+    experiment,
+    figures,
+    regress,
+    run,
+    scenarios,
+    solve,
+)
 from comparisons.commands.options import EXIT_DISAGREE, EXIT_INPUT, EXIT_OK, Parser
 from comparisons.errors import InputError
 from comparisons.timeline import command as timeline
@@ -22,10 +33,23 @@ from comparisons.timeline import command as timeline
 __all__ = ["COMMANDS", "EXIT_DISAGREE", "EXIT_INPUT", "EXIT_OK", "build_parser", "main"]
 
 COMMANDS: dict[str, ModuleType] = {
-    "run": run, "solve": solve, "campaign": campaign, "figures": figures,
+    "run": run, "solve": solve, "scenarios": scenarios, "campaign": campaign, "figures": figures,
     "experiment": experiment, "regress": regress, "cluster": cluster, "timeline": timeline,
 }
 """Each sub-command's module, in the order `xcheck --help` lists them."""
+
+
+class VersionAction(argparse.Action):
+    """`--version`: comparisons.versions.code_version, one `name version` per line, exit 0."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        from comparisons.versions import version_lines
+
+        print("\n".join(version_lines()))
+        parser.exit(EXIT_OK)
 
 
 def build_parser() -> Parser:
@@ -36,6 +60,8 @@ def build_parser() -> Parser:
         "first) against a certified numerical oracle.",
         epilog="Exit codes: 0 all agree, 1 disagreements found, 2 bad input or usage.",
     )
+    root.add_argument("--version", action=VersionAction,
+                      help="print the versions of this package and the libraries it runs on")
     sub = root.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
     for command in COMMANDS.values():

@@ -208,6 +208,12 @@ class Tolerances:
             object.__setattr__(self, f.name, x)
 
 
+SOLVER_LOOKUP: dict[str, Any] = {}
+"""`get`: the solver registry's lookup by name, which comparisons.solvers.registry puts here
+when it is imported (the package comparisons imports it), so that Scenario.solve resolves
+names without this module importing the solvers, which are built on it."""
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One problem: current attitude (MRP sigma_BN), requirements in priority order, array."""
@@ -274,6 +280,40 @@ class Scenario:
     def power(self) -> Requirement | None:
         """The first power requirement (the array drive axis), or None."""
         return next((r for r in self.requirements if r.kind == "power"), None)
+
+    @property
+    def attitude(self) -> frames.Attitude:
+        """The current attitude [BN] as a frames.Attitude (DCM, MRP, quaternion, scipy)."""
+        return frames.Attitude(self.BN, "BN")
+
+    @classmethod
+    def load(cls, source: str | Path) -> Scenario:
+        """A scenario from a file path (TOML or JSON by suffix), a built-in name
+        (`builtin_names()`, e.g. "psyche-cruise") or "-" for standard input (JSON when it
+        starts with "{", else TOML).
+
+        Examples
+        --------
+        >>> Scenario.load("psyche-cruise").order
+        ('align', 'power', 'keep_out')
+        """
+        return load_source(source)
+
+    def solve(self, solver: str = "analytic", **options: Any) -> Any:
+        """Solve this scenario with a registered solver (`comparisons.solvers.registry`:
+        a built-in name such as "analytic", "oracle", "sampling", "basilisk", or
+        "module:function"), constructor options as keywords. Returns its
+        comparisons.solvers.Solution (a Solver never raises for a scenario it cannot
+        handle: its status says "unsupported" or "failed").
+
+        Examples
+        --------
+        >>> solution = Scenario.load("psyche-cruise").solve("analytic")
+        >>> solution.status, solution.rotation.as_matrix().shape
+        ('ok', (3, 3))
+        """
+        (solution,) = SOLVER_LOOKUP["get"](solver, **options).solve([self])
+        return solution
 
 
 # --------------------------------------------------------------------------------- dicts
@@ -582,12 +622,50 @@ def builtin_names() -> list[str]:
     return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+def builtin_text(name: str) -> str:
+    """The TOML file of a built-in example scenario, as shipped (comments, `*_deg` keys)."""
+    if name not in builtin_names():
+        raise InputError("name", f"no built-in scenario {name!r}; have "
+                         f"{', '.join(builtin_names())}")
+    return resources.files("comparisons").joinpath(f"{_EXAMPLES}/{name}.toml").read_text()
+
+
 def builtin(name: str) -> Scenario:
     """A built-in example scenario by name (see builtin_names())."""
-    if name not in builtin_names():
-        raise InputError("name", f"no built-in scenario {name!r}; have {builtin_names()}")
-    text = resources.files("comparisons").joinpath(f"{_EXAMPLES}/{name}.toml").read_text()
-    return loads_toml(text)
+    return loads_toml(builtin_text(name))
+
+
+STDIN = "-"
+"""The source name that reads a scenario from standard input."""
+
+
+def load_source(source: str | Path, stdin: Any = None) -> Scenario:
+    """Scenario.load: a path, a built-in name, or STDIN (read from `stdin`, default
+    sys.stdin, at most MAX_FILE_BYTES)."""
+    text = str(source)
+    if text == STDIN:
+        import sys
+
+        data = (stdin or sys.stdin).read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise InputError("stdin", f"more than {MAX_FILE_BYTES} characters")
+        return loads_json(data) if data.lstrip().startswith("{") else loads_toml(data)
+    path = Path(source)
+    if not path.exists() and text in builtin_names():
+        return builtin(text)
+    if path.suffix.lower() not in (".toml", ".json") and not path.exists():
+        raise InputError("path", f"{text!r} is neither a .toml or .json file nor a built-in "
+                         f"scenario ({', '.join(builtin_names())})")
+    return load(path)
+
+
+def source_name(source: str | Path) -> str:
+    """How a campaign's manifest keeps a scenario source: a built-in name as given, a file's
+    absolute path as `source_path` gives it (links kept)."""
+    text = str(source)
+    if text in builtin_names() and not os.path.lexists(text):
+        return text
+    return source_path(text)
 
 
 def default_scenario() -> Scenario:

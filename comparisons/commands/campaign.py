@@ -118,8 +118,9 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
             raise InputError("--k-sweep", f"expected A B C N numbers, got {args.k_sweep}") from None
         sources.append(Source("k_sweep", {"A": A, "B": B, "C": C, "n": n}))
     if args.scenario:
-        sources.append(Source("files", {"paths": [scenario.source_path(p) for p in args.scenario]}))
+        sources.append(Source("files", {"paths": [scenario.source_name(p) for p in args.scenario]}))
     if not sources:
         raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
                          "--figure2 N, --k-sweep A B C N or --scenario FILE")
     return tuple(sources)
+
