@@ -33,7 +33,7 @@ The analytic solver by name (`registry.names()` lists the built-ins). The refere
 the alignment exactly, and since the Sun is perpendicular to the thrust direction it can be
 put perpendicular to the drive axis: zero incidence.
 
->>> registry.names()
+>>> registry.names()[:4]
 ['analytic', 'oracle', 'sampling', 'basilisk']
 >>> (solution,) = registry.get("analytic").solve([sc])
 >>> solution.status
