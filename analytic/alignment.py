@@ -41,20 +41,27 @@ def vector_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.arctan2(norm(cross(x, y)), dot(x, y))
 
 
-def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray) -> np.ndarray:
+def align_frame(BN: np.ndarray, h1_B: np.ndarray, hR1_N: np.ndarray,
+                miss: np.ndarray | float = 0.0) -> np.ndarray:
     """[DN] (..., 3, 3) of paper Eq. (7): BN rotated by the smallest angle so DN^T h1_B = hR1_N.
 
     `h1_B` body unit vector, `hR1_N` inertial unit vector. When h1 and hR1 are exactly
-    anti-parallel the axis is any perpendicular (`perpendicular(h1_N)`).
+    anti-parallel the axis is any perpendicular (`perpendicular(h1_N)`). With `miss` (rad) the
+    rotation about the same axis stops `miss` short of hR1 (past BN's h1 if `miss` is larger
+    than their angle): the attitude nearest BN whose h1 is `miss` from hR1.
     """
     h1_N = tmatvec(BN, h1_B)
     n_N = cross(h1_N, hR1_N)
-    sin_phi, cos_phi = norm(n_N), dot(h1_N, hR1_N)
-    f = 1.0 / np.sqrt(cos_phi * cos_phi + sin_phi * sin_phi)
+    sin_t, cos_t = norm(n_N), dot(h1_N, hR1_N)
+    f = 1.0 / np.sqrt(cos_t * cos_t + sin_t * sin_t)
     # the axis: n_N made exactly perpendicular to h1_N (rounding leaves it slightly off when h1
     # and hR1 are nearly parallel), then normalised once
     e_N, _ = safe_unit(n_N - dot(n_N, h1_N)[..., None] * h1_N, lambda: perpendicular(h1_N))
-    return BN @ prv_cos_sin_to_dcm(e_N, cos_phi * f, sin_phi * f)
+    c, s = cos_t * f, sin_t * f
+    if np.any(miss != 0.0):  # the angle t - miss
+        cm, sm = np.cos(miss), np.sin(miss)
+        c, s = c * cm + s * sm, s * cm - c * sm
+    return BN @ prv_cos_sin_to_dcm(e_N, c, s)
 
 
 def aligned_attitude(DN: np.ndarray, h1_B: np.ndarray, psi: np.ndarray) -> np.ndarray:

@@ -31,6 +31,7 @@ PSI_TOL = 1e-12  # arcs.PSI_TOL
 VIOLATION_TIE = 1e-12  # choice.VIOLATION_TIE
 NEAR_TIE = 1e-15  # choice.NEAR_TIE
 PARALLEL_TOL = 1e-12  # array.PARALLEL_TOL
+RELAXED_TIE = 1e-14  # reference.RELAXED_TIE
 BLOCK = 512
 """Scenarios per parallel task (one workspace allocation per block)."""
 MAX_LEVELS = 8
@@ -362,9 +363,10 @@ def prv(e: tuple, c: float, s: float) -> tuple:
 
 
 @njit(cache=True, inline="always")
-def align_frame(BN: tuple, h1: tuple, hR1: tuple) -> tuple:
+def align_frame(BN: tuple, h1: tuple, hR1: tuple, miss: float = 0.0) -> tuple:
     """DN of paper Eq. (7) for BN (row-major 9-tuples), by (cos, sin) of the angle from the dot
-    and cross products and an exactly perpendicular axis (alignment.align_frame)."""
+    and cross products and an exactly perpendicular axis; with `miss` (rad) the turn stops miss
+    short of hR1 (alignment.align_frame)."""
     h1_N = _mtv(BN, h1)
     n_N = _cross(h1_N, hR1)
     sn, c = _norm(n_N), _dot(h1_N, hR1)
@@ -372,7 +374,11 @@ def align_frame(BN: tuple, h1: tuple, hR1: tuple) -> tuple:
     nh = _dot(n_N, h1_N)  # the axis: n_N made exactly perpendicular to h1_N, then normalised
     e = _unit_or_perpendicular((n_N[0] - nh * h1_N[0], n_N[1] - nh * h1_N[1],
                                 n_N[2] - nh * h1_N[2]), h1_N)
-    return _mm(BN, prv(e, c * f, sn * f))
+    c, sn = c * f, sn * f
+    if miss != 0.0:  # the angle t - miss
+        cm, sm = math.cos(miss), math.sin(miss)
+        c, sn = c * cm + sn * sm, sn * cm - c * sm
+    return _mm(BN, prv(e, c, sn))
 
 
 @njit(cache=True, inline="always")
@@ -512,16 +518,85 @@ ALIGNED, ALIGN_RELAXED = 0, 1
 
 @njit(cache=True, inline="always")
 def tilt(R: tuple, a: tuple, s_N: tuple, K: float) -> tuple:
-    """R turned by gamma - arcsin(K) about sign(a . s_R) a x s_R, s_R = R s_N: the least tilt
-    away from the aligned attitude that holds the power level |a . s_R| <= K first
-    (reference._tilt; row-major 9-tuples, unit a and s_N)."""
+    """R turned by gamma - arcsin(K) about sign(a . s_R) a x s_R made exactly perpendicular to
+    a, s_R = R s_N: the least tilt away from the aligned attitude that holds the power level
+    |a . s_R| <= K first (reference._tilt; row-major 9-tuples, unit a and s_N)."""
     s_R = _mv(R, s_N)
     sa = _dot(a, s_R)
     c = _cross(a, s_R)
     sign = -1.0 if sa < 0.0 else 1.0
-    n = _unit_or_perpendicular((sign * c[0], sign * c[1], sign * c[2]), a)
+    ca = _dot(c, a)
+    n = _unit_or_perpendicular((sign * (c[0] - ca * a[0]), sign * (c[1] - ca * a[1]),
+                                sign * (c[2] - ca * a[2])), a)
     phi = max(small_atan2(abs(sa), _norm(c)) - math.asin(K), 0.0)
     return _mm(prv(n, math.cos(phi), -math.sin(phi)), R)
+
+
+@njit(cache=True, inline="always")
+def _transpose(M: tuple) -> tuple:
+    return (M[0], M[3], M[6], M[1], M[4], M[7], M[2], M[5], M[8])
+
+
+@njit(cache=True, inline="always")
+def _trace_rt(R: tuple, BN: tuple) -> float:
+    """trace(R BN^T), row-major 9-tuples."""
+    return sum([R[i] * BN[i] for i in range(9)])
+
+
+@njit(cache=True, inline="always")
+def _nearest_on_circle(h: tuple, D: tuple, BN: tuple) -> tuple:
+    """PRV(h, psi) D with psi maximising trace(PRV(h, psi) D BN^T) (choice.nearest_psi)."""
+    M = _mm(D, _transpose(BN))
+    hMh = _dot(h, _mv(M, h))
+    w = h[0] * (M[5] - M[7]) + h[1] * (M[6] - M[2]) + h[2] * (M[1] - M[3])
+    psi = math.atan2(-w, M[0] + M[4] + M[8] - hMh)
+    return _mm(prv(h, math.cos(psi), math.sin(psi)), D)
+
+
+@njit(cache=True, inline="always")
+def _alignment_error(R: tuple, h1: tuple, hR1: tuple) -> float:
+    h1_N = _mtv(R, h1)
+    return small_atan2(_norm(_cross(h1_N, hR1)), _dot(h1_N, hR1))
+
+
+@njit(cache=True, inline="always")
+def _relaxed_key(R: tuple, BN: tuple, h1: tuple, hR1: tuple, a: tuple, s_N: tuple,
+                 K: float) -> tuple:
+    """(power violation, alignment error, -trace(R BN^T)) of a relaxed candidate."""
+    return (violation(_dot(a, _mv(R, s_N)), -K, K), _alignment_error(R, h1, hR1),
+            -_trace_rt(R, BN))
+
+
+@njit(cache=True, inline="always")
+def _better(k: tuple, best: tuple) -> bool:
+    if k[0] < best[0] - RELAXED_TIE:
+        return True
+    if abs(k[0] - best[0]) > RELAXED_TIE:
+        return False
+    if k[1] < best[1] - RELAXED_TIE:
+        return True
+    return abs(k[1] - best[1]) <= RELAXED_TIE and k[2] < best[2]
+
+
+@njit(cache=True, inline="always")
+def flat_relaxed(BN: tuple, D: tuple, circle: tuple, tilted: tuple, h1: tuple, hR1: tuple,
+                 a: tuple, s_N: tuple, K: float) -> tuple:
+    """The relaxed attitude nearest BN when the power is constant on the circle: the best of
+    the tilt, the circle under the same tilt, the tilted attitude turned about h1 and BN turned
+    until h1 is as far from hR1 as in the tilt (reference._flat_relaxed)."""
+    T = _mm(tilted, _transpose(circle))
+    best, k_best = tilted, _relaxed_key(tilted, BN, h1, hR1, a, s_N, K)
+    for i in range(3):
+        if i == 0:
+            R = _mm(T, _nearest_on_circle(h1, D, _mm(_transpose(T), BN)))
+        elif i == 1:
+            R = _nearest_on_circle(h1, tilted, BN)
+        else:
+            R = align_frame(BN, h1, hR1, _alignment_error(tilted, h1, hR1))
+        k = _relaxed_key(R, BN, h1, hR1, a, s_N, K)
+        if _better(k, k_best):
+            best, k_best = R, k
+    return best
 
 
 @njit(parallel=True, cache=True)
@@ -620,7 +695,11 @@ def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has
             psi[s] = nearest(st, sp, n, 0.0)  # psi = 0: the aligned attitude nearest BN
             R = D if psi[s] == 0.0 else _mm(prv(h1, math.cos(psi[s]), math.sin(psi[s])), D)
             if ia == 1 and conflict[s, 0]:  # power first, and its band misses the circle
-                R = tilt(R, _v(u_B, 0), _v(v_N, 0), hi[0])
+                Rt = tilt(R, _v(u_B, 0), _v(v_N, 0), hi[0])
+                if case[s, 0] == CONSTANT:
+                    Rt = flat_relaxed(_m9(BN, _row(BN, s)), D, R, Rt, h1, hR1, _v(u_B, 0),
+                                      _v(v_N, 0), hi[0])
+                R = Rt
                 case[s, 1] = ALIGN_RELAXED
             _store9(R, RN, s)
             for j in range(L):

@@ -7,7 +7,9 @@ InputError with field "requirements"):
 - power first, then the alignment kept as close as possible, then the rest: if the power band
   meets the aligned circle this is the alignment-first problem; otherwise the best attitude of
   the circle is tilted by gamma_best - gamma_max about s x a, which holds power with the
-  least alignment error (Eq. 23 gap); the later requirements are then only evaluated.
+  least alignment error (Eq. 23 gap), and when the power is constant on the circle the nearest
+  of the attitudes of that least error (`_flat_relaxed`); the later requirements are then only
+  evaluated.
 Ties: a level whose band misses the set keeps the candidate points (arc ends, extrema) within
 1e-15 (cosine) of its least violation, and a level constant to 1e-12 on the circle keeps the
 whole set (choice.NEAR_TIE, VIOLATION_TIE); after the last level, the point nearest the
@@ -35,7 +37,7 @@ from analytic.alignment import (
 )
 from analytic.arcs import PI, ArcSet, band_half_widths, concatenate
 from analytic.array import array_reference
-from analytic.choice import VIOLATION_TIE, refine, violation
+from analytic.choice import VIOLATION_TIE, nearest_psi, refine, violation
 from analytic.coefficients import circle_coefficients
 from analytic.errors import InputError
 from analytic.inputs import (
@@ -59,6 +61,10 @@ CHUNK = 32768
 KIND_CODES = {"align": kernels.ALIGN, "power": kernels.POWER, "keep_in": kernels.KEEP_IN,
               "keep_out": kernels.KEEP_OUT}
 """Requirement kinds as the compiled kernel's codes."""
+RELAXED_TIE = 1e-14
+"""Power violations (cosine) and alignment errors (rad) within this are equal when choosing
+among the candidate relaxed attitudes of a constant power level (`_flat_relaxed`): rounding of
+unit-vector cosines, the verdict's comparisons.verdict.ROUNDING."""
 SPACE_CAPACITY = 6
 """Intervals per scenario and level allocated for the compiled kernel's solution spaces (more
 are allocated when a set needs them)."""
@@ -218,13 +224,51 @@ def _shape_case(m: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) ->
 
 
 def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """RN turned by gamma - arcsin(K) about sign(a.s) a x s: the least tilt that holds power."""
+    """RN turned by gamma - arcsin(K) about sign(a.s) a x s: the least tilt that holds power.
+
+    The axis is made exactly perpendicular to a: when a and s are nearly parallel their cross
+    product is mostly rounding, and a turn about an axis off the perpendicular of a changes the
+    incidence by less than the angle turned (exactly parallel: any perpendicular of a)."""
     s_R = matvec(RN, s_N)
     sa = dot(a_B, s_R)
-    n, _ = safe_unit(np.where(sa[..., None] < 0, -1.0, 1.0) * cross(a_B, s_R),
-                     lambda: perpendicular(a_B))
+    n = np.where(sa[..., None] < 0, -1.0, 1.0) * cross(a_B, s_R)
+    n, _ = safe_unit(n - dot(n, a_B)[..., None] * a_B, lambda: perpendicular(a_B))
     phi = np.maximum(incidence(a_B, s_R) - np.arcsin(K), 0.0)
     return frames.prv_to_dcm(n, -phi) @ RN
+
+
+def _flat_relaxed(BN: np.ndarray, DN: np.ndarray, circle: np.ndarray, tilted: np.ndarray,
+                  h1_B: np.ndarray, hR1_N: np.ndarray, a_B: np.ndarray, s_N: np.ndarray,
+                  K: np.ndarray) -> np.ndarray:
+    """Power first, its band missing the circle, and the power constant on it (Case.CONSTANT:
+    a along h1 or the Sun along hR1, beta or delta of Eq. 22 at 0 or pi). The attitudes of least
+    alignment error are then a circle or a surface, not one point, and the tilt of the aligned
+    attitude `circle` nearest BN (`tilted`) need not be the one nearest BN. Candidates, each the
+    nearest BN of its set: `tilted`; the circle under the same tilt T (T PRV(h1, psi) DN: T is
+    the same at every psi when the Sun is on hR1); the tilted attitude turned about h1
+    (PRV(h1, psi) T DN: every psi's tilt when a is on h1); BN turned toward hR1 until h1 is as
+    far from it as in `tilted` (both: every such attitude holds power). The best of them by
+    power violation, then alignment error, then slew (ties within RELAXED_TIE)."""
+    T = tilted @ np.swapaxes(circle, -1, -2)
+    cands = (T @ aligned_attitude(DN, h1_B, nearest_psi(h1_B, DN, np.swapaxes(T, -1, -2) @ BN)),
+             aligned_attitude(tilted, h1_B, nearest_psi(h1_B, tilted, BN)),
+             align_frame(BN, h1_B, hR1_N, alignment_error(tilted, h1_B, hR1_N)))
+
+    def key(R: np.ndarray) -> tuple[np.ndarray, ...]:
+        c = dot(a_B, matvec(R, s_N))
+        return (violation(c, -K, K), alignment_error(R, h1_B, hR1_N),
+                -np.trace(R @ np.swapaxes(BN, -1, -2), axis1=-2, axis2=-1))
+
+    best, k_best = tilted, key(tilted)
+    for R in cands:
+        k = key(R)
+        same_v = np.abs(k[0] - k_best[0]) <= RELAXED_TIE
+        same_e = np.abs(k[1] - k_best[1]) <= RELAXED_TIE
+        better = (k[0] < k_best[0] - RELAXED_TIE) | same_v & (
+            (k[1] < k_best[1] - RELAXED_TIE) | same_e & (k[2] < k_best[2]))
+        best = np.where(better[:, None, None], R, best)
+        k_best = tuple(np.where(better, x, y) for x, y in zip(k, k_best, strict=True))
+    return best
 
 
 def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None,
@@ -249,8 +293,13 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None,
     align_case = np.full(N, Case.ALIGNED, np.int8)
     if ia == 1:
         relaxed = conflicts[0]
-        K = reqs[0][4]
-        RN = np.where(relaxed[:, None, None], _tilt(RN, reqs[0][1], reqs[0][2], K), RN)
+        a_B, s_N, K = reqs[0][1], reqs[0][2], reqs[0][4]
+        tilted = _tilt(RN, a_B, s_N, K)
+        i = np.flatnonzero(relaxed & (cases[0] == Case.CONSTANT))
+        if i.size:
+            tilted[i] = _flat_relaxed(BN[i], DN[i], RN[i], tilted[i], h1_B[i], hR1_N[i],
+                                      a_B[i], s_N[i], K[i])
+        RN = np.where(relaxed[:, None, None], tilted, RN)
         align_case = np.where(relaxed, Case.ALIGN_RELAXED, Case.ALIGNED).astype(np.int8)
     cases.insert(ia, align_case)
     conflicts.insert(ia, np.zeros(N, bool))
