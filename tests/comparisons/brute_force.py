@@ -1,0 +1,152 @@
+"""Brute-force truths for the singular-geometry tests, built with scipy and numpy only (no
+`analytic`, no `oracle`).
+
+- `aligned_truth`: the alignment first. Dense psi sampling of the circle of aligned attitudes
+  (scipy rotations about h1 of an attitude that aligns h1 with hR1), with each level's local
+  minimisers refined (golden-section search), filtered level by level, then the sample
+  nearest the current attitude. Any attitude it returns is a real witness: it can be better
+  than a candidate only if the candidate is not optimal.
+- `relaxed_alignment`: power first. The least alignment error rho* = min angle(w, h1) over the
+  body directions w of hR1 for which some attitude holds the power bound, searched on a
+  (rho, chi) grid of w with bisection in rho and refinement in chi. For a given w the Sun s_B
+  lies on the circle of radius delta = angle(s, hR1) about w, on which angle(a, s_B) takes
+  every value in [|alpha - delta|, min(alpha + delta, 2 pi - alpha - delta)], alpha =
+  angle(a, w) (spherical triangle inequality): w is feasible when that range meets
+  [pi/2 - gamma, pi/2 + gamma], gamma = arcsin K.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from comparisons.scenario import Scenario
+
+N_PSI = 20001
+
+
+def golden(f, lo: float, hi: float, iters: int = 80) -> float:
+    """A local minimiser of f on [lo, hi] by golden-section search to rounding (scipy's
+    bounded Brent stops at sqrt(eps) relative, too coarse for tangencies)."""
+    g = 0.5 * (math.sqrt(5.0) - 1.0)
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    for _ in range(iters):
+        if f1 <= f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - g * (hi - lo)
+            f1 = f(x1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + g * (hi - lo)
+            f2 = f(x2)
+    return x1 if f1 <= f2 else x2
+
+
+def _angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.arctan2(np.linalg.norm(np.cross(x, y), axis=-1), np.sum(x * y, axis=-1))
+
+
+def circle(s: Scenario, psi: np.ndarray) -> np.ndarray:
+    """RN(psi) (n, 3, 3): attitudes with h1 on hR1 (the first align), rotated about h1."""
+    top = next(r for r in s.requirements if r.kind == "align")
+    h1, hR1 = np.array(top.body_B), np.array(top.inertial_N)
+    R0 = Rotation.align_vectors(h1[None], hR1[None])[0].as_matrix()  # R0 hR1 = h1
+    return Rotation.from_rotvec(np.asarray(psi)[:, None] * h1).as_matrix() @ R0
+
+
+def _violations(s: Scenario, RN: np.ndarray, j: int) -> np.ndarray:
+    r = s.requirements[j]
+    c = np.clip(np.einsum("i,nij,j->n", np.array(r.body_B), RN, np.array(r.inertial_N)), -1, 1)
+    lo, hi = r.bounds
+    return np.maximum(0.0, np.maximum(lo - c, c - hi))
+
+
+def _slew(s: Scenario, RN: np.ndarray) -> np.ndarray:
+    M = RN @ s.BN.T
+    return np.arccos(np.clip((np.trace(M, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
+
+
+def aligned_truth(s: Scenario, n: int = N_PSI) -> np.ndarray:
+    """The best attitude found on the aligned circle, lexicographically (align first)."""
+    psi = np.linspace(-math.pi, math.pi, n)
+    levels = range(1, len(s.requirements))
+    extra = []
+    for j in levels:  # each level's local minimisers, refined
+        v = _violations(s, circle(s, psi), j)
+        for k in np.argsort(v)[:4]:
+            h = 2 * math.pi / (n - 1)
+            extra.append(golden(lambda x, j=j: float(_violations(s, circle(s, np.array([x])),
+                                                                   j)[0]), psi[k] - h, psi[k] + h))
+    psi = np.concatenate([psi, extra])
+    RN = circle(s, psi)
+    keep = np.ones(psi.size, bool)
+    for j in levels:
+        v = _violations(s, RN, j)
+        keep &= v <= v[keep].min() + 1e-15
+    i = np.flatnonzero(keep)
+    return RN[i[np.argmin(_slew(s, RN[i]))]]
+
+
+def _excess(a: np.ndarray, w: np.ndarray, delta: float, gamma: float) -> np.ndarray:
+    """How far (rad) the range of angle(a, s_B) over the Sun's circle about w misses
+    [pi/2 - gamma, pi/2 + gamma]; <= 0 where some attitude with hR1 on w holds power."""
+    alpha = _angle(a, w)
+    lo = np.abs(alpha - delta)
+    hi = np.minimum(alpha + delta, 2 * math.pi - alpha - delta)
+    return np.maximum(lo - (0.5 * math.pi + gamma), (0.5 * math.pi - gamma) - hi)
+
+
+TOUCH = 1e-12
+"""A ray whose excess reaches this close to 0 touches the feasible set (rad)."""
+
+
+def relaxed_alignment(s: Scenario, n_chi: int = 181, n_rho: int = 2001) -> float:
+    """rho* (rad): the least alignment error of an attitude that holds the first (power)
+    requirement of a power-first scenario."""
+    power = s.requirements[0]
+    align = next(r for r in s.requirements if r.kind == "align")
+    a, sun = np.array(power.body_B), np.array(power.inertial_N)
+    h1, hR1 = np.array(align.body_B), np.array(align.inertial_N)
+    delta, gamma = float(_angle(sun, hR1)), math.asin(power.K)
+    e1 = np.cross(h1, [0.3, 0.5, 0.7])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(h1, e1)
+    if _excess(a, h1[None], delta, gamma)[0] <= 0:
+        return 0.0
+
+    def excess(rho: np.ndarray | float, chi: float) -> np.ndarray:
+        rho = np.atleast_1d(rho)
+        w = (np.cos(rho)[:, None] * h1 + np.sin(rho)[:, None] * (math.cos(chi) * e1
+                                                                 + math.sin(chi) * e2))
+        return _excess(a, w, delta, gamma)
+
+    rho = np.linspace(0.0, math.pi, n_rho)
+
+    def least_rho(chi: float) -> float:
+        """The first rho of the ray chi where the excess reaches 0 (bisection), or touches 0
+        at a local minimum (refined)."""
+        f = excess(rho, chi)
+        down = np.flatnonzero(f <= 0)
+        dips = 1 + np.flatnonzero((f[1:-1] <= f[:-2]) & (f[1:-1] <= f[2:]))
+        for k in sorted({*dips[:4].tolist(), *down[:1].tolist()}):
+            if k in down[:1]:
+                lo, hi = rho[k - 1], rho[k]
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (lo, mid) if excess(mid, chi)[0] <= 0 else (mid, hi)
+                return float(hi)
+            x = golden(lambda r: float(excess(r, chi)[0]), rho[k - 1], rho[k + 1])
+            if excess(x, chi)[0] <= TOUCH:
+                return float(x)
+        return math.pi
+
+    chis = np.linspace(-math.pi, math.pi, n_chi)
+    r = np.array([least_rho(c) for c in chis])
+    best = float(r.min())
+    step = chis[1] - chis[0]
+    for k in np.argsort(r)[:3]:
+        best = min(best, least_rho(golden(least_rho, chis[k] - step, chis[k] + step)))
+    return best
