@@ -9,12 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import prv_scipy
+from scipy.spatial.transform import Rotation
 
 import analytic as an
 from analytic import published
 from analytic.alignment import alignment_error
 from analytic.array import ArrayFlag
 from analytic.coefficients import circle_coefficients, quadratic_form
+from analytic.reference import _reference
 
 DIR = Path(__file__).resolve().parents[2] / "scenarios" / "errata"
 GRID = np.linspace(-np.pi, np.pi, 360000, endpoint=False)
@@ -197,3 +199,45 @@ def test_eq7_loses_the_alignment_near_parallel_and_antiparallel(name, printed_mi
     assert an.reference(BN, reqs).alignment_error <= 1e-15
     # exactly anti-parallel the printed axis is 0/0
     assert np.isnan(published.dn_eq7(np.eye(3), h1, -h1)).all()
+
+
+def _rotated_problem(BN, reqs, Q_B, Q_N):
+    """The same problem written in the body frame Q_B B and the inertial frame Q_N N."""
+    return Q_B @ BN @ Q_N.T, [type(r)(Q_B @ unit(r.u_B), Q_N @ unit(r.v_N), *(
+        [r.K] if r.kind == "power" else [])) for r in reqs]
+
+
+def _nudged(v, k, i):
+    """v with component i moved by k units in the last place."""
+    v = np.array(v, float)
+    for _ in range(abs(k)):
+        v[i] = np.nextafter(v[i], np.copysign(np.inf, k))
+    return v
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_power_first_with_two_parallel_pairs_holds_power_nearest_the_current_attitude(
+        rng, compiled):
+    # h1 = a and hR1 = s: the power is constant (incidence 90 deg) on the aligned circle and the
+    # tilt axis a x s is rounding noise. Independent truth: every attitude with h1 at
+    # phi = 90 deg - arcsin K from hR1 holds power (a . RN s = h1 . RN hR1 = cos phi), none
+    # nearer hR1 does, and the nearest of them to BN is |angle(BN^T h1, hR1) - phi| away.
+    BN0, reqs0, _ = load("power-first-two-parallel-pairs")
+    cases = [(BN0, reqs0)]
+    for k, i in ((1, 0), (-1, 1), (4, 2), (-4, 0)):  # ulp neighbourhood of both pairs
+        a = _nudged(reqs0[0].u_B, k, i)
+        s = _nudged(reqs0[0].v_N, -k, (i + 1) % 3)
+        cases.append((BN0, [an.Power(a, s, 0.0), reqs0[1]]))
+    for Q in Rotation.random(6, random_state=rng).as_matrix().reshape(3, 2, 3, 3):
+        cases.append(_rotated_problem(BN0, reqs0, Q[0], Q[1]))  # generic frames
+    cases.append((Rotation.random(random_state=rng).as_matrix(),
+                  [an.Power(reqs0[0].u_B, -unit(reqs0[0].v_N), 0.2), reqs0[1]]))
+    for BN, reqs in cases:
+        ref = _reference(BN[None], reqs, None, compiled=compiled)
+        h1, hR1 = unit(reqs[1].u_B), unit(reqs[1].v_N)
+        phi = np.pi / 2 - np.arcsin(reqs[0].K)
+        theta0 = np.arccos(np.clip(h1 @ BN @ hR1, -1, 1))
+        slew = np.arccos(np.clip((np.trace(ref.RN[0] @ BN.T) - 1) / 2, -1, 1))
+        assert ref.violation[0, 0] <= 1e-12
+        assert ref.alignment_error[0] == pytest.approx(phi, abs=1e-9)
+        assert slew == pytest.approx(abs(theta0 - phi), abs=1e-7)
