@@ -102,7 +102,10 @@ def _at(target: np.ndarray, offset: str, rng: np.random.Generator) -> np.ndarray
         return v
     if offset.startswith("ulp"):
         k = int(offset[3:])
-        i = int(rng.integers(3))
+        # a component whose nudge keeps the norm within 4e-16 of 1, so that the Scenario keeps
+        # the vector as written (comparisons.scenario.unit_vector)
+        ok = np.flatnonzero(np.abs(v) * abs(k) * np.finfo(float).eps <= 3e-16)
+        i = int(rng.choice(ok)) if ok.size else int(np.argmin(np.abs(v)))
         for _ in range(abs(k)):
             v[i] = np.nextafter(v[i], math.copysign(math.inf, k))
         return v

@@ -18,11 +18,15 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from comparisons import degenerate, metrics, verdict
 from comparisons.scenario import Scenario
+from comparisons.solvers import Solution
+from comparisons.solvers.analytic import AnalyticSolver
 
 N_PSI = 20001
 
@@ -150,3 +154,55 @@ def relaxed_alignment(s: Scenario, n_chi: int = 181, n_rho: int = 2001) -> float
     for k in np.argsort(r)[:3]:
         best = min(best, least_rho(golden(least_rho, chis[k] - step, chis[k] + step)))
     return best
+
+
+def _spent(m_c: dict, m_t: dict) -> float:
+    """How much worse the truth is than the candidate at its worst level (cosine)."""
+    return max(t - c for c, t in zip(m_c["violations"], m_t["violations"], strict=True))
+
+
+def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, dict]:
+    """(name, what, size) of every disagreement of the analytic solver with the truths, and
+    the largest difference per family (cosine, rad for the alignment). The harness's Tolerances
+    (comparisons.scenario): align first, no `worse` verdict against `aligned_truth`
+    (comparisons.verdict.judge; a tie-break loss counts only where the truth spent at most
+    4e-16 at every level, `_spent`: below that a sampled truth buys slew with rounding);
+    power first, the power requirement held to `violation` (0 is always reachable) and the
+    alignment error within `alignment_rad` of `relaxed_alignment`."""
+    out, worst = [], {}
+    for s, sol in zip(scenarios, AnalyticSolver().solve(scenarios), strict=True):
+        tol = s.tolerances
+        m = metrics.evaluate(s, sol.RN)
+        fam = "-".join(s.name.split("@")[0].split("-")[1:3]) + (
+            ":pair" if "," in s.name else ":one")
+        if s.order[0] == "power":
+            rho = relaxed_alignment(s)
+            gap = m["alignment_rad"] - rho
+            worst[fam] = max(worst.get(fam, 0.0), m["violations"][0], abs(gap))
+            if m["violations"][0] > tol.violation or abs(gap) > tol.alignment_rad:
+                out.append((s.name, "power first", m["violations"][0], gap))
+            continue
+        truth = aligned_truth(s, n_psi)
+        m_t = metrics.evaluate(s, truth)
+        v = verdict.judge(s, sol, Solution("ok", RN=truth, certified=True))
+        worst[fam] = max(worst.get(fam, 0.0), *(abs(x - y) for x, y in zip(
+            m["violations"], m_t["violations"], strict=True)))
+        if v.outcome == "worse" and (v.level < len(s.requirements) or _spent(m, m_t) <= 4e-16):
+            out.append((s.name, v.level_name, v.amount))
+    return out, worst
+
+
+def main() -> None:
+    """Print the disagreements and the per-family figures on the whole library (or a size)."""
+    size = int(sys.argv[1]) if len(sys.argv) > 1 else None
+    scenarios = degenerate.family(size=size)
+    bad, worst = disagreements(scenarios)
+    print(f"{len(scenarios)} scenarios, {len(bad)} disagreements")
+    for row in bad:
+        print("  ", *row)
+    for fam, x in sorted(worst.items()):
+        print(f"{fam:24s} max difference {x:.2e}")
+
+
+if __name__ == "__main__":
+    main()
