@@ -6,6 +6,10 @@ random scenarios and on the edge-case library.
 
 from __future__ import annotations
 
+import sys
+from dataclasses import replace
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import random_dcms, random_units
@@ -175,6 +179,37 @@ def test_without_diagnostics_every_other_output_is_the_same(rng, compiled, order
             np.testing.assert_array_equal(getattr(lean, key), value, err_msg=key)
 
 
+def _truth_verdicts(scenario, answers) -> list[str]:
+    """Verdicts of attitudes `answers` of `scenario` against an independent truth: the sampling
+    oracle (oracle.sample) for the alignment first (a tie-break loss that rounding cannot
+    separate from the truth, brute_force.rounding_connected, is a `tie`); for power first, the
+    brute-force least alignment error of tests/comparisons/brute_force.py (power held,
+    alignment within tolerance, else `worse`)."""
+    from comparisons import metrics, verdict
+    from comparisons.solvers import Solution
+    from comparisons.solvers.sampling import SamplingSolver
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "comparisons"))
+    import brute_force
+
+    out = []
+    if scenario.order[0] == "align":
+        truth = SamplingSolver().solve([scenario])[0]
+        for R in answers:
+            v = verdict.judge(scenario, Solution("ok", RN=R), truth)
+            tie = v.level == len(scenario.requirements) and brute_force.rounding_connected(
+                scenario, R, truth.RN)
+            out.append("tie" if tie else v.outcome)
+        return out
+    rho, tol = brute_force.relaxed_alignment(scenario), scenario.tolerances
+    for R in answers:
+        m = metrics.evaluate(scenario, R)
+        ok = (m["violations"][0] <= tol.violation
+              and abs(m["alignment_rad"] - rho) <= tol.alignment_rad)
+        out.append("agree" if ok else "worse")
+    return out
+
+
 def test_kernel_equals_numpy_path_on_the_edge_case_library():
     # the library's closed-form orders, and each align-then-power case again with power first
     # (Section 4's order on the same degenerate geometry)
@@ -187,24 +222,25 @@ def test_kernel_equals_numpy_path_on_the_edge_case_library():
             continue
         reqs = _requirements([s])
         if s.order[0] == "align" or s.order[:2] == ("power", "align"):
-            problems.append((s.name, s, reqs))
+            problems.append((s, reqs))
         if s.order[:2] == ("align", "power"):
-            problems.append((s.name + " (power first)", s, _power_first(reqs)))
-    assert len(problems) > 100 and sum("power first" in p[0] for p in problems) > 30
+            first = replace(s, name=s.name + " (power first)", requirements=(
+                s.requirements[1], s.requirements[0], *s.requirements[2:]))
+            problems.append((first, _power_first(reqs)))
+    assert len(problems) > 100 and sum("power first" in p[0].name for p in problems) > 30
     differ = []
-    for name, s, reqs in problems:
+    for s, reqs in problems:
         BN = np.array([s.BN])
         fast = an.reference(BN, reqs, _array([s]))
         slow = _reference(BN, reqs, _array([s]), compiled=False)
         h1 = np.asarray(reqs[[r.kind for r in reqs].index("align")].u_B, float)
         if _assert_same(fast, slow, BN, h1 / np.linalg.norm(h1, axis=-1, keepdims=True),
                         _levels(reqs), strict=False):
-            differ.append(name)
-    # only at tangencies (Delta = 0, critical K) and near-parallel geometry, where the optimum
-    # itself moves by rounding, and at B = 0, where the two roots are symmetric about psi = 0,
-    # the nearest aligned attitude: an exact tie that rounding breaks
-    assert all(any(f in name for f in ("Delta0", "Kcrit", "parallel", "B0"))
-               for name in differ), differ
+            differ.append((s, fast.RN[0], slow.RN[0]))
+    # where the two paths break a tie or a tangency differently (the optimum moves by
+    # rounding), each answer is judged on its own against an independent truth
+    assert differ == [] or all(v != "worse" for s, *answers in differ
+                               for v in _truth_verdicts(s, answers))
 
 
 def test_constant_requirement_keeps_the_nearest_attitude():

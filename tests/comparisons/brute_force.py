@@ -21,7 +21,7 @@ import math
 import sys
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from comparisons import degenerate, metrics, verdict
 from comparisons.scenario import Scenario
@@ -156,17 +156,26 @@ def relaxed_alignment(s: Scenario, n_chi: int = 181, n_rho: int = 2001) -> float
     return best
 
 
-def _spent(m_c: dict, m_t: dict) -> float:
-    """How much worse the truth is than the candidate at its worst level (cosine)."""
-    return max(t - c for c, t in zip(m_c["violations"], m_t["violations"], strict=True))
+ROUNDING_STEPS = 33
+
+
+def rounding_connected(s: Scenario, R_c: np.ndarray, R_t: np.ndarray) -> bool:
+    """Whether every attitude on the shortest path from R_c to R_t keeps every level within
+    comparisons.verdict.ROUNDING of its value at R_c: then rounding cannot tell the two apart
+    at any level, and which of them is "nearer" is a choice of tolerance, not a fault (e.g. a
+    band of half-width ~1e-16 / r about a root of a level whose amplitude r is 1e-12)."""
+    path = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([R_c, R_t])))(
+        np.linspace(0.0, 1.0, ROUNDING_STEPS)).as_matrix()
+    base = metrics.evaluate(s, R_c)["violations"]
+    return all(abs(x - y) <= verdict.ROUNDING for R in path
+               for x, y in zip(metrics.evaluate(s, R)["violations"], base, strict=True))
 
 
 def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, dict]:
     """(name, what, size) of every disagreement of the analytic solver with the truths, and
     the largest difference per family (cosine, rad for the alignment). The harness's Tolerances
     (comparisons.scenario): align first, no `worse` verdict against `aligned_truth`
-    (comparisons.verdict.judge; a tie-break loss counts only where the truth spent at most
-    4e-16 at every level, `_spent`: below that a sampled truth buys slew with rounding);
+    (comparisons.verdict.judge; a tie-break loss counts unless `rounding_connected`);
     power first, the power requirement held to `violation` (0 is always reachable) and the
     alignment error within `alignment_rad` of `relaxed_alignment`."""
     out, worst = [], {}
@@ -187,7 +196,8 @@ def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, 
         v = verdict.judge(s, sol, Solution("ok", RN=truth, certified=True))
         worst[fam] = max(worst.get(fam, 0.0), *(abs(x - y) for x, y in zip(
             m["violations"], m_t["violations"], strict=True)))
-        if v.outcome == "worse" and (v.level < len(s.requirements) or _spent(m, m_t) <= 4e-16):
+        if v.outcome == "worse" and (v.level < len(s.requirements)
+                                     or not rounding_connected(s, sol.RN, truth)):
             out.append((s.name, v.level_name, v.amount))
     return out, worst
 
