@@ -294,3 +294,26 @@ def test_the_kernel_tolerances_are_those_of_the_numpy_path():
     assert (kernels.PSI_TOL, kernels.VIOLATION_TIE, kernels.NEAR_TIE, kernels.PARALLEL_TOL,
             kernels.RELAXED_TIE) == (arcs.PSI_TOL, choice.VIOLATION_TIE, choice.NEAR_TIE,
                                      array.PARALLEL_TOL, reference.RELAXED_TIE)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_power_first_tilt_against_a_brute_force_truth(rng, compiled):
+    # the relaxed alignment error of random power-first scenarios whose band misses the circle
+    # against brute_force.relaxed_alignment (a search over the body directions of hR1), and
+    # power held exactly: the tilt judged by an independent truth, not path against path
+    comparisons = pytest.importorskip("comparisons.scenario")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "comparisons"))
+    import brute_force
+
+    BN, reqs, _ = _random_problem(rng, 400)
+    power, align = reqs[1], reqs[0]
+    ref = _reference(BN, [power, align], None, compiled=compiled)
+    relaxed = np.flatnonzero(ref.case[:, 1] == Case.ALIGN_RELAXED)[:6]
+    assert relaxed.size == 6
+    for i in relaxed:
+        s = comparisons.Scenario("relaxed", tuple(an.frames.dcm_to_mrp(BN[i])), (
+            comparisons.Requirement("power", power.u_B[i], power.v_N[i], K=float(power.K[i])),
+            comparisons.Requirement("align", align.u_B[i], align.v_N[i])))
+        assert ref.violation[i, 0] <= 1e-12
+        assert ref.alignment_error[i] == pytest.approx(brute_force.relaxed_alignment(s),
+                                                       abs=1e-9)

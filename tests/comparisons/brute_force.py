@@ -203,10 +203,12 @@ def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, 
 
 
 def main() -> None:
-    """Print the disagreements and the per-family figures on the whole library (or a size)."""
-    size = int(sys.argv[1]) if len(sys.argv) > 1 else None
+    """Print the disagreements and the per-family figures: `brute_force.py [SIZE|all]` (the
+    default selection of degenerate.DEFAULT_SIZE scenarios, or all of them)."""
+    arg = sys.argv[1] if len(sys.argv) > 1 else str(degenerate.DEFAULT_SIZE)
+    size = None if arg == "all" else int(arg)
     scenarios = degenerate.family(size=size)
-    bad, worst = disagreements(scenarios)
+    bad, worst = disagreements(scenarios, n_psi=4001)
     print(f"{len(scenarios)} scenarios, {len(bad)} disagreements")
     for row in bad:
         print("  ", *row)

@@ -2,7 +2,8 @@
 solver agrees with independent brute-force truths on it (tests/comparisons/brute_force.py).
 
 Acceptance: `brute_force.disagreements` is empty (its docstring states the tolerances). The
-whole library (3410 scenarios, slow): `.venv/bin/python tests/comparisons/brute_force.py`.
+default selection (600 scenarios) or the whole library (3410, slow):
+`.venv/bin/python tests/comparisons/brute_force.py [all]`.
 """
 
 from __future__ import annotations
