@@ -289,11 +289,12 @@ def test_solution_space_kernel_equals_refine_from_the_circle(rng):
 
 def test_the_kernel_tolerances_are_those_of_the_numpy_path():
     """kernels.py cannot import the modules that import it; its copies must not drift."""
-    from analytic import arcs, array, choice, kernels, reference
+    from analytic import arcs, array, choice, kernels
+    from analytic.reference import RELAXED_TIE
 
     assert (kernels.PSI_TOL, kernels.VIOLATION_TIE, kernels.NEAR_TIE, kernels.PARALLEL_TOL,
             kernels.RELAXED_TIE) == (arcs.PSI_TOL, choice.VIOLATION_TIE, choice.NEAR_TIE,
-                                     array.PARALLEL_TOL, reference.RELAXED_TIE)
+                                     array.PARALLEL_TOL, RELAXED_TIE)
 
 
 @pytest.mark.parametrize("compiled", [True, False])
