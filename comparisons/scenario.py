@@ -17,6 +17,10 @@ normalised. Limits: files are regular files of at most MAX_FILE_BYTES (no FIFOs 
 at most MAX_REQUIREMENTS requirements, names of at most MAX_NAME printable characters on one
 line (no `|`, which would split a Markdown table), no key given twice (TOML refuses it, and so
 does the JSON reader here).
+
+Over 500 lines: the model and its file format are one contract. Each field's validation, its
+file keys and its canonical form stand side by side, so that a key cannot be read without the
+check that the constructor makes; the safe reading of files is `comparisons.userfiles`.
 """
 
 from __future__ import annotations
@@ -24,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
 import tomllib
 from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
@@ -37,12 +40,10 @@ import tomli_w
 
 from comparisons import frames
 from comparisons.errors import InputError, excerpt
+from comparisons.userfiles import MAX_FILE_BYTES, read_text
 
 RequirementKind = Literal["align", "power", "keep_in", "keep_out"]
 KINDS: tuple[str, ...] = ("align", "power", "keep_in", "keep_out")
-
-MAX_FILE_BYTES = 1_000_000
-"""Largest scenario file accepted, bytes."""
 
 MAX_REQUIREMENTS = 64
 """Most requirements a scenario may have (the paper's problems have a handful; each costs
@@ -558,41 +559,6 @@ def source_path(path: str | Path) -> str:
     path = Path(path)
     _format(path)
     return os.path.abspath(path)
-
-
-_OPEN_FLAGS = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
-"""Non-blocking, so that opening a FIFO with no writer returns at once (then refused)."""
-_NOT_REGULAR = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"),
-                (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-                (stat.S_ISSOCK, "a socket"))
-
-
-def read_text(path: Path) -> str:
-    """The UTF-8 text of a regular file of at most MAX_FILE_BYTES. Anything else (a FIFO, a
-    device such as /dev/zero behind a link, a folder, a link loop) is refused without
-    blocking: the file is opened non-blocking, checked with fstat, and read to at most one
-    byte past the limit."""
-    try:
-        fd = os.open(path, _OPEN_FLAGS)
-    except OSError as err:
-        raise InputError("path", f"cannot read {path}: {err.strerror}") from None
-    try:
-        mode = os.fstat(fd).st_mode
-        if not stat.S_ISREG(mode):
-            kind = next((name for test, name in _NOT_REGULAR if test(mode)), "not a file")
-            raise InputError("path", f"{path} is {kind}, not a regular file")
-        with os.fdopen(fd, "rb", closefd=False) as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as err:
-        raise InputError("path", f"cannot read {path}: {err.strerror}") from None
-    finally:
-        os.close(fd)
-    if len(data) > MAX_FILE_BYTES:
-        raise InputError("path", f"{path} is larger than the limit of {MAX_FILE_BYTES} bytes")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError("path", f"{path} is not UTF-8 text") from None
 
 
 def load(path: str | Path) -> Scenario:

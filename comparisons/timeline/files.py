@@ -18,7 +18,6 @@ import numpy as np
 
 from comparisons.errors import InputError
 from comparisons.scenario import (
-    MAX_FILE_BYTES,
     ArrayGeometry,
     Requirement,
     Scenario,
@@ -38,6 +37,10 @@ from comparisons.timeline.model import (
     sampled_timeline,
     sun_signs,
 )
+from comparisons.userfiles import MAX_FILE_BYTES, read_text
+
+TIMELINE_FILE_BYTES = 20 * MAX_FILE_BYTES
+"""Largest timeline file (TOML or CSV of sampled directions) accepted, bytes."""
 
 
 def _psyche_base() -> Scenario:
@@ -224,7 +227,8 @@ def from_dict(data: Any, folder: Path | None = None) -> Timeline:
         if inline:
             raise InputError(f"timeline.{inline[0]}", "give samples in the csv file or inline, "
                              "not both")
-        source = read_csv(_read_text(Path(folder or ".") / str(tl["csv"]), "timeline.csv"))
+        csv_path = Path(folder or ".") / str(tl["csv"])
+        source = read_csv(read_text(csv_path, "timeline.csv", TIMELINE_FILE_BYTES))
     else:
         if "t" not in tl:
             raise InputError("timeline.t", "missing (sample times, s) or give csv = FILE")
@@ -284,19 +288,6 @@ def _generated(tl: dict[str, Any], data: dict[str, Any], threshold: float) -> Ti
         raise InputError("timeline.parameters", str(err)) from None
 
 
-def _read_text(path: Path, field_name: str) -> str:
-    try:
-        size = path.stat().st_size
-        if size > 20 * MAX_FILE_BYTES:
-            raise InputError(field_name, f"{path} is {size} bytes, the limit is "
-                             f"{20 * MAX_FILE_BYTES}")
-        return path.read_bytes().decode("utf-8")
-    except OSError as err:
-        raise InputError(field_name, f"cannot read {path}: {err.strerror}") from None
-    except UnicodeDecodeError:
-        raise InputError(field_name, f"{path} is not UTF-8 text") from None
-
-
 def loads_toml(text: str, folder: Path | None = None) -> Timeline:
     """A Timeline from TOML text (a csv = FILE is relative to `folder`)."""
     try:
@@ -323,10 +314,10 @@ def load(path: str | Path) -> Timeline:
         path = Path(str(resources.files("comparisons").joinpath(f"{_BUILTIN}/{path}.toml")))
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        s = read_csv(_read_text(path, "path"))
+        s = read_csv(read_text(path, "path", TIMELINE_FILE_BYTES))
         return sampled_timeline(path.stem, _psyche_base(), s["t"], hR1_N=s.get("hR1_N"),
                                 h1_B=s.get("h1_B"), s_N=s.get("s_N"))
     if suffix != ".toml":
         raise InputError("path", f"timeline files end in .toml or .csv (or name a built-in: "
                          f"{', '.join(builtin_names())}), got {path.name!r}")
-    return loads_toml(_read_text(path, "path"), path.parent)
+    return loads_toml(read_text(path, "path", TIMELINE_FILE_BYTES), path.parent)
