@@ -568,7 +568,7 @@ def _alignment_error(R: tuple, h1: tuple, hR1: tuple) -> float:
 def _relaxed_key(R: tuple, BN: tuple, h1: tuple, hR1: tuple, a: tuple, s_N: tuple,
                  K: float) -> tuple:
     """(power violation, alignment error, -trace(R BN^T)) of a relaxed candidate."""
-    return (violation(_dot(a, _mv(R, s_N)), -K, K), _alignment_error(R, h1, hR1),
+    return (violation_of(_dot(a, _mv(R, s_N)), -K, K), _alignment_error(R, h1, hR1),
             -_trace_rt(R, BN))
 
 
