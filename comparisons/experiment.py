@@ -227,3 +227,70 @@ def write_outputs(result: dict[str, Any], directory: Path) -> dict[str, Path]:
         + f"\n\n![orders]({paths['png'].name})\n"
     )
     return paths
+
+
+def weight_experiment(n: int, seed: int = 0, truth: str = "oracle",
+                      ratios: Sequence[float] | None = None) -> dict[str, Any]:
+    """The Wahba baseline (weighted least squares, `wahba-baseline`) against the prioritised
+    truth on `n` random two-vector scenarios (align p_B on P_N, then s_B as near S_N as the
+    alignment allows), one row per weight ratio of the primary over the secondary
+    (solvers.wahba.weight_ratio_study; default ratios solvers.wahba.STUDY_RATIOS)."""
+    from comparisons import peers
+    from comparisons.solvers import registry, wahba
+
+    scenarios = peers.random_two_vector(n, seed=seed)
+    truths = registry.get(truth).solve(scenarios)
+    rows = wahba.weight_ratio_study(scenarios, truths, ratios or wahba.STUDY_RATIOS)
+    return {"truth": truth, "scenarios": n, "seed": seed, "rows": rows}
+
+
+def plot_weights(result: dict[str, Any], path: Path) -> Path:
+    """The weighted answer's primary error and distance to the truth against the weight ratio
+    (log-log; the infinite weight, scipy's exact primary, drawn at the right edge)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in result["rows"] if math.isfinite(r["weight_ratio"])]
+    w = [r["weight_ratio"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for key, label in (("primary_error_max_rad", "largest primary (alignment) error"),
+                       ("primary_error_median_rad", "median primary error"),
+                       ("distance_max_rad", "largest distance to the prioritised attitude")):
+        ax.loglog(w, [max(r[key], 1e-17) for r in rows], marker="o", label=label)
+    ax.set_xlabel("weight ratio, primary over secondary")
+    ax.set_ylabel("rad (round-off drawn at 1e-17)")
+    ax.set_title(f"Wahba baseline against the {result['truth']} truth, "
+                 f"{result['scenarios']} two-vector scenarios", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def write_weight_outputs(result: dict[str, Any], directory: Path) -> dict[str, Path]:
+    """weights.json (strict JSON: the infinite ratio written "inf", other non-finite figures
+    null), weights.md (one row per weight ratio) and weights.png."""
+    from comparisons.report import markdown_table
+
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = {"json": directory / "weights.json", "md": directory / "weights.md",
+             "png": directory / "weights.png"}
+    rows = [{**r, "weight_ratio": r["weight_ratio"] if math.isfinite(r["weight_ratio"])
+             else "inf"} for r in result["rows"]]
+    strict = campaign.sanitise({**result, "rows": rows})
+    paths["json"].write_text(json.dumps(strict, indent=1, allow_nan=False) + "\n")
+    plot_weights(result, paths["png"])
+    header = ["weight ratio", "verdicts", "primary error max (rad)", "secondary gain max",
+              "distance max (rad)"]
+    table = [[f"{r['weight_ratio']:g}",
+              ", ".join(f"{k} {v}" for k, v in sorted(r["counts"].items())),
+              f"{r['primary_error_max_rad']:.3g}", f"{r['secondary_gain_max']:.3g}",
+              f"{r['distance_max_rad']:.3g}"] for r in result["rows"]]
+    paths["md"].write_text(
+        f"# Weighted least squares against priorities ({result['truth']} truth)\n\n"
+        + markdown_table(header, table) + f"\n\n![weights]({paths['png'].name})\n")
+    return paths

@@ -35,6 +35,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="a priority order as comma-separated requirement labels of the scenarios, e.g. "
         "power,align,keep_out; repeatable (default: every permutation)",
     )
+    p.add_argument(
+        "--wahba", action="store_true",
+        help="instead of priority orders: the Wahba weighted-least-squares baseline against "
+        "the prioritised truth (--solver, default oracle) on --random N two-vector "
+        "scenarios, one row per weight ratio (how far weights are from priorities)",
+    )
     add_execution(p, resumable=False)
     return p
 
@@ -43,6 +49,12 @@ def run(args: argparse.Namespace) -> int:
     """The same scenarios under every priority order."""
     from comparisons import experiment, generators, scenario
 
+    if args.wahba:
+        result = experiment.weight_experiment(args.random, seed=args.seed, truth=args.solver)
+        paths = experiment.write_weight_outputs(result, out_folder(args, args.name))
+        print(paths["md"].read_text().split("\n\n")[1])
+        print(f"written: {', '.join(str(p) for p in paths.values())}")
+        return EXIT_OK
     if args.scenario:
         scenarios = [scenario.Scenario.load(p) for p in args.scenario]
     else:
