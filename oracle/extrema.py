@@ -66,6 +66,19 @@ def extrema(problem: Problem, index: int, *, starts: int = 4, tol: float = 1e-8)
 
     problem: top requirement an alignment (else InputError); index: 1 .. n-1; starts: extra
     super-Fibonacci starts beyond three aligned ones; tol: certification gap (cosine units).
+
+    Examples
+    --------
+    With +Z_B on +X_N, the cosine of +Y_B on +Y_N spans [-1, 1] over the aligned attitudes
+    (the paper's critical K of Eq. 31 are the absolute values of such extrema):
+
+    >>> import numpy as np
+    >>> from oracle import Problem, Requirement, extrema
+    >>> e = extrema(Problem([Requirement.align([0, 0, 1], [1, 0, 0]),
+    ...                      Requirement.keep_in([0, 1, 0], [0, 1, 0], theta=0.5)],
+    ...                     np.eye(3)), 1)
+    >>> round(e.minimum, 9) + 0.0, round(e.maximum, 9) + 0.0, e.certified
+    (-1.0, 1.0, True)
     """
     if not isinstance(problem, Problem):
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")

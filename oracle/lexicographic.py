@@ -411,6 +411,24 @@ def solve(
     another solver's values, to ask what the later levels can reach given them; start_RN: a
     DCM [RN] tried first as a warm start. A failed IPOPT or conic solve is a status in the
     result, never an exception; bad input raises oracle.InputError.
+
+    Examples
+    --------
+    The thrust axis +Z_B on +X_N first, then the drive axis +Y_B perpendicular to a Sun along
+    +Y_N, which the aligned attitudes allow (zero incidence); both levels certified by their
+    convex bounds, and the tie-break (the attitude nearest [BN]) too:
+
+    >>> import numpy as np
+    >>> from oracle import Problem, Requirement, solve
+    >>> problem = Problem([Requirement.align([0, 0, 1], [1, 0, 0]),
+    ...                    Requirement.power([0, 1, 0], [0, 1, 0], K=0.0)], np.eye(3))
+    >>> solution = solve(problem)
+    >>> solution.certified, solution.certified_levels, solution.tie_break_certified
+    (True, ['0:align', '1:power'], True)
+    >>> np.round(solution.RN @ [1.0, 0.0, 0.0], 9) + 0.0
+    array([0., 0., 1.])
+    >>> bool(abs(solution.RN[1] @ [0.0, 1.0, 0.0]) < 1e-9)
+    True
     """
     if not isinstance(problem, Problem):
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")

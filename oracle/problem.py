@@ -101,7 +101,19 @@ class Requirement:
 
     @staticmethod
     def power(u_B: object, v_N: object, K: object) -> Requirement:
-        """Sun incidence |a_B . [RN] s_N| <= K = sin(gamma_max), K in [0, 1] (Eqs. 3, 24)."""
+        """Sun incidence |a_B . [RN] s_N| <= K = sin(gamma_max), K in [0, 1] (Eqs. 3, 24).
+
+        Examples
+        --------
+        >>> r = Requirement.power([0, 1, 0], [1, 0, 0], K=0.1)
+        >>> r.kind, r.lo, r.hi
+        ('power', -0.1, 0.1)
+        >>> try:
+        ...     Requirement.power([0, 1, 0], [1, 0, 0], K=2)
+        ... except InputError as err:
+        ...     err.field
+        'K'
+        """
         k = scalar_in(K, "K", 0.0, 1.0)
         return Requirement("power", u_B, v_N, -k, k, k)
 

@@ -200,6 +200,21 @@ def sample(problem: Problem, *, grid: int = GRID) -> Sampling:
 
     problem: its top requirement must be an alignment (else InputError); grid: number of
     samples of psi' over [-pi, pi) before refinement. Angles in rad, cosines dimensionless.
+
+    Examples
+    --------
+    After +Z_B on +X_N, a drive axis +Y_B at zero incidence to a Sun along +Y_N leaves two
+    attitudes a half turn apart (two arcs of zero length on the circle of R0), located to the
+    stated resolution:
+
+    >>> import numpy as np
+    >>> from oracle import Problem, Requirement, sample
+    >>> z = sample(Problem([Requirement.align([0, 0, 1], [1, 0, 0]),
+    ...                     Requirement.power([0, 1, 0], [0, 1, 0], K=0.0)], np.eye(3)))
+    >>> [(round(lo, 9), round(hi, 9)) for lo, hi in z.arcs[1]]
+    [(-1.570796327, -1.570796327), (1.570796327, 1.570796327)]
+    >>> z.resolution <= 1e-12
+    True
     """
     if not isinstance(problem, Problem):
         raise InputError("problem", f"expected an oracle.Problem, got {type(problem).__name__}")
