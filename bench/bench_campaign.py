@@ -1,21 +1,18 @@
-"""Campaign throughput: the oracle campaign on 1 and 2 local workers and on a local Dask
-cluster of 2 workers (each three times, in rotated order, the fastest of each; also a Dask
-cluster started once, for reading only), the runner's own overhead per scenario, and `xcheck
-run` end to end.
+"""Campaign costs: the oracle campaign on 1 and 2 workers of a Dask cluster started once (as
+`xcheck cluster` keeps one), a local cluster's start, the runner's own overhead per scenario,
+the scheduler's task rate, and `xcheck run` end to end on an empty and on a warm kernel cache.
 
-    .venv/bin/python bench/bench_campaign.py [N]     (default N = 2000 scenarios)
+    .venv/bin/python bench/bench_campaign.py [N]            (default N = 2000 scenarios)
+    .venv/bin/python bench/bench_campaign.py --scale W...   (scheduler rate on W workers)
 
-Every campaign goes through `comparisons.campaign.execute` (the runner: chunks, process pool
-or Dask, JSON Lines result file) with the analytic solver as candidate and the oracle as
-truth. The chunk function is `evaluate_chunk` wrapped to record the seconds the worker spent
-on the chunk, so the wall time splits into work and runner. Before the clock starts, one chunk
-runs in this process so that numba's on-disk cache is current (otherwise the first campaign's
-workers compile the kernels, which only the first campaign pays).
+Every campaign goes through `comparisons.campaign.execute` (the runner: chunks, Dask, the
+JSON Lines result file) with the analytic solver as candidate and the oracle as truth. The
+chunk function is `evaluate_chunk` wrapped to record the seconds the worker spent on the
+chunk, so the wall time splits into work and runner.
 """
 
 from __future__ import annotations
 
-import functools
 import os
 import pickle
 import resource
@@ -23,7 +20,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -58,13 +54,11 @@ def process_cpu() -> float:
 
 def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str, Any]:
     """One campaign of n scenarios in a fresh directory: wall seconds, summed chunk work
-    seconds (wall and CPU, in the workers), CPU seconds of everything (this process, its
-    scheduler, the workers with their start-up), summed oracle seconds (per scenario, as
-    the oracle adapter measured them) and the seconds until the first chunk started (the
-    pool's or the cluster's start)."""
+    seconds (wall and CPU, in the workers), CPU seconds of this process and its finished
+    children, summed oracle seconds (per scenario, as the oracle adapter measured them) and
+    the seconds until the first chunk started."""
     sp = spec(n)
     scenarios = campaign.build_scenarios(sp)
-    campaign.evaluate_chunk(campaign.make_tasks(sp, scenarios)[0])  # numba cache current
     with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
         start, cpu_start = time.perf_counter(), process_cpu()
         rows, complete = campaign.execute(sp, scenarios, Path(tmp), timed_chunk,
@@ -79,42 +73,65 @@ def run(n: int, workers: int | None = None, dask: str | None = None) -> dict[str
             "first_chunk_s": min(r["chunk_started"] for r in rows) - start, "rows": rows}
 
 
-def run_started(n: int) -> dict[str, Any]:
-    """`run` on a Dask cluster of 2 local workers started before the clock, which has already
-    served a campaign of 16 scenarios: a cluster that `xcheck cluster` keeps up for many
-    campaigns, after its first."""
-    with campaign.local_cluster(2) as cluster:
-        run(16, dask=cluster.scheduler_address)
-        return run(n, dask=cluster.scheduler_address)
+def workers_now(client: Any) -> int:
+    """Workers the scheduler knows of."""
+    return len(client.scheduler_info(n_workers=-1)["workers"])
 
 
-CONFIGS: dict[str, Callable[[int], dict[str, Any]]] = {
-    "one": functools.partial(run, workers=1),
-    "two": functools.partial(run, workers=2),
-    "dask": functools.partial(run, dask="local:2"),
-    "started": run_started,
-}
-"""The campaigns of target 5 (1 and 2 pool workers, a Dask cluster of 2 local workers started
-by the campaign) and, for reading only, the Dask cluster started once."""
+def started_rounds(n: int, rounds: int) -> dict[str, Any]:
+    """Target 4 on Dask clusters started before the clock, as `xcheck cluster` keeps one: per
+    round, a cluster of 2 local workers is started (its start timed), serves a first campaign
+    of 32 scenarios (imports and solver builds in both workers), runs the n-scenario campaign
+    on its 2 workers, is scaled down to 1 of the same warm workers and runs it again. Returns
+    the fastest run of each ("two", "one", with the walls of all rounds in "walls_s") and the
+    start seconds of every cluster ("start_s"). The cluster is only scaled down (a worker
+    added later would start cold), so the 2-worker run goes first in every round."""
+    import distributed
 
-
-def round_order(rounds: int) -> list[str]:
-    """The campaigns of `rounds` rounds in the order they run: CONFIGS rotated by one each
-    round (one, two, dask, started; two, dask, started, one; ...), so that every configuration
-    takes every place in turn and none runs twice in a row; a slow spell of the shared
-    machine (a minute or two) then does not fall on all the rounds of one."""
-    names = list(CONFIGS)
-    return [names[(i + j) % len(names)] for i in range(rounds) for j in range(len(names))]
-
-
-def best_rounds(n: int, rounds: int = 3) -> dict[str, dict[str, Any]]:
-    """Each of CONFIGS `rounds` times in `round_order`; per configuration its fastest run,
-    with the walls of all its runs in "walls_s"."""
-    runs: dict[str, list[dict[str, Any]]] = {k: [] for k in CONFIGS}
-    for name in round_order(rounds):
-        runs[name].append(CONFIGS[name](n))
-    return {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
+    runs: dict[str, list[dict[str, Any]]] = {"two": [], "one": []}
+    starts = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        with campaign.local_cluster(2) as cluster, distributed.Client(cluster) as client:
+            starts.append(time.perf_counter() - start)
+            address = cluster.scheduler_address
+            run(32, dask=address)
+            runs["two"].append(run(n, dask=address))
+            cluster.scale(1)
+            while workers_now(client) != 1:
+                time.sleep(0.05)
+            runs["one"].append(run(n, dask=address))
+    best = {name: {**min(rs, key=lambda r: r["wall_s"]), "walls_s": [r["wall_s"] for r in rs]}
             for name, rs in runs.items()}
+    return {**best, "start_s": starts}
+
+
+def noop_chunk(task: object) -> list[dict[str, Any]]:
+    """A chunk function that does no work: what is left is the runner's and the scheduler's."""
+    return []
+
+
+def scheduler_throughput(workers: int, tasks: int) -> dict[str, float]:
+    """Dask tasks per second that a local cluster of `workers` processes completes when the
+    tasks do nothing (client.map of `noop_chunk`, results taken as they finish, as the runner
+    does), timed after the cluster is up; and the cluster's start seconds."""
+    import distributed
+
+    start = time.perf_counter()
+    with campaign.local_cluster(workers) as cluster, distributed.Client(cluster) as client:
+        up = time.perf_counter() - start
+        client.gather(client.map(noop_chunk, range(4 * workers), pure=False))
+        start = time.perf_counter()
+        futures = client.map(noop_chunk, range(tasks), pure=False)
+        for _ in distributed.as_completed(futures, with_results=True):
+            pass
+        seconds = time.perf_counter() - start
+    return {"workers": workers, "tasks": tasks, "tasks_per_s": tasks / seconds, "start_s": up}
+
+
+def result_bytes(rows: list[dict[str, Any]]) -> float:
+    """Mean bytes of one result row as a worker sends it (pickled) to the runner."""
+    return len(pickle.dumps(rows)) / len(rows)
 
 
 def runner_overhead(rows: list[dict[str, Any]], n: int) -> dict[str, float]:
@@ -148,18 +165,33 @@ def runner_overhead(rows: list[dict[str, Any]], n: int) -> dict[str, float]:
             "files_s": best_of(files, 3) / n}
 
 
-def xcheck_run_seconds() -> tuple[float, int]:
-    """Wall seconds and exit code of the real `xcheck run` (default campaign and report) into
-    a fresh folder."""
+def xcheck_run(env: dict[str, str]) -> dict[str, Any]:
+    """The real `xcheck run` (default campaign, figures and report) into a fresh folder, in a
+    subprocess with `env`: wall seconds, exit code and its stderr."""
     xcheck = Path(sys.executable).parent / "xcheck"
     with tempfile.TemporaryDirectory(prefix="bench-xcheck-") as tmp:
         start = time.perf_counter()
-        done = subprocess.run([str(xcheck), "run", "--out", tmp, "--quiet"], cwd=ROOT,
+        done = subprocess.run([str(xcheck), "run", "--out", tmp], cwd=ROOT, env=env,
                               capture_output=True, text=True, check=False)
         seconds = time.perf_counter() - start
     if done.returncode not in (0, 1):
         raise RuntimeError(f"xcheck run failed ({done.returncode}): {done.stderr[-2000:]}")
-    return seconds, done.returncode
+    return {"seconds": seconds, "exit": done.returncode, "stderr": done.stderr}
+
+
+def cold_start() -> dict[str, Any]:
+    """Target 3: `xcheck run` twice on one empty kernel cache (NUMBA_CACHE_DIR a fresh
+    directory): the first run compiles the kernels, the second loads them. Wall seconds of
+    both, the cache files the first wrote (one index per compiled function) and whether the
+    first printed the compile notice before its progress bar."""
+    with tempfile.TemporaryDirectory(prefix="bench-numba-cache-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        cold = xcheck_run(env)
+        files = sorted(p.name for p in Path(cache).rglob("*.nbi"))
+        warm = xcheck_run(env)
+    return {"cold_s": cold["seconds"], "warm_s": warm["seconds"], "cold_exit": cold["exit"],
+            "warm_exit": warm["exit"], "index_files": files,
+            "notice": "compiling kernels" in cold["stderr"]}
 
 
 def share(r: dict[str, Any]) -> str:
@@ -173,26 +205,28 @@ def share(r: dict[str, Any]) -> str:
 
 
 def main(argv: list[str]) -> int:
+    if "--scale" in argv:
+        for w in (int(x) for x in argv[argv.index("--scale") + 1:]):
+            r = scheduler_throughput(w, 2000)
+            print(f"{w} workers: {r['tasks_per_s']:.0f} no-op tasks/s, started in "
+                  f"{r['start_s']:.1f} s")
+        return 0
     n = int(argv[1]) if len(argv) > 1 else 2000
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    best = best_rounds(n)
-    one, two, dask = best["one"], best["two"], best["dask"]
+    best = started_rounds(n, 3)
+    one, two = best["one"], best["two"]
     oracle_per = one["oracle_s"] / n
-    print(f"{n} scenarios, oracle {oracle_per * 1e3:.1f} ms/scenario")
-    print(f"best of {len(one['walls_s'])} rotated rounds each")
-    print(f"  1 worker      {one['wall_s']:6.1f} s         ({share(one)})")
-    print(f"  2 workers     {two['wall_s']:6.1f} s {one['wall_s'] / two['wall_s']:.2f}x  "
+    print(f"{n} scenarios, oracle {oracle_per * 1e3:.1f} ms/scenario, started clusters "
+          f"up in " + ", ".join(f"{s:.1f}" for s in best["start_s"]) + " s")
+    print(f"  1 worker   {one['wall_s']:6.1f} s        ({share(one)})")
+    print(f"  2 workers  {two['wall_s']:6.1f} s {one['wall_s'] / two['wall_s']:.2f}x  "
           f"({share(two)})")
-    print(f"  Dask local:2  {dask['wall_s']:6.1f} s {one['wall_s'] / dask['wall_s']:.2f}x  "
-          f"({share(dask)})")
-    started = best["started"]
-    print(f"  Dask started  {started['wall_s']:6.1f} s "
-          f"{one['wall_s'] / started['wall_s']:.2f}x  ({share(started)})")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     over = runner_overhead(one["rows"], n)
     print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})
-    seconds, code = xcheck_run_seconds()
-    print(f"xcheck run: {seconds:.1f} s (exit {code})")
+    cold = cold_start()
+    print(f"xcheck run: {cold['cold_s']:.1f} s on an empty kernel cache, {cold['warm_s']:.1f} s "
+          f"warm ({cold['cold_s'] / cold['warm_s']:.2f}x)")
     return 0
 
 

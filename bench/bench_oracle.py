@@ -1,13 +1,13 @@
 """Cost of one certified oracle verdict in units of one bare IPOPT solve, and the acceptance run.
 
     .venv/bin/python bench/bench_oracle.py [N]            # speed, N seeded problems (200)
-    .venv/bin/python bench/bench_oracle.py --acceptance   # issue 3: 1000 apk, 200 pak, 200 apkk
+    .venv/bin/python bench/bench_oracle.py --acceptance   # 1000 apk, 200 pak, 200 apkk
 
 Speed: for N seeded align-power-keep_out problems, times `oracle.solve` (every level with its
 convex bound, multistart where uncertified, the tie-break) and, as the baseline measured in
 the same run, one bare IPOPT solve of the same NLP: the keep-out level with the alignment and
-the power requirement held, from the current attitude. Prints both and their ratio (issue 3
-target: at most 6), overall and per problem (median, 90th percentile); each time is the best
+the power requirement held, from the current attitude. Prints both and their ratio (target:
+at most 2), overall and per problem (median, 90th percentile); each time is the best
 of three runs, to damp the noise of a shared machine.
 """
 
@@ -56,7 +56,7 @@ def speed(n: int) -> None:
           f"{1e3 * np.median(bare):.3f} ms (median)")
     print(f"  certified verdict      {1e3 * verdict.mean():8.3f} ms (mean), "
           f"{1e3 * np.median(verdict):.3f} ms (median)")
-    print(f"  ratio of means         {verdict.mean() / bare.mean():8.2f}  (target <= 6)")
+    print(f"  ratio of means         {verdict.mean() / bare.mean():8.2f}  (target <= 2)")
     print(f"  per-problem ratio      median {np.median(ratio):.2f}, "
           f"90th percentile {np.percentile(ratio, 90):.2f}")
     print(f"  fully certified        {full.sum()}/{n} (every level and the tie-break)")

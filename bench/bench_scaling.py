@@ -14,12 +14,14 @@ the same scenarios.
 from __future__ import annotations
 
 import cProfile
+import inspect
 import math
 import os
 import pstats
 import sys
 import time
 
+import numba
 import numpy as np
 from bench_basilisk import random_problems
 from common import (
@@ -231,6 +233,81 @@ def analytic_profile(n: int) -> tuple[dict[str, float], list[tuple[str, float]]]
                 out[stage_of.get(name, "other callees")] += edge[3]
     out["total (profiled)"] = total
     return out, top_functions(stats, 12)
+
+
+@numba.njit
+def floor_pass(BN, U, V, PAR, RN, q, sigma_RN, psi, cosine, violation, margin, case,
+               alignment_error, gamma):
+    """The floor of target 2 for a batch of L-requirement scenarios (L = len(U)): read every
+    input the kernel reads (BN, each requirement's u_B, v_N and K or theta), make the five
+    transcendental calls a target-1 scenario cannot do without (atan2 for the power
+    sinusoid's phase psi0, acos for the keep-out band's half-width, cos and sin of psi for the
+    rotation about the aligned axis, atan2 for the incidence), and write every output the
+    kernel writes without diagnostics. Each call takes its argument from this scenario's
+    inputs, so none is hoisted out of the loop; returns a checksum so nothing is dropped."""
+    total = 0.0
+    for s in range(RN.shape[0]):
+        x = 0.0
+        for i in range(3):
+            for j in range(3):
+                x += BN[s, i, j]
+        y = 0.0
+        for level in range(len(U)):
+            u, v, par = U[level], V[level], PAR[level]
+            r = min(s, u.shape[0] - 1)
+            y += u[r, 0] * v[r, 0] + u[r, 1] * v[r, 1] + u[r, 2] * v[r, 2]
+            y += par[min(s, par.shape[0] - 1), 0]
+        psi0 = math.atan2(x, 1.5 + y)
+        half = math.acos(min(max(0.1 * y, -1.0), 1.0))
+        c, sn = math.cos(psi0 + half), math.sin(psi0 + half)
+        g = math.atan2(sn, 2.0 + c)
+        for i in range(3):
+            for j in range(3):
+                RN[s, i, j] = c * BN[s, i, j] + sn
+        for i in range(4):
+            q[s, i] = c + i * sn
+        for i in range(3):
+            sigma_RN[s, i] = sn + i * c
+        psi[s] = psi0 + half
+        for level in range(cosine.shape[1]):
+            cosine[s, level] = c
+            violation[s, level] = sn
+            margin[s, level] = g
+            case[s, level] = level
+        alignment_error[s] = g
+        if gamma.shape[0]:
+            gamma[s] = half
+        total += g
+    return total
+
+
+def kernel_floor(n: int, repeats: int = 3) -> dict[str, float]:
+    """Target 2: CPU ns per scenario (one thread, best of `repeats` interleaved rounds) of the
+    compiled kernel `analytic.kernels.solve_aligned` on n target-1 scenarios with the
+    arguments analytic.reference gives it (diagnostics off), and of `floor_pass` on the same
+    arrays."""
+    from bench_kernel import cpu_seconds, kernel_arguments
+
+    from analytic import kernels
+
+    args = kernel_arguments(n)
+    named = dict(zip(inspect.signature(kernels.solve_aligned.py_func).parameters, args,
+                     strict=True))
+    L = named["kind"].shape[0]
+    floor_args = (named["BN"], *(named[k][:L] for k in ("U", "V", "PAR")),
+                  *(named[k] for k in ("RN", "q", "sigma_RN", "psi", "cosine", "viol",
+                                       "margin", "case", "align_err", "gamma")))
+    floor_pass(*floor_args)  # compiles
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    kernel, floor = math.inf, math.inf
+    try:
+        for _ in range(repeats):  # interleaved: a slow spell of the machine hits both alike
+            kernel = min(kernel, cpu_seconds(lambda: kernels.solve_aligned(*args), 1))
+            floor = min(floor, cpu_seconds(lambda: floor_pass(*floor_args), 1))
+    finally:
+        numba.set_num_threads(threads)
+    return {"n": n, "kernel_ns": kernel / n * 1e9, "floor_ns": floor / n * 1e9}
 
 
 # --- oracle -----------------------------------------------------------------------------------
