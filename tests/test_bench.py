@@ -3,16 +3,19 @@ full run takes minutes; these checks take a second)."""
 
 from __future__ import annotations
 
-import itertools
+import inspect
 import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-import bench_campaign
 import bench_kernel
+import bench_scaling
+
+from analytic import kernels
 
 
 def test_kernel_profile_cuts_the_real_kernel_once_per_stage_in_order() -> None:
@@ -36,12 +39,22 @@ def test_kernel_profile_names_a_stage_whose_anchor_is_gone(monkeypatch) -> None:
         bench_kernel.staged_source()
 
 
-def test_campaign_rounds_put_every_configuration_in_every_place_never_twice_in_a_row() -> None:
-    names = list(bench_campaign.CONFIGS)
-    order = bench_campaign.round_order(len(names))
-    assert sorted(order) == sorted(names * len(names))
-    rounds = [order[i:i + len(names)] for i in range(0, len(order), len(names))]
-    assert all(sorted(r) == sorted(names) for r in rounds)  # each round runs each once
-    for place in range(len(names)):
-        assert {r[place] for r in rounds} == set(names)
-    assert all(a != b for a, b in itertools.pairwise(order))
+def test_floor_pass_reads_every_requirement_and_writes_every_output_the_kernel_writes() -> None:
+    n = 1000
+    named = dict(zip(inspect.signature(kernels.solve_aligned.py_func).parameters,
+                     bench_kernel.kernel_arguments(n), strict=True))
+    L = named["kind"].shape[0]
+    outputs = ("RN", "q", "sigma_RN", "psi", "cosine", "viol", "margin", "case", "align_err",
+               "gamma")
+    written = {k: named[k] for k in outputs}
+    for k, x in written.items():  # every output the kernel writes without diagnostics
+        assert x.size >= n, k
+        x[...] = np.nan if x.dtype.kind == "f" else -1
+    U, V, PAR = (named[k][:L] for k in ("U", "V", "PAR"))
+    total = bench_scaling.floor_pass(named["BN"], U, V, PAR, *written.values())
+    assert np.isfinite(total)
+    for k, x in written.items():
+        assert np.all(x >= 0) if x.dtype.kind == "i" else np.isfinite(x).all(), k
+    # every requirement's inputs reach the result: change one K/theta, the checksum moves
+    PAR[-1][0, 0] += 0.25
+    assert bench_scaling.floor_pass(named["BN"], U, V, PAR, *written.values()) != total

@@ -11,7 +11,8 @@ The modules, in the order data flows through a run: `spec` (what to run, the sce
 `chunks` (cutting the scenarios into tasks, solving and judging one, the rows),
 `executors` (where tasks run: in-process, process pool, Dask; `worker` sets up the worker
 processes), `store` (the folder: manifest, results file, resume), `summary` (counts,
-percentiles, worst cases) and `runner` (`run_campaign`, tying them together).
+percentiles, worst cases) and `runner` (`run_campaign`, tying them together; `progress`
+reports on stderr).
 
 Examples
 --------
@@ -56,7 +57,7 @@ from comparisons.campaign.executors import (
     parse_dask,
     worker_environment,
 )
-from comparisons.campaign.runner import CampaignResult, execute, progress_bar, run_campaign
+from comparisons.campaign.runner import CampaignResult, execute, run_campaign
 from comparisons.campaign.spec import (
     ACCEPTANCE_RANDOM,
     ACCEPTANCE_SECTION3,
@@ -99,7 +100,7 @@ __all__ = [
     "acceptance_spec", "append_rows", "build_scenarios", "check_manifest", "clear_campaign",
     "complete_chunks", "dask_batches", "default_spec", "evaluate_chunk", "execute",
     "expected_keys", "local_cluster", "make_tasks", "map_chunks", "numeric_metrics",
-    "parse_dask", "percentile", "progress_bar", "read_results", "resume_rows", "rewrite_rows",
+    "parse_dask", "percentile", "read_results", "resume_rows", "rewrite_rows",
     "row_metrics", "row_solvers", "run_campaign", "sanitise", "scenario_ids", "solve_parallel",
     "solve_safely", "solver_by_name", "sort_rows", "space_metrics", "summarise",
     "verdict_row", "worker_environment", "worst_first", "write_reproducers", "write_summary",

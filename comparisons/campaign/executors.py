@@ -12,7 +12,7 @@ import socket
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
-from typing import Any
+from typing import Any, TextIO
 
 from comparisons.campaign.worker import pool_setup
 from comparisons.errors import InputError
@@ -76,6 +76,43 @@ def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
                 os.environ[key] = value
 
 
+COMPILE_SECONDS = 90
+"""About how long the analytic kernels take to compile on one core of the reference machine
+(docs/performance.md); printed in the first run's notice, not used for timing."""
+
+_kernels_warm = False
+
+
+def kernels_cached() -> bool:
+    """Whether numba's on-disk cache holds a current build of the largest analytic kernel
+    (`solve_aligned`): False on a machine's first run, after the kernels' source changed, and
+    with a fresh NUMBA_CACHE_DIR. numba has no public query for this, so its cache index is
+    read as numba reads it (empty when missing, of another numba version, or stale)."""
+    from analytic import kernels
+
+    return bool(kernels.solve_aligned._cache._cache_file._load_index())
+
+
+def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = None) -> None:
+    """Compile (first run) or load the analytic kernels in this process before the workers of
+    a local pool or `local:N` cluster start, so that they load numba's on-disk cache instead
+    of each compiling the same kernels at once; with the cache cold, a one-line notice goes
+    to `notice` first. Once per process; nothing for a remote scheduler (its workers have
+    their own cache). The analytic solver on the built-in edge cases compiles every kernel
+    a campaign calls, with the same signatures."""
+    global _kernels_warm
+    if _kernels_warm or (dask is not None and parse_dask(dask)[0] != "local"):
+        return
+    if notice is not None and not kernels_cached():
+        print(f"compiling kernels (first run only, about {COMPILE_SECONDS} s)", file=notice,
+              flush=True)
+    from comparisons import edge_cases
+    from comparisons.solvers import registry
+
+    registry.get("analytic").solve(edge_cases.library())
+    _kernels_warm = True
+
+
 def map_chunks(
     fn: Callable[[Any], Any],
     tasks: Sequence[Any],
@@ -88,10 +125,12 @@ def map_chunks(
     workers: processes of the local pool (None: one per core; 0: run in this process).
     dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
     `fn` and the tasks must be picklable (module-level function, plain data). Local worker
-    processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each.
+    processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each; the
+    analytic kernels are compiled or loaded here before they start (warm_kernels).
     """
     if not tasks:
         return
+    warm_kernels(workers, dask)
     if dask is not None:
         yield from _map_dask(fn, tasks, dask)
     elif workers == 0:

@@ -18,7 +18,8 @@ from comparisons.campaign.chunks import (
     solver_by_name,
     write_reproducers,
 )
-from comparisons.campaign.executors import map_chunks
+from comparisons.campaign.executors import map_chunks, warm_kernels
+from comparisons.campaign.progress import Progress
 from comparisons.campaign.spec import CampaignSpec, build_scenarios
 from comparisons.campaign.store import (
     RESULTS,
@@ -44,16 +45,6 @@ class CampaignResult:
     def disagreements(self) -> int:
         """Rows whose verdict is a disagreement."""
         return sum(1 for r in self.records if r["disagreement"])
-
-
-def progress_bar(total: int, initial: int, enabled: bool):
-    """A tqdm bar over chunks on stderr (silent when disabled)."""
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total, initial=initial, unit="chunk", disable=not enabled, file=sys.stderr,
-        desc="campaign",
-    )
 
 
 def execute(
@@ -82,11 +73,14 @@ def execute(
     pending = [t for t in tasks if t.index not in done]
     if max_chunks is not None:
         pending = pending[: max(0, max_chunks)]
-    with progress_bar(len(tasks), len(done), progress) as bar:
+    warm_kernels(workers, dask, sys.stderr if progress else None)
+    total = sum(len(t.scenarios) for t in tasks)
+    initial = sum(len(t.scenarios) for t in tasks if t.index in done)
+    with Progress(total, initial, progress) as bar:
         for task, rows in map_chunks(fn, pending, workers=workers, dask=dask):
             append_rows(path, [{**r, "chunk": task.index} for r in rows])
             done.add(task.index)
-            bar.update(1)
+            bar.update(len(task.scenarios))
     rows, _ = read_results(path)
     return sort_rows(rows), len(done) == len(tasks)
 
