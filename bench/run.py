@@ -3,11 +3,11 @@ in the same run, printed as a table of ratios; exit status 1 when a target is mi
 
     .venv/bin/python bench/run.py [--quick] [--json PATH]
 
---quick shrinks every size and skips the profiles (about two to three minutes here), so its
-figures are indicative only; --json also writes every measurement to PATH. A full run prints
-the profiles after the table: the analytic batch by stage, the compiled kernel by stage, the
-solution spaces by part, one oracle verdict split into IPOPT, cvxpy and Python glue, and a
-census of the second level's bare IPOPT runs.
+--quick shrinks every size and skips the profiles, so its figures are indicative only (the
+cold `xcheck run` of target 3 takes most of its time); --json also writes every measurement
+to PATH. A full run prints the profiles after the table: the analytic batch by stage, the
+compiled kernel by stage, the solution spaces by part, one oracle verdict split into IPOPT,
+cvxpy and Python glue, and a census of the second level's bare IPOPT runs.
 
 Targets and their baselines: the analytic batch against Basilisk's oneAxisSolarArrayPoint
 per call on the same scenarios, and the kernel's CPU against a floor pass over the same
