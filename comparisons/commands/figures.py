@@ -25,12 +25,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=Path, help="output folder (default: runs/figures/)")
     p.add_argument("--which", nargs="+", choices=("2", "4", "5"), default=["2", "4", "5"])
-    p.add_argument("--grid", type=positive_int, default=181,
-                   help="analytic grid points per axis of Figure 2 (181)")
-    p.add_argument("--oracle-grid", type=positive_int, default=13,
-                   help="oracle grid points per axis of Figure 2 (13)")
-    p.add_argument("--oracle-k", type=positive_int, default=21,
-                   help="oracle K values in Figures 4 and 5 (21)")
+    p.add_argument("--grid", type=positive_int,
+                   help="analytic grid points per axis of Figure 2 (default 181, as in the "
+                   "report of `xcheck run`)")
+    p.add_argument("--oracle-grid", type=positive_int,
+                   help="oracle grid points per axis of Figure 2 (default 13, as in the "
+                   "report of `xcheck run`)")
+    p.add_argument("--oracle-k", type=positive_int,
+                   help="oracle K values in Figures 4 and 5 (default 21, as in the report "
+                   "of `xcheck run`)")
     p.add_argument("--truth", default="sampling", choices=("sampling", "oracle"),
                    help="oracle of Figure 2: the sampling check (default) or IPOPT")
     p.add_argument("--workers", type=count, default=None,
@@ -43,8 +46,9 @@ def run(args: argparse.Namespace) -> int:
     from comparisons.report import figures
 
     directory = args.out if args.out is not None else RUNS / "figures"
-    for path in figures.make_figures(directory, args.which, grid=args.grid,
-                                     oracle_grid=args.oracle_grid, oracle_k=args.oracle_k,
-                                     truth=args.truth, workers=args.workers):
+    sizes = {name: value for name in ("grid", "oracle_grid", "oracle_k")
+             if (value := getattr(args, name)) is not None}
+    for path in figures.make_figures(directory, args.which, truth=args.truth,
+                                     workers=args.workers, **sizes):
         print(path)
     return EXIT_OK

@@ -67,8 +67,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_figures:
         from comparisons.report import figures
 
-        drawn = figures.make_figures(directory / "figures", grid=121, oracle_grid=7,
-                                     oracle_k=11, workers=args.workers)
+        drawn = figures.make_figures(directory / "figures", workers=args.workers)
         pictures = [p.relative_to(directory) for p in drawn]
     write_campaign_report(result, spec, directory, pictures)
     return campaign_exit(result)

@@ -2,8 +2,8 @@
 
 Figure 2: best Sun incidence gamma (deg) over (beta, delta) in [0, pi]^2 (paper Eq. 22) from
 the analytic reference, from the closed form Eq. (23), from the oracle on a coarser grid, and
-their differences. Figures 4 and 5: the power solution space Psi (rad) against K in [0, 1] at
-fixed A, B, C (paper Eqs. 24-36), the oracle's arc boundaries as points.
+their differences. Figures 4 and 5: the power solution space Psi (deg on the axes) against K
+in [0, 1] at fixed A, B, C (paper Eqs. 24-36), the oracle's arc boundaries as points.
 """
 
 from __future__ import annotations
@@ -23,6 +23,11 @@ Arcs = list[tuple[float, float]]
 
 FIGURE4_ABC = (0.777, -1.112, -0.826)
 FIGURE5_ABC = (-0.863, -0.216, -0.483)
+# Figure 2's grids (points per axis over [0, 180] deg) and Figure 4's and 5's oracle K values:
+# the one setting of `xcheck figures` and of `xcheck run`'s report
+FIGURE2_GRID = 181
+FIGURE2_ORACLE_GRID = 13
+ORACLE_K = 21
 
 
 @dataclass
@@ -45,54 +50,80 @@ class Figure2Data:
     oracle: str = "sampling"
 
 
-def _image(ax, x, y, z, title, cmap="viridis", vmin=None, vmax=None):
+def grid_label(x: np.ndarray) -> str:
+    """'13 x 13 (15 deg step)': the size and step of a square (beta, delta) grid."""
+    step = math.degrees(x[1] - x[0]) if len(x) > 1 else 0.0
+    return f"{len(x)} x {len(x)} ({step:g} deg step)"
+
+
+def difference_limit(z_deg: np.ndarray) -> float:
+    """Half-width (deg) of a symmetric colour scale that spans the differences z_deg: their
+    largest |.|, or 1 when they are all zero (a scale of width 0 cannot be drawn)."""
+    worst = float(np.nanmax(np.abs(z_deg))) if np.isfinite(z_deg).any() else 0.0
+    return worst if worst > 0.0 else 1.0
+
+
+def _image(ax, x, y, z_deg, title, cmap="viridis", vmin=None, vmax=None, label="deg"):
     extent = (math.degrees(x[0]), math.degrees(x[-1]), math.degrees(y[0]), math.degrees(y[-1]))
-    im = ax.imshow(np.degrees(z).T, origin="lower", extent=extent, aspect="equal", cmap=cmap,
+    im = ax.imshow(z_deg.T, origin="lower", extent=extent, aspect="equal", cmap=cmap,
                    vmin=vmin, vmax=vmax, interpolation="nearest")
     ax.set_xlabel("beta (deg)")
     ax.set_ylabel("delta (deg)")
     ax.set_title(title, fontsize=9)
     ax.set_xticks(range(0, 181, 45))
     ax.set_yticks(range(0, 181, 45))
-    plt.colorbar(im, ax=ax, fraction=0.046, pad=0.04, label="deg")
+    bar = plt.colorbar(im, ax=ax, fraction=0.046, pad=0.04, label=label)
+    return im, bar
 
 
-def plot_figure2(data: Figure2Data, path: Path) -> Path:
-    """Draw Figure 2: three incidence maps and three difference maps (deg)."""
-    fig, axes = plt.subplots(2, 3, figsize=(14, 8.5))
+def draw_figure2(data: Figure2Data):
+    """Figure 2 as a matplotlib figure: three incidence maps, two difference maps on colour
+    scales that span their differences, and sections of the analytic map with oracle points."""
+    fig, axes = plt.subplots(2, 3, figsize=(14, 9))
     top = 90.0
-    _image(axes[0, 0], data.beta, data.delta, data.gamma_analytic,
-           "gamma: analytic reference (Alg. 1)", vmin=0, vmax=top)
-    _image(axes[0, 1], data.beta, data.delta, data.gamma_eq23, "gamma: Eq. (23)", vmin=0,
-           vmax=top)
-    _image(axes[0, 2], data.beta_o, data.delta_o, data.gamma_oracle,
-           f"gamma: oracle ({data.oracle})",
-           vmin=0, vmax=top)
+    fine, coarse = grid_label(data.beta), grid_label(data.beta_o)
+    _image(axes[0, 0], data.beta, data.delta, np.degrees(data.gamma_analytic),
+           f"gamma: analytic reference (Alg. 1), {fine}", vmin=0, vmax=top)
+    _image(axes[0, 1], data.beta, data.delta, np.degrees(data.gamma_eq23),
+           f"gamma: Eq. (23), {fine}", vmin=0, vmax=top)
+    _image(axes[0, 2], data.beta_o, data.delta_o, np.degrees(data.gamma_oracle),
+           f"gamma: oracle ({data.oracle}), {coarse}", vmin=0, vmax=top)
     diffs = (
         (axes[1, 0], data.beta, data.delta, data.gamma_analytic - data.gamma_eq23,
-         "analytic - Eq. (23)"),
+         f"analytic - Eq. (23), {fine}"),
         (axes[1, 1], data.beta_o, data.delta_o, data.gamma_analytic_o - data.gamma_oracle,
-         "analytic - oracle"),
+         f"analytic - oracle, {coarse}"),
     )
     for ax, xs, ys, z, title in diffs:
-        worst = float(np.degrees(np.nanmax(np.abs(z))))
-        lim = max(worst, 1e-9)
-        _image(ax, xs, ys, z, f"{title} (max |.| {worst:.2g} deg)", cmap="RdBu_r", vmin=-lim,
-               vmax=lim)
+        z_deg = np.degrees(z)
+        lim = difference_limit(z_deg)
+        worst = float(np.nanmax(np.abs(z_deg)))
+        _image(ax, xs, ys, z_deg, f"{title}\nmax |difference| {worst:.2g} deg", cmap="RdBu_r",
+               vmin=-lim, vmax=lim, label="difference (deg)")
+        if worst == 0.0:
+            ax.text(90, 90, "identical", ha="center", va="center")
     ax = axes[1, 2]
     mid = len(data.delta) // 2
-    ax.plot(np.degrees(data.beta), np.degrees(data.gamma_analytic[:, 0]), label="delta = 0")
+    ax.plot(np.degrees(data.beta), np.degrees(data.gamma_analytic[:, 0]),
+            label="analytic, delta = 0")
     ax.plot(np.degrees(data.beta), np.degrees(data.gamma_analytic[:, mid]),
-            label=f"delta = {math.degrees(data.delta[mid]):.0f} deg")
+            label=f"analytic, delta = {math.degrees(data.delta[mid]):.0f} deg")
     ax.plot(np.degrees(data.beta_o), np.degrees(data.gamma_oracle[:, 0]), "o", ms=4,
             label="oracle, delta = 0")
     ax.set_xlabel("beta (deg)")
     ax.set_ylabel("gamma (deg)")
+    ax.set_xticks(range(0, 181, 45))
     ax.set_title("sections of the analytic map, oracle points", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncols=2)
     ax.grid(alpha=0.3)
     fig.suptitle("Figure 2: Sun incidence on the array surface (paper Eqs. 22-23)")
     fig.tight_layout()
+    return fig
+
+
+def plot_figure2(data: Figure2Data, path: Path) -> Path:
+    """Draw Figure 2 into a PNG file."""
+    fig = draw_figure2(data)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
@@ -114,6 +145,70 @@ def arc_segments(arcs: Arcs) -> list[tuple[float, float]]:
     return pieces
 
 
+def membership(K: np.ndarray, arcs: Sequence[Arcs], psi: np.ndarray) -> np.ndarray:
+    """(len(K), len(psi)) booleans: psi (rad) lies in the arcs of that K (mod 2 pi)."""
+    inside = np.zeros((len(K), len(psi)), dtype=bool)
+    for i, arc_list in enumerate(arcs):
+        for lo, hi in arc_list:
+            inside[i] |= np.mod(psi - lo, 2 * math.pi) <= hi - lo
+    return inside
+
+
+CRITICAL_STYLES = ("--", ":")
+
+
+def draw_psi_against_K(
+    K: np.ndarray,
+    arcs: Sequence[Arcs],
+    K_oracle: np.ndarray,
+    boundaries_oracle: Sequence[Sequence[float]],
+    abc: tuple[float, float, float],
+    critical: dict[str, float],
+    title: str,
+):
+    """Psi(K) as a matplotlib figure: the analytic arcs as one seamless raster (psi in deg),
+    arcs of zero length as points, the oracle's arc ends as crosses, the critical K as
+    vertical lines named in the legend, which sits below the axes."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    fig, ax = plt.subplots(figsize=(8, 6.5))
+    psi = np.linspace(-math.pi, math.pi, 1441)
+    inside = membership(K, arcs, psi)
+    dK = K[1] - K[0] if len(K) > 1 else 0.01
+    green = "#9fd49f"
+    ax.imshow(np.where(inside, 1.0, np.nan).T, origin="lower", aspect="auto",
+              cmap=ListedColormap([green]), interpolation="nearest",
+              extent=(K[0] - dK / 2, K[-1] + dK / 2, -180.0, 180.0), zorder=1)
+    pieces = [(k, lo, hi) for k, arc_list in zip(K, arcs, strict=True)
+              for lo, hi in arc_segments(arc_list)]
+    dots = [(k, math.degrees(lo)) for k, lo, hi in pieces if hi - lo < 1e-3]
+    if dots:
+        ax.plot(*zip(*dots, strict=True), ".", color="tab:green", ms=3, zorder=2)
+    xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
+    ys = [math.degrees(math.remainder(p, 2 * math.pi)) for b in boundaries_oracle for p in b]
+    ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)", zorder=3)
+    for j, (name, value) in enumerate(critical.items()):
+        if 0.0 <= value <= 1.0:
+            ax.axvline(value, color="tab:red", ls=CRITICAL_STYLES[j % 2], lw=1.2,
+                       label=f"{name} = {value:.4f}", zorder=2)
+    handles, _ = ax.get_legend_handles_labels()
+    handles.insert(0, Patch(color=green, label="analytic Psi (power_space)"))
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-185.0, 185.0)
+    ax.set_yticks(range(-180, 181, 45))
+    ax.set_xlabel("K = sin(gamma_max)")
+    ax.set_ylabel("psi (deg)")
+    A, B, C = abc
+    ax.set_title(f"{title}: A = {A}, B = {B}, C = {C}", fontsize=10)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2,
+              fontsize=8)
+    ax.grid(alpha=0.3, zorder=0)
+    ax.set_axisbelow(True)
+    fig.tight_layout()
+    return fig
+
+
 def plot_psi_against_K(
     K: np.ndarray,
     arcs: Sequence[Arcs],
@@ -124,39 +219,8 @@ def plot_psi_against_K(
     title: str,
     path: Path,
 ) -> Path:
-    """Draw Psi(K): analytic arcs as vertical bars, oracle arc ends as points, critical K."""
-    from matplotlib.patches import Patch
-
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    width = 1.05 * (K[1] - K[0]) if len(K) > 1 else 0.01
-    pieces = [(k, lo, hi) for k, arc_list in zip(K, arcs, strict=True)
-              for lo, hi in arc_segments(arc_list)]
-    bars = [(k, lo, hi) for k, lo, hi in pieces if hi - lo >= 1e-3]
-    dots = [(k, lo) for k, lo, hi in pieces if hi - lo < 1e-3]
-    if bars:
-        k, lo, hi = (np.array(x) for x in zip(*bars, strict=True))
-        ax.bar(k, hi - lo, bottom=lo, width=width, color="tab:green", alpha=0.5, linewidth=0)
-    if dots:
-        ax.plot(*zip(*dots, strict=True), ".", color="tab:green", ms=2)
-    xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
-    ys = [math.remainder(p, 2 * math.pi) for b in boundaries_oracle for p in b]
-    ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)")
-    for j, (name, value) in enumerate(critical.items()):
-        if 0.0 <= value <= 1.0:
-            ax.axvline(value, color="tab:red", ls="--", lw=1)
-            ax.text(value, math.pi * (1.03 + 0.07 * j), f"{name} = {value:.4f}",
-                    color="tab:red", ha="right", fontsize=8)
-    handles, _ = ax.get_legend_handles_labels()
-    handles.append(Patch(color="tab:green", alpha=0.5, label="analytic Psi (power_space)"))
-    ax.set_xlim(-0.02, 1.02)
-    ax.set_ylim(-math.pi * 1.05, math.pi * 1.2)
-    ax.set_xlabel("K = sin(gamma_max)")
-    ax.set_ylabel("psi (rad)")
-    A, B, C = abc
-    ax.set_title(f"{title}: A = {A}, B = {B}, C = {C}", fontsize=10)
-    ax.legend(handles=handles, loc="lower right", fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
+    """Draw Psi(K) (draw_psi_against_K) into a PNG file."""
+    fig = draw_psi_against_K(K, arcs, K_oracle, boundaries_oracle, abc, critical, title)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -277,9 +341,9 @@ def make_figures(
     directory: Path,
     which: Sequence[str] = ("2", "4", "5"),
     *,
-    grid: int = 181,
-    oracle_grid: int = 13,
-    oracle_k: int = 21,
+    grid: int = FIGURE2_GRID,
+    oracle_grid: int = FIGURE2_ORACLE_GRID,
+    oracle_k: int = ORACLE_K,
     truth: str = "sampling",
     workers: int | None = None,
 ) -> list[Path]:
