@@ -129,22 +129,6 @@ def plot_figure2(data: Figure2Data, path: Path) -> Path:
     return path
 
 
-def arc_segments(arcs: Arcs) -> list[tuple[float, float]]:
-    """Split arcs (lo, hi), hi - lo in [0, 2 pi], into pieces inside [-pi, pi] to draw."""
-    pieces = []
-    for lo, hi in arcs:
-        if hi - lo >= 2 * math.pi:
-            pieces.append((-math.pi, math.pi))
-            continue
-        start = math.remainder(lo, 2 * math.pi)
-        end = start + (hi - lo)
-        if end > math.pi:
-            pieces += [(start, math.pi), (-math.pi, end - 2 * math.pi)]
-        else:
-            pieces.append((start, end))
-    return pieces
-
-
 def membership(K: np.ndarray, arcs: Sequence[Arcs], psi: np.ndarray) -> np.ndarray:
     """(len(K), len(psi)) booleans: psi (rad) lies in the arcs of that K (mod 2 pi)."""
     inside = np.zeros((len(K), len(psi)), dtype=bool)
@@ -180,11 +164,11 @@ def draw_psi_against_K(
     ax.imshow(np.where(inside, 1.0, np.nan).T, origin="lower", aspect="auto",
               cmap=ListedColormap([green]), interpolation="nearest",
               extent=(K[0] - dK / 2, K[-1] + dK / 2, -180.0, 180.0), zorder=1)
-    pieces = [(k, lo, hi) for k, arc_list in zip(K, arcs, strict=True)
-              for lo, hi in arc_segments(arc_list)]
-    dots = [(k, math.degrees(lo)) for k, lo, hi in pieces if hi - lo < 1e-3]
+    dots = [(k, math.degrees(math.remainder(lo, 2 * math.pi)))
+            for k, arc_list in zip(K, arcs, strict=True) for lo, hi in arc_list if hi - lo < 1e-3]
     if dots:
-        ax.plot(*zip(*dots, strict=True), ".", color="tab:green", ms=3, zorder=2)
+        ax.plot(*zip(*dots, strict=True), ".", color="tab:green", ms=3, zorder=2,
+                label="analytic Psi, a single point")
     xs = [k for k, b in zip(K_oracle, boundaries_oracle, strict=True) for _ in b]
     ys = [math.degrees(math.remainder(p, 2 * math.pi)) for b in boundaries_oracle for p in b]
     ax.plot(xs, ys, "k+", ms=7, label="oracle arc boundaries (sampling)", zorder=3)
@@ -193,7 +177,7 @@ def draw_psi_against_K(
             ax.axvline(value, color="tab:red", ls=CRITICAL_STYLES[j % 2], lw=1.2,
                        label=f"{name} = {value:.4f}", zorder=2)
     handles, _ = ax.get_legend_handles_labels()
-    handles.insert(0, Patch(color=green, label="analytic Psi (power_space)"))
+    handles.insert(0, Patch(color=green, label="analytic Psi (power_space), an arc"))
     ax.set_xlim(-0.02, 1.02)
     ax.set_ylim(-185.0, 185.0)
     ax.set_yticks(range(-180, 181, 45))

@@ -87,17 +87,145 @@ def test_critical_K_are_where_the_power_parabola_touches_zero():
     length=st.floats(0.0, 2 * math.pi),
     x=st.floats(-math.pi, math.pi),
 )
-def test_arc_segments_cover_the_same_points(lo, length, x):
-    pieces = figures.arc_segments([(lo, lo + length)])
-    assert all(-math.pi - 1e-12 <= a <= b <= math.pi + 1e-12 for a, b in pieces)
-    assert sum(b - a for a, b in pieces) == pytest.approx(min(length, 2 * math.pi), abs=1e-9)
+def test_membership_holds_the_points_of_the_arc(lo, length, x):
+    inside = figures.membership(np.zeros(1), [[(lo, lo + length)]], np.array([x]))[0, 0]
     inside_arc = (x - lo) % (2 * math.pi) <= length
-    inside_pieces = any(a <= x <= b for a, b in pieces)
     # on a boundary rounding may decide either way: skip points within 1e-9 of an end
     near_end = min(abs(math.remainder(x - lo, 2 * math.pi)),
                    abs(math.remainder(x - lo - length, 2 * math.pi))) < 1e-9
     if not near_end:
-        assert inside_arc == inside_pieces
+        assert inside == inside_arc
+
+
+# --- what a reader sees: colour scales, grids, labels, legends, fills ------------------------
+
+
+def figure2_of(differences_rad: float, grid: int = 19, oracle_grid: int = 7):
+    """Figure 2 data from Eq. (23), the analytic and oracle maps off it by differences_rad."""
+    import analytic
+
+    def maps(n):
+        x = np.linspace(0.0, math.pi, n)
+        B, D = np.meshgrid(x, x, indexing="ij")
+        return x, np.asarray(analytic.best_incidence(B, D), dtype=float)
+
+    x, g = maps(grid)
+    xo, go = maps(oracle_grid)
+    wobble = differences_rad * np.cos(np.arange(g.size)).reshape(g.shape)
+    return figures.Figure2Data(x, x, g + wobble, g, xo, xo, go, go + differences_rad)
+
+
+def colour_limits(ax) -> tuple[float, float]:
+    return ax.get_images()[0].get_clim()
+
+
+@pytest.mark.parametrize("differences_rad", [1e-15, 2e-3])
+def test_difference_panels_colour_scale_spans_their_differences(differences_rad):
+    # a fixed +-1e-9 deg scale drew differences of 1e-13 deg as one blank colour
+    data = figure2_of(differences_rad)
+    fig = figures.draw_figure2(data)
+    for title, diff in (("analytic - Eq. (23)", data.gamma_analytic - data.gamma_eq23),
+                        ("analytic - oracle", data.gamma_analytic_o - data.gamma_oracle)):
+        ax = next(a for a in fig.axes if a.get_title().startswith(title))
+        lo, hi = colour_limits(ax)
+        assert hi == -lo == pytest.approx(math.degrees(np.max(np.abs(diff))), rel=1e-12)
+    plt_close(fig)
+
+
+def test_identical_maps_get_a_drawable_scale_and_say_so():
+    fig = figures.draw_figure2(figure2_of(0.0))
+    ax = next(a for a in fig.axes if a.get_title().startswith("analytic - Eq. (23)"))
+    assert colour_limits(ax) == (-1.0, 1.0)
+    assert any(t.get_text() == "identical" for t in ax.texts)
+    plt_close(fig)
+
+
+def test_figure2_titles_name_both_grids():
+    fig = figures.draw_figure2(figure2_of(1e-15, grid=19, oracle_grid=7))
+    titles = [a.get_title() for a in fig.axes]
+    assert "gamma: oracle (sampling), 7 x 7 (30 deg step)" in titles
+    assert "gamma: Eq. (23), 19 x 19 (10 deg step)" in titles
+    plt_close(fig)
+
+
+def test_figures_and_run_draw_one_oracle_grid():
+    # `xcheck figures` without options and `xcheck run` (make_figures' defaults) share one grid
+    import argparse
+    import inspect
+
+    from comparisons.commands import figures as command
+
+    root = argparse.ArgumentParser()
+    command.add_parser(root.add_subparsers(dest="command"))
+    args = root.parse_args(["figures"])
+    assert args.grid is None and args.oracle_grid is None and args.oracle_k is None
+    defaults = {k: v.default for k, v in inspect.signature(figures.make_figures).parameters.items()}
+    assert defaults["oracle_grid"] == figures.FIGURE2_ORACLE_GRID
+    assert defaults["grid"] == figures.FIGURE2_GRID
+    run_source = Path(inspect.getsourcefile(command)).with_name("run.py").read_text()
+    assert "figures.make_figures(directory / \"figures\", workers=args.workers)" in run_source
+
+
+def psi_figure(abc):
+    import analytic
+
+    K = np.linspace(0.0, 1.0, 201)
+    A, B, C = abc
+    space = analytic.power_space(np.full_like(K, A), np.full_like(K, B), np.full_like(K, C), K)
+    arcs = [space.to_list(i) for i in range(len(K))]
+    ends = [[x for lo, hi in a if hi - lo < 2 * math.pi for x in (lo, hi)] for a in arcs[::20]]
+    fig = figures.draw_psi_against_K(K, arcs, K[::20], ends, abc, figures.critical_K(*abc),
+                                     "Figure")
+    fig.canvas.draw()
+    return fig
+
+
+def overlap(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+@pytest.mark.parametrize("abc", [figures.FIGURE4_ABC, figures.FIGURE5_ABC])
+def test_psi_figure_labels_and_legend_stay_off_the_data(abc):
+    # Figure 4's K+ and K- (0.951, 1.000) labels overlapped each other and their dashed lines
+    fig = psi_figure(abc)
+    ax = fig.axes[0]
+    renderer = fig.canvas.get_renderer()
+    legend = ax.get_legend().get_window_extent(renderer)
+    assert not overlap(legend, ax.get_window_extent(renderer))
+    texts = [t.get_window_extent(renderer) for t in ax.texts + ax.get_legend().get_texts()]
+    assert not any(overlap(a, b) for i, a in enumerate(texts) for b in texts[i + 1:])
+    named = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert all(any(t.startswith(f"{k} = ") for t in named) for k in figures.critical_K(*abc))
+    assert ax.get_ylabel() == "psi (deg)" and ax.get_ylim() == (-185.0, 185.0)
+    plt_close(fig)
+
+
+def test_psi_fill_is_one_colour_across_K_columns():
+    # overlapping semi-transparent bars, one per K, drew a darker seam between columns
+    fig = psi_figure(figures.FIGURE5_ABC)  # Psi is the whole circle from K2- = 0.891
+    ax = fig.axes[0]
+    pixels = np.asarray(fig.canvas.buffer_rgba())
+    height = pixels.shape[0]
+    (x0, y), (x1, _) = ax.transData.transform([(0.92, 100.0), (0.99, 100.0)])
+    row = pixels[round(height - y), int(x0):int(x1)]
+    assert len(row) > 20 and (row == row[0]).all()
+    plt_close(fig)
+
+
+def test_figure2_section_legend_sits_outside_the_axes():
+    fig = figures.draw_figure2(figure2_of(1e-15))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ax = next(a for a in fig.axes if a.get_legend() is not None)
+    assert not overlap(ax.get_legend().get_window_extent(renderer),
+                       ax.get_window_extent(renderer))
+    plt_close(fig)
+
+
+def plt_close(fig) -> None:
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def test_psi_plot_is_a_png(tmp_path):
