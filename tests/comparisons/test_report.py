@@ -194,6 +194,9 @@ def test_psi_figure_labels_and_legend_stay_off_the_data(abc):
     assert not overlap(legend, ax.get_window_extent(renderer))
     texts = [t.get_window_extent(renderer) for t in ax.texts + ax.get_legend().get_texts()]
     assert not any(overlap(a, b) for i, a in enumerate(texts) for b in texts[i + 1:])
+    crossing = [ax.transData.transform((value, 0.0))[0] for value in figures.critical_K(*abc)
+                .values()]  # the vertical lines at the critical K, in display x
+    assert not any(box.x0 < x < box.x1 for box in texts[:len(ax.texts)] for x in crossing)
     named = [t.get_text() for t in ax.get_legend().get_texts()]
     assert all(any(t.startswith(f"{k} = ") for t in named) for k in figures.critical_K(*abc))
     assert ax.get_ylabel() == "psi (deg)" and ax.get_ylim() == (-185.0, 185.0)

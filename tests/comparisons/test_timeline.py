@@ -25,7 +25,7 @@ from comparisons import timeline as T
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
 from comparisons.timeline.output import markdown_section
-from comparisons.timeline.plots import keep_margins, plot_convergence
+from comparisons.timeline.plots import draw_timeline, keep_margins, plot_convergence, time_unit
 
 DEG = math.pi / 180.0
 
@@ -419,6 +419,37 @@ def test_convergence_plot_of_exact_rates_has_no_log_of_zero(tmp_path):
         some = dataclasses.replace(result, convergence={2: [0.0, 1e-6, 2.5e-7]})
         plot_convergence(some, tmp_path / "d.png")
     assert path.stat().st_size > 5_000 and (tmp_path / "d.png").stat().st_size > 5_000
+
+
+@pytest.mark.parametrize(("span_s", "unit"), [(100.0, "s"), (600.0, "s"), (3600.0, "min"),
+                                               (86400.0, "h"), (5.2e6, "days")])
+def test_time_axis_unit_follows_the_span(span_s, unit):
+    # a 60-day timeline was drawn in units of 1e6 s
+    name, size = time_unit(span_s)
+    assert name == unit and 1.0 <= span_s / size <= 600.0
+
+
+def test_timeline_plot_draws_round_off_flat_and_shades_violated_margins():
+    # keep-out-flip: the incidence is 0 to round-off (7e-15 deg) and the radiator's keep-out
+    # margin is negative throughout
+    import matplotlib.pyplot as plt
+
+    result = T.run_timeline(T.load("keep-out-flip"), oracle_stride=None, basilisk=False)
+    fig = draw_timeline(result)
+    incidence, margin = fig.axes[0], fig.axes[1]
+    gamma_deg = np.degrees(result.reference.gamma)
+    assert np.ptp(gamma_deg) < 1e-10
+    lo, hi = incidence.get_ylim()
+    assert hi - lo >= 1.0 and lo < gamma_deg.min() <= gamma_deg.max() < hi
+    assert any("constant to round-off" in t.get_text() for t in incidence.texts)
+    m_deg = np.degrees(next(iter(keep_margins(result.reference).values())))
+    assert (m_deg < 0).all()
+    shaded = [c for c in margin.collections if "violated" in c.get_label()]
+    assert shaded
+    ys = np.concatenate([p.vertices[:, 1] for c in shaded for p in c.get_paths()])
+    assert ys.max() <= 1e-9 and ys.min() == pytest.approx(m_deg.min())
+    assert fig.axes[-1].get_xlabel() == "t (s)"
+    plt.close(fig)
 
 
 def test_sun_across_the_drive_axis_holds_then_flips_the_array():
