@@ -140,7 +140,7 @@ def draw_timeline(result: TimelineResult):
     ax.set_ylim(-0.5, len(OUTCOME_ROWS) - 0.5)
     ax.set_ylabel("verdict")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="best")
     else:
         ax.text(0.5, 0.5, "no step-by-step check run", ha="center", transform=ax.transAxes)
     ax.set_xlabel(f"t ({unit})")

@@ -452,6 +452,27 @@ def test_timeline_plot_draws_round_off_flat_and_shades_violated_margins():
     plt.close(fig)
 
 
+@pytest.mark.parametrize("name", ["keep-out-flip", "gimbal-sweep"])
+def test_timeline_legends_cover_no_data_point(name):
+    import matplotlib.pyplot as plt
+
+    fig = draw_timeline(T.run_timeline(T.load(name), oracle_stride=None, basilisk=False))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent(renderer)
+        # the data lines (event lines and the zero line span the axes: any legend meets them)
+        x, y = np.concatenate([ax.transData.transform(line.get_xydata())
+                               for line in ax.get_lines()
+                               if line.get_transform() == ax.transData]).T
+        inside = (box.x0 < x) & (x < box.x1) & (box.y0 < y) & (y < box.y1)
+        assert not inside.any(), ax.get_ylabel()
+    plt.close(fig)
+
+
 def test_sun_across_the_drive_axis_holds_then_flips_the_array():
     # drive axis = thrust axis, Sun through the request at the middle sample: the Sun lies
     # along the drive axis there (alpha undefined, held), and the array must turn by pi
