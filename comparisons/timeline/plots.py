@@ -105,6 +105,7 @@ def draw_timeline(result: TimelineResult):
     else:
         ax.text(0.5, 0.5, "no keep-in / keep-out requirement", ha="center",
                 transform=ax.transAxes)
+        ax.set_yticks([])
     axes[2].plot(t, ref.psi * deg, color="tab:brown")
     axes[2].set_ylabel("ψ unwrapped (deg)")
     if ref.alpha is not None:
