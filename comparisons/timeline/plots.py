@@ -119,14 +119,15 @@ def draw_timeline(result: TimelineResult):
     ax = axes[4]
     w = np.linalg.norm(ref.omega_RN_N, axis=-1)
     ax.plot(t, w, color="tab:blue", label="analytic (exact)")
-    w_max = max(float(np.nanmax(w, initial=0.0)), 1e-300)
-    floor_span(ax, w, RATE_SPAN_FLOOR * w_max, RATE_HALF * w_max, "rad/s")
     if not ref.rate_exact.all():
         ax.plot(t[~ref.rate_exact], w[~ref.rate_exact], "x", color="tab:red",
                 label="finite difference (tangency)")
     if result.basilisk is not None and result.basilisk.checks:
         ax.plot(t, np.linalg.norm(result.basilisk.omega_RN_N, axis=-1), ".", ms=3,
                 color="tab:orange", label="Basilisk (differences across calls)")
+    drawn = np.concatenate([line.get_ydata() for line in ax.get_lines()])  # Basilisk's too
+    w_max = max(float(np.nanmax(np.abs(drawn), initial=0.0)), 1e-300)
+    floor_span(ax, drawn, RATE_SPAN_FLOOR * w_max, RATE_HALF * w_max, "rad/s")
     ax.set_ylabel("|ω_RN| (rad/s)")
     ax.legend(fontsize=7, loc="best")
     ax = axes[5]

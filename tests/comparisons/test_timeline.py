@@ -452,6 +452,22 @@ def test_timeline_plot_draws_round_off_flat_and_shades_violated_margins():
     plt.close(fig)
 
 
+def test_timeline_plot_clips_no_point_of_any_panel():
+    # the flat axis of a constant analytic rate must not hide Basilisk's rates (up to 4.6 rad/s
+    # here, its differences across the branch switch)
+    import matplotlib.pyplot as plt
+
+    pytest.importorskip("Basilisk")
+    fig = draw_timeline(T.run_timeline(T.load("keep-out-flip"), oracle_stride=None))
+    for ax in fig.axes:
+        lo, hi = ax.get_ylim()
+        for line in ax.get_lines():
+            if line.get_transform() == ax.transData:
+                y = np.asarray(line.get_ydata(), dtype=float)
+                assert ((lo <= y) & (y <= hi)).all(), (ax.get_ylabel(), line.get_label())
+    plt.close(fig)
+
+
 @pytest.mark.parametrize("name", ["keep-out-flip", "gimbal-sweep"])
 def test_timeline_legends_cover_no_data_point(name):
     import matplotlib.pyplot as plt
