@@ -121,10 +121,9 @@ def draw_figure2(data: Figure2Data):
     return fig
 
 
-def plot_figure2(data: Figure2Data, path: Path) -> Path:
-    """Draw Figure 2 into a PNG file."""
-    fig = draw_figure2(data)
-    fig.savefig(path, dpi=100)
+def save_png(fig, path: Path, dpi: int) -> Path:
+    """Write a figure to a PNG file and release it."""
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
@@ -191,23 +190,6 @@ def draw_psi_against_K(
     ax.set_axisbelow(True)
     fig.tight_layout()
     return fig
-
-
-def plot_psi_against_K(
-    K: np.ndarray,
-    arcs: Sequence[Arcs],
-    K_oracle: np.ndarray,
-    boundaries_oracle: Sequence[Sequence[float]],
-    abc: tuple[float, float, float],
-    critical: dict[str, float],
-    title: str,
-    path: Path,
-) -> Path:
-    """Draw Psi(K) (draw_psi_against_K) into a PNG file."""
-    fig = draw_psi_against_K(K, arcs, K_oracle, boundaries_oracle, abc, critical, title)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def critical_K(A: float, B: float, C: float) -> dict[str, float]:
@@ -343,7 +325,7 @@ def make_figures(
     paths, numbers = [], {}
     if "2" in which:
         d = figure2_data(grid, oracle_grid, oracle=truth, workers=workers)
-        paths.append(plot_figure2(d, directory / "figure2.png"))
+        paths.append(save_png(draw_figure2(d), directory / "figure2.png", dpi=100))
         numbers["figure2"] = {
             "max_abs_analytic_minus_eq23_rad": float(np.nanmax(np.abs(d.gamma_analytic
                                                                        - d.gamma_eq23))),
@@ -352,15 +334,15 @@ def make_figures(
             "max_gamma_rad": float(np.nanmax(d.gamma_analytic)),
             "plateau_fraction": float(np.mean(d.gamma_analytic < 1e-9)),
         }
-    for fig, abc in (("4", FIGURE4_ABC), ("5", FIGURE5_ABC)):
-        if fig not in which:
+    for number, abc in (("4", FIGURE4_ABC), ("5", FIGURE5_ABC)):
+        if number not in which:
             continue
         d = psi_k_data(abc, 401, oracle_k, workers=workers)
         crit = critical_K(*abc)
-        paths.append(plot_psi_against_K(d.K, d.arcs, d.K_oracle, d.boundaries_oracle, abc,
-                                        crit, f"Figure {fig}: solution space Psi",
-                                        directory / f"figure{fig}.png"))
-        numbers[f"figure{fig}"] = {
+        fig_psi = draw_psi_against_K(d.K, d.arcs, d.K_oracle, d.boundaries_oracle, abc, crit,
+                                     f"Figure {number}: solution space Psi")
+        paths.append(save_png(fig_psi, directory / f"figure{number}.png", dpi=110))
+        numbers[f"figure{number}"] = {
             "critical_K": crit,
             "max_hausdorff_rad": float(np.nanmax(d.hausdorff_rad)),
             "K_oracle": d.K_oracle.tolist(),

@@ -234,18 +234,18 @@ def plt_close(fig) -> None:
 def test_psi_plot_is_a_png(tmp_path):
     K = np.linspace(0, 1, 5)
     arcs = [[(-0.5, 0.5)], [(2.0, 4.0)], [], [(-math.pi, math.pi)], [(0.1, 0.1)]]
-    path = figures.plot_psi_against_K(K, arcs, K[:2], [[-0.5, 0.5], [2.0]],
-                                      figures.FIGURE4_ABC, {"K-": 0.3}, "test",
-                                      tmp_path / "psi.png")
+    fig = figures.draw_psi_against_K(K, arcs, K[:2], [[-0.5, 0.5], [2.0]],
+                                     figures.FIGURE4_ABC, {"K-": 0.3}, "test")
+    path = figures.save_png(fig, tmp_path / "psi.png", dpi=110)
     assert path.read_bytes().startswith(PNG)
 
 
 def test_report_embeds_figures_with_captions_and_numbers(tmp_path):
     (tmp_path / "figures").mkdir()
     K = np.linspace(0, 1, 3)
-    figures.plot_psi_against_K(K, [[(0.0, 0.1)]] * 3, K, [[0.0, 0.1]] * 3,
-                               figures.FIGURE5_ABC, {"K1-": 0.454}, "t",
-                               tmp_path / "figures" / "figure5.png")
+    fig = figures.draw_psi_against_K(K, [[(0.0, 0.1)]] * 3, K, [[0.0, 0.1]] * 3,
+                                     figures.FIGURE5_ABC, {"K1-": 0.454}, "t")
+    figures.save_png(fig, tmp_path / "figures" / "figure5.png", dpi=110)
     (tmp_path / "figures" / "figures.json").write_text(
         '{"figure5": {"max_hausdorff_rad": 1.5e-14, "K_oracle": [0, 0.5, 1]}}')
     rows = rows_with(["agree"])
