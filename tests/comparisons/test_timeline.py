@@ -644,3 +644,11 @@ def test_rate_is_unbounded_like_an_inverse_square_root_after_the_split():
     slope = np.polyfit(np.log(dt[after]), np.log(w[after]), 1)[0]
     assert abs(slope + 0.5) < 0.03, slope
     assert w[(dt > -1.0) & (dt < 0.0)].max() < 0.02  # bounded before: one smooth solution
+
+
+def test_the_verdict_panel_has_a_row_for_every_outcome():
+    # a step judged with an outcome the panel has no row for would raise in draw_timeline
+    from comparisons import verdict
+    from comparisons.timeline import plots
+
+    assert sorted(plots.OUTCOME_ROWS) == sorted(verdict.OUTCOMES)
