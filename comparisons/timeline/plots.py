@@ -19,7 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-OUTCOME_ROWS = ("agree", "tie", "trade", "worse", "truth_uncertified", "solver_error", "unsupported")
+OUTCOME_ROWS = ("agree", "tie", "trade", "worse", "truth_uncertified", "solver_error",
+                "unsupported")
 EVENT_COLOURS = {"split": "tab:green", "merge": "tab:olive", "tie": "tab:gray",
                  "branch_switch": "tab:red", "jump": "tab:orange", "array_jump": "tab:purple"}
 
