@@ -1,6 +1,8 @@
 """Campaigns: scenarios x solvers judged against a truth solver, in chunks, as JSON Lines.
 
 A campaign directory holds
+- `.xcheck-campaign`: the marker of a campaign's folder; `.xcheck-campaign.lock`, held by the
+  process running it, and `.xcheck-campaign.holder`, who that is,
 - `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
@@ -24,7 +26,7 @@ oracle, run in this process:
 ...                     truth="sampling")
 >>> with tempfile.TemporaryDirectory() as folder:
 ...     result = run_campaign(spec, Path(folder), workers=0)
-...     sorted(p.name for p in Path(folder).iterdir())
+...     sorted(p.name for p in Path(folder).iterdir() if not p.name.startswith("."))
 ['manifest.json', 'results.jsonl', 'summary.csv', 'summary.json']
 >>> result.complete, result.summary["rows"] == len(result.records)
 (True, True)
@@ -71,12 +73,18 @@ from comparisons.campaign.spec import (
     row_solvers,
 )
 from comparisons.campaign.store import (
+    HOLDER,
+    LOCK,
     MANIFEST,
+    MARKER,
     RESULTS,
     append_rows,
+    campaign_inputs,
+    campaign_lock,
     check_manifest,
     clear_campaign,
     complete_chunks,
+    prepare_folder,
     read_results,
     resume_rows,
     rewrite_rows,
@@ -94,12 +102,15 @@ from comparisons.campaign.summary import (
 
 __all__ = [
     "ACCEPTANCE_RANDOM", "ACCEPTANCE_SECTION3", "DASK_BATCH", "DASK_CONFIG", "DEFAULT_RANDOM",
-    "DEFAULT_SECTION3", "DISAGREEMENTS", "MANIFEST", "PERCENTILES", "RESULTS", "SPACES_SUFFIX",
+    "DEFAULT_SECTION3", "DISAGREEMENTS", "HOLDER", "LOCK", "MANIFEST", "MARKER", "PERCENTILES",
+    "RESULTS", "SPACES_SUFFIX",
     "WORKER_ENV", "WORST_PER_SOLVER", "CampaignResult", "CampaignSpec", "ChunkTask", "Source",
-    "acceptance_spec", "append_rows", "build_scenarios", "check_manifest", "clear_campaign",
+    "acceptance_spec", "append_rows", "build_scenarios", "campaign_inputs", "campaign_lock",
+    "check_manifest", "clear_campaign",
     "complete_chunks", "dask_batches", "default_spec", "evaluate_chunk", "execute",
     "expected_keys", "local_cluster", "make_tasks", "map_chunks", "numeric_metrics",
-    "parse_dask", "percentile", "progress_bar", "read_results", "resume_rows", "rewrite_rows",
+    "parse_dask", "percentile", "prepare_folder", "progress_bar", "read_results", "resume_rows",
+    "rewrite_rows",
     "row_metrics", "row_solvers", "run_campaign", "sanitise", "scenario_ids", "solve_parallel",
     "solve_safely", "solver_by_name", "sort_rows", "space_metrics", "summarise",
     "verdict_row", "worker_environment", "worst_first", "write_reproducers", "write_summary",

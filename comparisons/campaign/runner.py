@@ -23,7 +23,10 @@ from comparisons.campaign.spec import CampaignSpec, build_scenarios
 from comparisons.campaign.store import (
     RESULTS,
     append_rows,
+    campaign_lock,
     check_manifest,
+    clear_campaign,
+    prepare_folder,
     read_results,
     resume_rows,
     sort_rows,
@@ -73,7 +76,16 @@ def execute(
     adds the chunk index. `max_chunks` stops after that many new chunks (a partial run).
     """
     spec.validate()
-    directory.mkdir(parents=True, exist_ok=True)
+    prepare_folder(directory)
+    with campaign_lock(directory):
+        return _execute(spec, scenarios, directory, fn, workers=workers, dask=dask,
+                        max_chunks=max_chunks, progress=progress)
+
+
+def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
+             fn: Callable[[ChunkTask], list[dict[str, Any]]], *, workers: int | None,
+             dask: str | None, max_chunks: int | None, progress: bool,
+             ) -> tuple[list[dict[str, Any]], bool]:
     check_manifest(directory, spec)
     tasks = make_tasks(spec, scenarios)
     expected = expected_keys(tasks)
@@ -99,15 +111,21 @@ def run_campaign(
     dask: str | None = None,
     max_chunks: int | None = None,
     progress: bool = False,
+    fresh: bool = False,
 ) -> CampaignResult:
-    """Run (or resume) a campaign into `directory`: results, summary, reproducers."""
+    """Run (or resume; `fresh`: start over) a campaign into `directory`: results, summary,
+    reproducers. The folder is locked meanwhile (store.campaign_lock)."""
     spec.validate()
     for name in (spec.truth, *spec.solvers):
         solver_by_name(name)  # unknown names fail here, before any work
     scenarios = build_scenarios(spec)
-    rows, complete = execute(spec, scenarios, directory, evaluate_chunk, workers=workers,
-                             dask=dask, max_chunks=max_chunks, progress=progress)
-    summary = summarise(rows, spec, complete)
-    summary["reproducers"] = write_reproducers(directory, rows, scenarios)
-    write_summary(directory, summary)
+    prepare_folder(directory)
+    with campaign_lock(directory):
+        if fresh:
+            clear_campaign(directory)
+        rows, complete = execute(spec, scenarios, directory, evaluate_chunk, workers=workers,
+                                 dask=dask, max_chunks=max_chunks, progress=progress)
+        summary = summarise(rows, spec, complete)
+        summary["reproducers"] = write_reproducers(directory, rows, scenarios)
+        write_summary(directory, summary)
     return CampaignResult(directory, rows, summary, complete)

@@ -23,6 +23,23 @@ def row_solvers(solvers: Sequence[str], spaces: Sequence[str]) -> tuple[str, ...
     return tuple(solvers) + tuple(f"{name}{SPACES_SUFFIX}" for name in spaces)
 
 
+NAME_MAX = 100
+"""Characters of a campaign name at most (it names a folder)."""
+
+
+def check_name(name: str) -> None:
+    """InputError naming `name` unless it is a plain folder name: not empty, `.` or `..`, no
+    path separator, no control or unpaired surrogate character, at most NAME_MAX characters."""
+    if not isinstance(name, str) or name in ("", ".", ".."):
+        raise InputError("name", f"campaign name {name!r} must be a folder name")
+    bad = [ch for ch in name if ch in "/\\" or not ch.isprintable()]  # surrogates included
+    if bad:
+        raise InputError("name", f"campaign name {name[:40]!r} holds {bad[0]!r}; use letters, "
+                         "digits, '-', '_' or '.'")
+    if len(name) > NAME_MAX:
+        raise InputError("name", f"campaign name is {len(name)} characters, at most {NAME_MAX}")
+
+
 @dataclass(frozen=True)
 class Source:
     """Where a campaign's scenarios come from.
@@ -79,8 +96,7 @@ class CampaignSpec:
 
     def validate(self) -> None:
         """Raise InputError naming the field if the spec cannot run."""
-        if not self.name or "/" in self.name:
-            raise InputError("name", f"campaign name {self.name!r} must be a non-empty file name")
+        check_name(self.name)
         if self.chunk_size < 1:
             raise InputError("chunk_size", f"must be >= 1, got {self.chunk_size}")
         if not self.sources:

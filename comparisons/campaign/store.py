@@ -10,7 +10,8 @@ from __future__ import annotations
 import json
 import os
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -86,15 +87,84 @@ def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> set[in
     return done
 
 
-def clear_campaign(directory: Path) -> None:
-    """Remove a campaign folder (to start afresh); refuse a folder that is not a campaign's."""
-    import shutil
+MARKER = ".xcheck-campaign"
+"""The file that makes a folder a campaign's: written first, into a new or empty folder only."""
+LOCK = ".xcheck-campaign.lock"
+HOLDER = ".xcheck-campaign.holder"
+"""The lock of a campaign folder (held by the one process running it, released by the kernel
+when that process dies) and who holds it (pid, host, start time), for the refusal message."""
+OWNED = (MANIFEST, "manifest.tmp", RESULTS, RESULTS + ".tmp", "summary.json", "summary.csv",
+         "report.md", "worst-disagreements.png")
+OWNED_TREES = {"reproducers": (".toml",), "figures": (".png", ".json")}
+"""What a campaign writes: these files, and files of these suffixes in these sub-folders; all
+that `--fresh` removes (with the folders it leaves empty)."""
 
+
+def prepare_folder(directory: Path) -> None:
+    """Make `directory` a campaign folder: create it, or adopt it if empty; refuse (InputError)
+    a file, or a non-empty folder without the campaign marker."""
+    if directory.exists() and not directory.is_dir():
+        raise InputError("out", f"{directory} is a file, not a folder")
+    directory.mkdir(parents=True, exist_ok=True)
+    marker = directory / MARKER
+    if marker.exists():
+        return
+    if any(directory.iterdir()):
+        raise InputError("out", f"{directory} is not empty and not a campaign folder (no "
+                         f"{MARKER}); choose a new or empty folder")
+    marker.write_text("this folder holds an xcheck campaign\n", encoding="utf-8")
+
+
+@contextmanager
+def campaign_lock(directory: Path) -> Iterator[None]:
+    """Hold the folder's lock (re-entrant in this process); InputError naming the holder when
+    another process holds it. A lock of a dead process is free: the kernel drops it."""
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(directory / LOCK, is_singleton=True)
+    holder = directory / HOLDER
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        try:
+            who = holder.read_text(encoding="utf-8", errors="replace").strip()[:200]
+        except OSError:
+            who = "another process"
+        raise InputError("out", f"{directory} is in use by {who or 'another process'}; wait "
+                         "for it to finish, or use another --out") from None
+    try:
+        if lock.lock_counter == 1:
+            import socket
+            from datetime import UTC, datetime
+
+            start = datetime.now(UTC).isoformat(timespec="seconds")
+            holder.write_text(f"pid {os.getpid()} on {socket.gethostname()} since {start}\n",
+                              encoding="utf-8")
+        yield
+    finally:
+        lock.release()
+
+
+def clear_campaign(directory: Path) -> None:
+    """Remove what a campaign wrote into `directory` (to start afresh), nothing else; refuse
+    (InputError) a folder that is not a campaign's or one another process is running."""
     if not directory.exists():
         return
-    if not (directory / MANIFEST).exists() and any(directory.iterdir()):
-        raise InputError("out", f"{directory} is not a campaign folder; refusing to clear it")
-    shutil.rmtree(directory)
+    prepare_folder(directory)
+    with campaign_lock(directory):
+        for name in OWNED:
+            (directory / name).unlink(missing_ok=True)
+        for tree, suffixes in OWNED_TREES.items():
+            root = directory / tree
+            if not root.is_dir():
+                continue
+            for path in sorted(root.rglob("*"), reverse=True):  # files before their folders
+                if path.is_file() and not path.is_symlink() and path.suffix in suffixes:
+                    path.unlink()
+                elif path.is_dir() and not any(path.iterdir()):
+                    path.rmdir()
+            if not any(root.iterdir()):
+                root.rmdir()
 
 
 def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:

@@ -60,10 +60,9 @@ def run(args: argparse.Namespace) -> int:
     spec = campaign.CampaignSpec(args.name, sources_of(args), tuple(args.solver or ["analytic"]),
                                  args.truth, args.chunk_size, tuple(args.spaces))
     directory = out_folder(args, args.name)
-    if args.fresh:
-        campaign.clear_campaign(directory)
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
-                                   max_chunks=args.max_chunks, progress=not args.quiet)
+                                   max_chunks=args.max_chunks, progress=not args.quiet,
+                                   fresh=args.fresh)
     print_summary(result, directory)
     if args.report:
         write_campaign_report(result, spec, directory)
