@@ -90,7 +90,10 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
     tasks = make_tasks(spec, scenarios)
     expected = expected_keys(tasks)
     path = directory / RESULTS
-    done = resume_rows(path, expected)
+    done, damaged = resume_rows(path, expected)
+    if damaged:
+        sys.stderr.write(f"campaign: {damaged} damaged line(s) in {path} dropped; their chunks "
+                         "run again\n")
     pending = [t for t in tasks if t.index not in done]
     if max_chunks is not None:
         pending = pending[: max(0, max_chunks)]

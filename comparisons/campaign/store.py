@@ -7,11 +7,13 @@ never writes a row twice.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -22,33 +24,65 @@ MANIFEST = "manifest.json"
 RESULTS = "results.jsonl"
 
 
-def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
-    """The rows of a JSON Lines file and whether it was clean (False: a torn or bad line)."""
-    if not path.exists():
-        return [], True
-    rows, clean = [], True
-    with path.open("rb") as fh:
-        data = fh.read()
+ROW_SCHEMA = "results-row.schema.json"
+"""The JSON Schema of a results line, shipped in comparisons/data."""
+
+
+@cache
+def _row_validator() -> Any:
+    from importlib.resources import files
+
+    from jsonschema import Draft202012Validator
+
+    schema = json.loads(files("comparisons").joinpath("data", ROW_SCHEMA).read_text())
+    return Draft202012Validator(schema)
+
+
+def row_checksum(row: dict[str, Any]) -> str:
+    """`sha256:` and 16 hex digits of the row's canonical JSON, its checksum left out."""
+    body = {k: v for k, v in row.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, allow_nan=False, ensure_ascii=True)
+    return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()[:16]
+
+
+def decode_row(line: bytes) -> dict[str, Any] | None:
+    """The row stored on a results line (its checksum removed), or None when the line is
+    damaged: not UTF-8 JSON, not valid by the row schema, or its checksum does not match."""
+    try:
+        row = json.loads(line.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        return None
+    if not _row_validator().is_valid(row) or row["checksum"] != row_checksum(row):
+        return None
+    return {k: v for k, v in row.items() if k != "checksum"}
+
+
+def scan_results(path: Path) -> tuple[list[dict[str, Any]], int, bool]:
+    """The intact rows of a results file, the number of damaged lines (decode_row; a torn
+    last line counts as one) and whether the file is clean (nothing damaged, ends in a newline)."""
+    data = path.read_bytes() if path.exists() else b""
+    rows, damaged = [], 0
     for line in data.split(b"\n"):
         if not line.strip():
             continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            clean = False
-            continue
-        if isinstance(row, dict) and {"chunk", "scenario", "solver"} <= row.keys():
-            rows.append(row)
+        row = decode_row(line)
+        if row is None:
+            damaged += 1
         else:
-            clean = False
-    if data and not data.endswith(b"\n"):
-        clean = False
+            rows.append(row)
+    return rows, damaged, not damaged and (not data or data.endswith(b"\n"))
+
+
+def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
+    """The intact rows of a JSON Lines results file and whether it was clean (scan_results)."""
+    rows, _, clean = scan_results(path)
     return rows, clean
 
 
 def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
-    """Append rows as JSON Lines in one write, then flush and fsync."""
-    text = "".join(json.dumps(r, sort_keys=True, allow_nan=False) + "\n" for r in rows)
+    """Append rows as JSON Lines (each with its checksum) in one write, then flush and fsync."""
+    text = "".join(json.dumps({**r, "checksum": row_checksum(r)}, sort_keys=True,
+                              allow_nan=False) + "\n" for r in rows)
     with path.open("a", encoding="utf-8") as fh:
         fh.write(text)
         fh.flush()
@@ -77,14 +111,15 @@ def complete_chunks(
     }
 
 
-def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> set[int]:
-    """Keep the complete chunks of a results file (rewriting it if anything else is there)."""
-    rows, clean = read_results(path)
+def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> tuple[set[int], int]:
+    """Keep the complete chunks of a results file (rewriting it if anything else is there);
+    returns them and the number of damaged lines dropped (their chunks run again)."""
+    rows, damaged, clean = scan_results(path)
     done = complete_chunks(rows, expected)
     kept = [r for r in rows if r["chunk"] in done]
     if not clean or len(kept) != len(rows):
         rewrite_rows(path, kept)
-    return done
+    return done, damaged
 
 
 MARKER = ".xcheck-campaign"
