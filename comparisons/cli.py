@@ -4,7 +4,8 @@ timeline.
 Every sub-command is a module with an `add_parser(subparsers)`, `run(args) -> exit code` pair
 (comparisons.commands, and comparisons.timeline.command), registered in `COMMANDS`.
 Exit codes: 0 when every verdict agrees (or the command has no verdicts), 1 when disagreements
-were found, 2 for bad input or usage (one line on stderr, no traceback), 130 on Ctrl-C.
+were found, 2 for bad input or usage or a file-system error (one line on stderr, no
+traceback), 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -75,6 +76,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader (`| head`) left: silence the flush at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_DISAGREE
+    except OSError as exc:  # no space, read-only, a file where a folder should be, a long name
+        where = f"{exc.filename}: " if exc.filename else ""
+        reason = exc.strerror or type(exc).__name__
+        sys.stderr.write(f"xcheck {args.command}: error: {where}{reason} (nothing is lost: a "
+                         "campaign resumes when the same command runs again)\n")
+        return EXIT_INPUT
     except KeyboardInterrupt:
         sys.stderr.write(f"xcheck {args.command}: interrupted (a campaign resumes when the same "
                          "command runs again)\n")
