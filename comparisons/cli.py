@@ -68,6 +68,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
+    if getattr(args, "solver_timeout", None):  # inherited by the worker processes
+        from comparisons.solvers.isolated import TIMEOUT_ENV
+
+        os.environ[TIMEOUT_ENV] = repr(args.solver_timeout)
     try:
         return COMMANDS[args.command].run(args)
     except InputError as exc:

@@ -34,6 +34,17 @@ def positive_int(text: str) -> int:
     return _int_at_least(text, 1)
 
 
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
 def count(text: str) -> int:
     """argparse type: an integer >= 0."""
     return _int_at_least(text, 0)
@@ -58,6 +69,10 @@ def add_execution(p: argparse.ArgumentParser, resumable: bool = True) -> None:
         "cluster of N worker processes",
     )
     g.add_argument("--quiet", action="store_true", help="no progress bar")
+    g.add_argument("--solver-timeout", type=positive_float, metavar="SECONDS",
+                   help="time limit per scenario of a module:function solver, which runs in a "
+                   "process of its own (default 300); past it the solver is stopped and its "
+                   "scenarios get solver_error rows")
     if resumable:
         g.add_argument("--fresh", action="store_true",
                        help="delete the output folder's previous campaign first (default: resume)")
