@@ -7,7 +7,8 @@ A campaign directory holds
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
-- `reproducers/<solver>/`: one scenario file per disagreement.
+- `reproducers/<solver>/`: one scenario file per disagreement (the solver's name made a safe
+  file name, store.path_component).
 
 The modules, in the order data flows through a run: `spec` (what to run, the scenarios),
 `chunks` (cutting the scenarios into tasks, solving and judging one, the rows),
@@ -52,10 +53,13 @@ from comparisons.campaign.executors import (
     DASK_BATCH,
     DASK_CONFIG,
     WORKER_ENV,
+    client_security,
+    credentials,
     dask_batches,
     local_cluster,
     map_chunks,
     parse_dask,
+    scheduler_of,
     worker_environment,
 )
 from comparisons.campaign.runner import CampaignResult, execute, progress_bar, run_campaign
@@ -86,6 +90,7 @@ from comparisons.campaign.store import (
     clear_campaign,
     complete_chunks,
     decode_row,
+    path_component,
     prepare_folder,
     read_results,
     resume_rows,
@@ -133,7 +138,9 @@ __all__ = [
     "campaign_lock",
     "check_manifest",
     "clear_campaign",
+    "client_security",
     "complete_chunks",
+    "credentials",
     "dask_batches",
     "decode_row",
     "default_spec",
@@ -145,6 +152,7 @@ __all__ = [
     "map_chunks",
     "numeric_metrics",
     "parse_dask",
+    "path_component",
     "percentile",
     "prepare_folder",
     "progress_bar",
@@ -158,6 +166,7 @@ __all__ = [
     "sanitise",
     "scan_results",
     "scenario_ids",
+    "scheduler_of",
     "solve_parallel",
     "solve_safely",
     "solver_by_name",

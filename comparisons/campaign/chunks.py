@@ -205,6 +205,7 @@ def write_reproducers(
     from dataclasses import replace
 
     from comparisons import verdict
+    from comparisons.campaign.store import path_component
 
     by_id = dict(zip(scenario_ids(scenarios), scenarios, strict=True))
     fields_of = verdict.Verdict.__dataclass_fields__
@@ -215,6 +216,7 @@ def write_reproducers(
         known = {k: r["verdict"][k] for k in fields_of if k in r["verdict"]}
         v = verdict.Verdict(**{**known, "scenario": r["scenario"]})
         scenario = replace(by_id[r["scenario"]], name=r["scenario"])
-        path = verdict.write_reproducer(scenario, v, directory / "reproducers" / r["solver"])
+        folder = directory / "reproducers" / path_component(r["solver"])
+        path = verdict.write_reproducer(scenario, v, folder)
         written[f"{r['scenario']}|{r['solver']}"] = str(path.relative_to(directory))
     return written

@@ -127,6 +127,30 @@ def parse_dask(address: str) -> tuple[str, int | None]:
     return address, None
 
 
+def scheduler_of(text: str) -> tuple[str, Any]:
+    """A scheduler's address and the Security to join it: from an address file of `xcheck
+    cluster` (the address on its first line, then the cluster's credentials), else `text` is a
+    plain address (no credentials: `tcp://` only)."""
+    from pathlib import Path
+
+    path = Path(text)
+    if not path.is_file():
+        if text.startswith("tls://"):
+            raise InputError("dask", "a tls:// scheduler needs its address file: pass --dask "
+                             "FILE (the --address-file of xcheck cluster)")
+        return text, None
+    try:
+        address, _, pem = path.read_text(encoding="utf-8").partition("\n")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError("dask", f"cannot read the address file {path}: {exc}") from None
+    if "-----BEGIN" not in pem:
+        return address.strip(), None
+    try:
+        return address.strip(), client_security(pem)
+    except ValueError:
+        raise InputError("dask", f"{path} holds no certificate and key") from None
+
+
 def _run_batch(fn: Callable[[Any], Any], batch: list[Any]) -> list[Any]:
     return [fn(task) for task in batch]
 
@@ -140,13 +164,37 @@ def _distributed() -> Any:
     return distributed
 
 
+NO_HTTP = {"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}
+"""Dask always opens an HTTP listener on the scheduler and on each worker; without routes it
+serves nothing (404 for every path). The dashboard only when asked for."""
+
+
+def credentials(security: Any) -> str:
+    """The PEM text (the certificate, then its key) of a `Security.temporary()`: what a client
+    needs to join the cluster."""
+    return security.tls_ca_file + security.tls_client_key
+
+
+def client_security(pem: str) -> Any:
+    """A `distributed.security.Security` that joins a cluster whose `credentials` are `pem`."""
+    from distributed.security import Security
+
+    begin = pem.index("-----BEGIN", pem.index("-----END"))
+    cert, key = pem[:begin], pem[begin:]
+    return Security(require_encryption=True, tls_ca_file=cert, tls_client_cert=cert,
+                    tls_client_key=key)
+
+
 @contextmanager
-def local_cluster(workers: int, port: int = 0) -> Iterator[Any]:
+def local_cluster(workers: int, port: int = 0, *, secure: bool = False,
+                  dashboard: bool = False) -> Iterator[Any]:
     """A `distributed.LocalCluster` on this machine, closed on exit: `workers` processes of one
     thread each, started with WORKER_ENV and DASK_CONFIG, the scheduler listening on
-    127.0.0.1:`port` (0: any free port) with no dashboard. `local:N` campaigns start one per
-    campaign; `xcheck cluster` keeps one up for many campaigns (no start per campaign, the
-    workers' imports and solvers already built)."""
+    127.0.0.1:`port` (0: any free port), the dashboard only if `dashboard`. `secure`: TLS with
+    credentials generated for this cluster (`Security.temporary`; the cluster's `security`
+    holds them, `credentials` gives their text). `local:N` campaigns start one per campaign;
+    `xcheck cluster` keeps one up for many campaigns (no start per campaign, the workers'
+    imports and solvers already built)."""
     distributed = _distributed()
     import dask
 
@@ -154,10 +202,17 @@ def local_cluster(workers: int, port: int = 0) -> Iterator[Any]:
         raise InputError("workers", f"a local cluster needs at least 1 worker, got {workers}")
     if port:
         _check_port_free(port)
-    with dask.config.set(DASK_CONFIG), worker_environment():
+    tls: dict[str, Any] = {}
+    if secure:
+        from distributed.security import Security
+
+        tls = {"security": Security.temporary(), "protocol": "tls://"}
+    config = DASK_CONFIG if dashboard else {**DASK_CONFIG, **NO_HTTP}
+    with dask.config.set(config), worker_environment():
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            scheduler_port=port, dashboard_address=None,
+            scheduler_port=port, dashboard_address="127.0.0.1:8787" if dashboard else
+            "127.0.0.1:0", worker_dashboard_address="127.0.0.1:0", **tls,
         )
     try:
         yield cluster
@@ -185,10 +240,11 @@ def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
         if kind == "local":
             client = distributed.Client(stack.enter_context(local_cluster(n)))
         else:
+            address, security = scheduler_of(kind)
             try:
-                client = distributed.Client(kind, timeout="10s")
+                client = distributed.Client(address, timeout="10s", security=security)
             except OSError as exc:
-                raise InputError("dask", f"cannot reach scheduler {kind!r}: {exc}") from None
+                raise InputError("dask", f"cannot reach scheduler {address!r}: {exc}") from None
         stack.callback(client.close)  # before the cluster's close (last in, first out)
         slots = sum(client.nthreads().values()) or 1
         batches = dask_batches(tasks, slots)

@@ -1,4 +1,9 @@
-"""`xcheck cluster`: a local Dask cluster kept up for many campaigns.
+"""`xcheck cluster`: a local Dask cluster kept up for many campaigns, TLS by default.
+
+A Dask scheduler runs whatever its clients send: whoever can connect can run code as the
+cluster's user. So the cluster speaks TLS with credentials generated at its start
+(`Security.temporary`), written with its address to an address file readable by its owner
+only; a campaign joins with `--dask FILE`. Plain TCP only with `--insecure`.
 """
 
 from __future__ import annotations
@@ -6,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 import signal
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -32,9 +38,30 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--port", type=count, default=8786,
                    help="the scheduler's port on 127.0.0.1 (default 8786, Dask's; 0: any free)")
     p.add_argument("--address-file", type=Path, metavar="FILE",
-                   help="also write the scheduler's address to FILE (in one rename, so a script "
-                   "polling for FILE reads it whole; removed at the stop)")
+                   help="write the scheduler's address and the cluster's TLS credentials to FILE, "
+                   "readable by you only (in one rename, so a script polling for FILE reads it "
+                   "whole; removed at the stop; default: a new private temporary folder); "
+                   "campaigns join with --dask FILE")
+    p.add_argument("--dashboard", action="store_true",
+                   help="also serve Dask's dashboard on 127.0.0.1:8787 (default: none)")
+    p.add_argument("--insecure", action="store_true",
+                   help="plain TCP without authentication: any local user can connect and run "
+                   "code on the workers (default: TLS with credentials made for this cluster)")
     return p
+
+
+def write_private(path: Path, text: str) -> None:
+    """Write `path` readable and writable by its owner only, in one rename (whole or absent
+    for a script that polls for it); InputError naming `address-file` when it cannot."""
+    partial = path.with_name(path.name + ".partial")
+    try:
+        partial.unlink(missing_ok=True)
+        fd = os.open(partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(partial, path)
+    except OSError as exc:
+        raise InputError("address-file", f"cannot write {path}: {exc.strerror}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,26 +76,24 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("address-file", f"no such folder: {path.parent}")
     previous = signal.signal(signal.SIGTERM, stop)
     try:
-        with campaign.local_cluster(args.workers, args.port) as cluster:
+        with campaign.local_cluster(args.workers, args.port, secure=not args.insecure,
+                                    dashboard=args.dashboard) as cluster:
             address = cluster.scheduler_address
-            if path is not None:
-                try:  # whole or absent for a script that polls for it
-                    partial = path.with_name(path.name + ".partial")
-                    partial.write_text(address + "\n", encoding="utf-8")
-                    os.replace(partial, path)
-                except OSError as exc:
-                    raise InputError("address-file", f"cannot write {path}: {exc.strerror}") \
-                        from None
+            if path is None:  # the credentials go somewhere only this user can read
+                path = Path(tempfile.mkdtemp(prefix="xcheck-cluster-")) / "address"
+            secret = "" if args.insecure else campaign.credentials(cluster.security)
+            write_private(path, address + "\n" + secret)
             print(f"Dask cluster of {args.workers} workers at {address}; run campaigns with "
-                  f"--dask {address}; Ctrl-C stops it", flush=True)
+                  f"--dask {path}; Ctrl-C stops it", flush=True)
             try:
                 while True:
                     time.sleep(3600)
             except KeyboardInterrupt:
                 print("stopping the cluster", flush=True)
             finally:
-                if path is not None:
-                    path.unlink(missing_ok=True)
+                path.unlink(missing_ok=True)
+                if args.address_file is None:
+                    path.parent.rmdir()
     finally:
         signal.signal(signal.SIGTERM, previous)
     return EXIT_OK

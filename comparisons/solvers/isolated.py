@@ -102,6 +102,7 @@ class IsolatedSolver:
         if kind != "ready":
             self._stop()
             raise InputError("solver", payload)
+        self.name = payload
 
     def _stop(self) -> str:
         """Kill the child (if alive); what ended it."""
@@ -153,7 +154,8 @@ def serve(to_parent: BinaryIO) -> None:
         detail = exc.problem if isinstance(exc, InputError) else f"{type(exc).__name__}: {exc}"
         send(to_parent, ("error", registry.cap(detail)))
         return
-    send(to_parent, ("ready", None))
+    name = getattr(solver, "name", spec)
+    send(to_parent, ("ready", name if isinstance(name, str) else spec))
     while True:
         try:
             scenarios = receive(sys.stdin.buffer)

@@ -124,7 +124,7 @@ def test_solve_a_scenario_file(tmp_path):
 # the sampling oracle is the truth of the runner's tests: they are about the runner, and fast
 SMALL = ["campaign", "--name", "small", "--random", "8", "--seed", "5", "--solver", "analytic",
          "--truth", "sampling", "--spaces", "analytic", "--chunk-size", "2", "--quiet"]
-TIMING = ("seconds", "truth_seconds")
+TIMING = ("seconds", "truth_seconds", "checksum")  # the checksum covers the timings
 
 
 def rows_of(directory: Path) -> list[dict]:
@@ -241,17 +241,18 @@ def cluster_command(tmp_path: Path, *options: str) -> Iterator[tuple[subprocess.
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "no address file after 120 s"
             time.sleep(0.1)
-        yield proc, address_file.read_text().strip()
+        yield proc, str(address_file)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
 
 
-def worker_pids(address: str) -> set[int]:
+def worker_pids(address_file: str) -> set[int]:
     import distributed
 
-    with distributed.Client(address, timeout="10s") as client:
+    address, security = campaign.scheduler_of(address_file)
+    with distributed.Client(address, timeout="10s", security=security) as client:
         return set(client.run(os.getpid).values())
 
 
@@ -267,7 +268,7 @@ def test_cluster_command_serves_campaigns_until_stopped(stop, tmp_path):
     pytest.importorskip("distributed")
     assert cli.main([*ORACLE_SMALL, "--workers", "0", "--out", str(tmp_path / "ref")]) in (0, 1)
     with cluster_command(tmp_path, "--workers", "2") as (proc, address):
-        assert address.startswith("tcp://127.0.0.1:")
+        assert Path(address).read_text().startswith("tls://127.0.0.1:")
         pids = worker_pids(address)
         assert len(pids) == 2
         for run in ("first", "second"):
@@ -286,7 +287,7 @@ def test_cluster_command_serves_campaigns_until_stopped(stop, tmp_path):
             proc.send_signal(stop)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
-    assert f"at {address}" in out and "stopping" in out
+    assert f"--dask {address}" in out and "stopping" in out
     assert not (tmp_path / "address").exists()
     assert not psutil.wait_procs(processes, timeout=10)[1]  # none left alive
 
@@ -311,8 +312,8 @@ def test_a_wrong_solver_exits_1_with_reproducers_that_reproduce(tmp_path, capsys
             "test_cli:stay", "--workers", "0", "--quiet", "--out", str(tmp_path), "--report"]
     assert cli.main(argv) == 1
     assert "2 disagreements" in capsys.readouterr().out
-    files = sorted((tmp_path / "reproducers" / "test_cli:stay").glob("*.toml"))
-    assert len(files) == 2
+    files = sorted((tmp_path / "reproducers").rglob("*.toml"))
+    assert len(files) == 2 and not any(":" in str(f.relative_to(tmp_path)) for f in files)
     assert "worse" in (tmp_path / "report.md").read_text()
     for f in files:
         sc = scenario.load(f)

@@ -24,7 +24,7 @@ K_SWEEP = ["--k-sweep", "0.2", "0.1", "-0.3", "2", "--truth", "sampling", "--wor
 
 
 def rows_without_times(folder: Path) -> list[dict]:
-    return [{k: v for k, v in json.loads(line).items() if "seconds" not in k}
+    return [{k: v for k, v in json.loads(line).items() if "seconds" not in k and k != "checksum"}
             for line in (folder / campaign.RESULTS).read_text().splitlines()]
 
 

@@ -22,7 +22,8 @@ def test_torn_manifest_without_results_is_rewritten(tmp_path):
         json.loads(text)["spec"]
 
     def rows(d):
-        return [{k: v for k, v in json.loads(line).items() if "seconds" not in k}
+        return [{k: v for k, v in json.loads(line).items()
+                 if "seconds" not in k and k != "checksum"}
                 for line in (d / campaign.RESULTS).read_text().splitlines()]
 
     assert rows(torn) == rows(reference)

@@ -22,7 +22,7 @@ from reliability_helpers import ROOT
 
 from comparisons import campaign, cli, generators
 
-TIMINGS = ("seconds", "truth_seconds")
+TIMINGS = ("seconds", "truth_seconds", "checksum")  # the checksum covers the timings
 CAMPAIGN = ["campaign", "--name", "dying", "--random", "24", "--seed", "11", "--chunk-size",
             "2", "--quiet"]
 N_ROWS = 24  # 24 scenarios x one candidate (analytic), truth the oracle
