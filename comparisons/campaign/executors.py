@@ -212,7 +212,8 @@ def local_cluster(workers: int, port: int = 0, *, secure: bool = False,
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
             scheduler_port=port, dashboard_address="127.0.0.1:8787" if dashboard else
-            "127.0.0.1:0", worker_dashboard_address="127.0.0.1:0", **tls,
+            "127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
+            scheduler_kwargs={"dashboard": dashboard}, **tls,
         )
     try:
         yield cluster

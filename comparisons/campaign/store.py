@@ -129,7 +129,7 @@ def path_component(text: str) -> str:
     a separator or a colon."""
     safe = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_.") else "_"
                    for ch in text[:80]).strip(".")
-    if safe == text:
+    if safe and safe == text:
         return safe
     digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
     return f"{safe or '_'}-{digest}"

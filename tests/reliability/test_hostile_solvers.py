@@ -123,18 +123,16 @@ def test_hostile_solvers_cost_their_rows_never_the_campaign(tmp_path, hostile_mo
     assert paths and not any(":" in str(p) or ".." in p.parts for p in paths)
 
 
-def test_solver_options_never_leave_the_campaign_folder(tmp_path, capsys):
-    out = tmp_path / "deep" / "out"
-    argv = ["campaign", "--k-sweep", "0.2", "0.1", "-0.3", "2", "--truth", "sampling",
-            "--quiet", "--workers", "0", "--out", str(out),
-            "--solver", "sampling:n=3", "--solver", "analytic:fast=../../../../x"]
-    code = cli.main(argv)
-    capsys.readouterr()
-    inside = {p.resolve() for p in out.rglob("*")}
-    everything = {p.resolve() for p in tmp_path.rglob("*")}
-    assert everything - inside == {(tmp_path / "deep").resolve(), out.resolve()}
-    assert code in (cli.EXIT_OK, cli.EXIT_DISAGREE, cli.EXIT_INPUT)
-    assert not any(":" in p.name for p in inside)
+HOSTILE_NAMES = ["..", ".", "", "../../../../x", "oracle:x=../../../../x", "a:b", "a_b",
+                 "a/b", "a\\b", "x" * 300, "nul\0", "é", "mypkg.mod:solve", "analytic/spaces"]
+
+
+def test_folder_names_made_from_solver_names_are_safe_and_distinct():
+    safe = [campaign.path_component(name) for name in HOSTILE_NAMES]
+    assert len(set(safe)) == len(safe)
+    for name in safe:
+        assert name not in ("", ".", "..") and len(name) <= 100
+        assert not set(name) & set("/\\:\0") and name.isascii() and name.isprintable()
 
 
 @pytest.mark.parametrize("spec", ["no_such_module_xyz:solve", "json:no_such_function",
