@@ -217,20 +217,19 @@ def clear_campaign(directory: Path) -> None:
 
 def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
     """Content hash of every file a campaign reads besides its spec: the scenario files of its
-    `files` sources and the modules of its `module:function` solvers (imported by then)."""
-    import sys
-
-    from comparisons.solvers import registry
+    `files` sources and the modules of its `module:function` solvers (their `source`)."""
+    from comparisons.campaign.chunks import solver_by_name
+    from comparisons.solvers.registry import BUILTIN
     from comparisons.versions import file_digest
 
     paths = [Path(p) for src in spec.sources if src.kind == "files"
              for p in src.options.get("paths", ())]
     for name in (spec.truth, *spec.solvers):
-        module_name, colon, _ = name.partition(":")
-        module = sys.modules.get(module_name) if colon and module_name not in \
-            registry.BUILTIN else None
-        if getattr(module, "__file__", None):
-            paths.append(Path(module.__file__))
+        module, colon, _ = name.partition(":")
+        source = getattr(solver_by_name(name), "source", None) if colon and \
+            module not in BUILTIN else None
+        if source:
+            paths.append(Path(source))
     return {str(p): file_digest(p) for p in paths}
 
 

@@ -73,7 +73,8 @@ def _cause(code: int | None) -> str:
 
 
 class IsolatedSolver:
-    """The solver `spec` (`module:function` or `module:Class`) in a child process."""
+    """The solver `spec` (`module:function` or `module:Class`) in a child process; `source` is
+    the file of its module (None if it has none)."""
 
     def __init__(self, spec: str, timeout: float | None = None) -> None:
         self.name = spec
@@ -102,7 +103,7 @@ class IsolatedSolver:
         if kind != "ready":
             self._stop()
             raise InputError("solver", payload)
-        self.name = payload
+        self.name, self.source = payload
 
     def _stop(self) -> str:
         """Kill the child (if alive); what ended it."""
@@ -139,7 +140,10 @@ class IsolatedSolver:
 
     def __del__(self) -> None:
         if getattr(self, "_child", None) is not None:
-            self._stop()
+            try:
+                self._stop()
+            except Exception:  # at interpreter exit, modules may be half torn down
+                pass
 
 
 def serve(to_parent: BinaryIO) -> None:
@@ -155,7 +159,9 @@ def serve(to_parent: BinaryIO) -> None:
         send(to_parent, ("error", registry.cap(detail)))
         return
     name = getattr(solver, "name", spec)
-    send(to_parent, ("ready", name if isinstance(name, str) else spec))
+    module = sys.modules.get(spec.partition(":")[0])
+    send(to_parent, ("ready", (name if isinstance(name, str) else spec,
+                               getattr(module, "__file__", None))))
     while True:
         try:
             scenarios = receive(sys.stdin.buffer)

@@ -15,6 +15,7 @@ def test_torn_manifest_without_results_is_rewritten(tmp_path):
     assert cli.main([*SPEC, "--out", str(reference)]) in (cli.EXIT_OK, cli.EXIT_DISAGREE)
     torn = tmp_path / "torn"
     torn.mkdir()
+    (torn / campaign.MARKER).write_bytes((reference / campaign.MARKER).read_bytes())  # first
     text = (reference / campaign.MANIFEST).read_text()
     (torn / campaign.MANIFEST).write_text(text[: len(text) // 2])
     assert cli.main([*SPEC, "--out", str(torn)]) in (cli.EXIT_OK, cli.EXIT_DISAGREE)
