@@ -1,11 +1,14 @@
 """Campaigns: scenarios x solvers judged against a truth solver, in chunks, as JSON Lines.
 
 A campaign directory holds
+- `.xcheck-campaign`: the marker of a campaign's folder; `.xcheck-campaign.lock`, held by the
+  process running it, and `.xcheck-campaign.holder`, who that is,
 - `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
-- `reproducers/<solver>/`: one scenario file per disagreement.
+- `reproducers/<solver>/`: one scenario file per disagreement (the solver's name made a safe
+  file name, store.path_component).
 
 The modules, in the order data flows through a run: `spec` (what to run, the scenarios),
 `chunks` (cutting the scenarios into tasks, solving and judging one, the rows),
@@ -25,7 +28,7 @@ oracle, run in this process:
 ...                     truth="sampling")
 >>> with tempfile.TemporaryDirectory() as folder:
 ...     result = run_campaign(spec, Path(folder), workers=0)
-...     sorted(p.name for p in Path(folder).iterdir())
+...     sorted(p.name for p in Path(folder).iterdir() if not p.name.startswith("."))
 ['manifest.json', 'results.jsonl', 'summary.csv', 'summary.json']
 >>> result.complete, result.summary["rows"] == len(result.records)
 (True, True)
@@ -51,10 +54,13 @@ from comparisons.campaign.executors import (
     DASK_BATCH,
     DASK_CONFIG,
     WORKER_ENV,
+    client_security,
+    credentials,
     dask_batches,
     local_cluster,
     map_chunks,
     parse_dask,
+    scheduler_of,
     worker_environment,
 )
 from comparisons.campaign.runner import CampaignResult, execute, run_campaign
@@ -72,15 +78,26 @@ from comparisons.campaign.spec import (
     row_solvers,
 )
 from comparisons.campaign.store import (
+    HOLDER,
+    LOCK,
     MANIFEST,
+    MARKER,
     RESULTS,
+    ROW_SCHEMA,
     append_rows,
+    campaign_inputs,
+    campaign_lock,
     check_manifest,
     clear_campaign,
     complete_chunks,
+    decode_row,
+    path_component,
+    prepare_folder,
     read_results,
     resume_rows,
     rewrite_rows,
+    row_checksum,
+    scan_results,
     sort_rows,
 )
 from comparisons.campaign.summary import (
@@ -94,14 +111,71 @@ from comparisons.campaign.summary import (
 )
 
 __all__ = [
-    "ACCEPTANCE_RANDOM", "ACCEPTANCE_SECTION3", "DASK_BATCH", "DASK_CONFIG", "DEFAULT_RANDOM",
-    "DEFAULT_SECTION3", "DISAGREEMENTS", "MANIFEST", "PERCENTILES", "RESULTS", "SPACES_SUFFIX",
-    "WORKER_ENV", "WORST_PER_SOLVER", "CampaignResult", "CampaignSpec", "ChunkTask", "Source",
-    "acceptance_spec", "append_rows", "build_scenarios", "check_manifest", "clear_campaign",
-    "complete_chunks", "dask_batches", "default_spec", "evaluate_chunk", "execute",
-    "expected_keys", "local_cluster", "make_tasks", "map_chunks", "numeric_metrics",
-    "parse_dask", "percentile", "read_results", "resume_rows", "rewrite_rows",
-    "row_metrics", "row_solvers", "run_campaign", "sanitise", "scenario_ids", "solve_parallel",
-    "solve_safely", "solver_by_name", "sort_rows", "space_metrics", "summarise",
-    "verdict_row", "worker_environment", "worst_first", "write_reproducers", "write_summary",
+    "ACCEPTANCE_RANDOM",
+    "ACCEPTANCE_SECTION3",
+    "DASK_BATCH",
+    "DASK_CONFIG",
+    "DEFAULT_RANDOM",
+    "DEFAULT_SECTION3",
+    "DISAGREEMENTS",
+    "HOLDER",
+    "LOCK",
+    "MANIFEST",
+    "MARKER",
+    "PERCENTILES",
+    "RESULTS",
+    "ROW_SCHEMA",
+    "SPACES_SUFFIX",
+    "WORKER_ENV",
+    "WORST_PER_SOLVER",
+    "CampaignResult",
+    "CampaignSpec",
+    "ChunkTask",
+    "Source",
+    "acceptance_spec",
+    "append_rows",
+    "build_scenarios",
+    "campaign_inputs",
+    "campaign_lock",
+    "check_manifest",
+    "clear_campaign",
+    "client_security",
+    "complete_chunks",
+    "credentials",
+    "dask_batches",
+    "decode_row",
+    "default_spec",
+    "evaluate_chunk",
+    "execute",
+    "expected_keys",
+    "local_cluster",
+    "make_tasks",
+    "map_chunks",
+    "numeric_metrics",
+    "parse_dask",
+    "path_component",
+    "percentile",
+    "prepare_folder",
+    "read_results",
+    "resume_rows",
+    "rewrite_rows",
+    "row_checksum",
+    "row_metrics",
+    "row_solvers",
+    "run_campaign",
+    "sanitise",
+    "scan_results",
+    "scenario_ids",
+    "scheduler_of",
+    "solve_parallel",
+    "solve_safely",
+    "solver_by_name",
+    "sort_rows",
+    "space_metrics",
+    "summarise",
+    "verdict_row",
+    "worker_environment",
+    "worst_first",
+    "write_reproducers",
+    "write_summary",
 ]

@@ -7,10 +7,13 @@ never writes a row twice.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -21,33 +24,65 @@ MANIFEST = "manifest.json"
 RESULTS = "results.jsonl"
 
 
-def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
-    """The rows of a JSON Lines file and whether it was clean (False: a torn or bad line)."""
-    if not path.exists():
-        return [], True
-    rows, clean = [], True
-    with path.open("rb") as fh:
-        data = fh.read()
+ROW_SCHEMA = "results-row.schema.json"
+"""The JSON Schema of a results line, shipped in comparisons/data."""
+
+
+@cache
+def _row_validator() -> Any:
+    from importlib.resources import files
+
+    from jsonschema import Draft202012Validator
+
+    schema = json.loads(files("comparisons").joinpath("data", ROW_SCHEMA).read_text())
+    return Draft202012Validator(schema)
+
+
+def row_checksum(row: dict[str, Any]) -> str:
+    """`sha256:` and 16 hex digits of the row's canonical JSON, its checksum left out."""
+    body = {k: v for k, v in row.items() if k != "checksum"}
+    text = json.dumps(body, sort_keys=True, allow_nan=False, ensure_ascii=True)
+    return "sha256:" + hashlib.sha256(text.encode("ascii")).hexdigest()[:16]
+
+
+def decode_row(line: bytes) -> dict[str, Any] | None:
+    """The row stored on a results line (its checksum removed), or None when the line is
+    damaged: not UTF-8 JSON, not valid by the row schema, or its checksum does not match."""
+    try:
+        row = json.loads(line.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        return None
+    if not _row_validator().is_valid(row) or row["checksum"] != row_checksum(row):
+        return None
+    return {k: v for k, v in row.items() if k != "checksum"}
+
+
+def scan_results(path: Path) -> tuple[list[dict[str, Any]], int, bool]:
+    """The intact rows of a results file, the number of damaged lines (decode_row; a torn
+    last line counts as one) and whether the file is clean (nothing damaged, ends in a newline)."""
+    data = path.read_bytes() if path.exists() else b""
+    rows, damaged = [], 0
     for line in data.split(b"\n"):
         if not line.strip():
             continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            clean = False
-            continue
-        if isinstance(row, dict) and {"chunk", "scenario", "solver"} <= row.keys():
-            rows.append(row)
+        row = decode_row(line)
+        if row is None:
+            damaged += 1
         else:
-            clean = False
-    if data and not data.endswith(b"\n"):
-        clean = False
+            rows.append(row)
+    return rows, damaged, not damaged and (not data or data.endswith(b"\n"))
+
+
+def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
+    """The intact rows of a JSON Lines results file and whether it was clean (scan_results)."""
+    rows, _, clean = scan_results(path)
     return rows, clean
 
 
 def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
-    """Append rows as JSON Lines in one write, then flush and fsync."""
-    text = "".join(json.dumps(r, sort_keys=True, allow_nan=False) + "\n" for r in rows)
+    """Append rows as JSON Lines (each with its checksum) in one write, then flush and fsync."""
+    text = "".join(json.dumps({**r, "checksum": row_checksum(r)}, sort_keys=True,
+                              allow_nan=False) + "\n" for r in rows)
     with path.open("a", encoding="utf-8") as fh:
         fh.write(text)
         fh.flush()
@@ -76,44 +111,126 @@ def complete_chunks(
     }
 
 
-def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> set[int]:
-    """Keep the complete chunks of a results file (rewriting it if anything else is there)."""
-    rows, clean = read_results(path)
+def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> tuple[set[int], int]:
+    """Keep the complete chunks of a results file (rewriting it if anything else is there);
+    returns them and the number of damaged lines dropped (their chunks run again)."""
+    rows, damaged, clean = scan_results(path)
     done = complete_chunks(rows, expected)
     kept = [r for r in rows if r["chunk"] in done]
     if not clean or len(kept) != len(rows):
         rewrite_rows(path, kept)
-    return done
+    return done, damaged
+
+
+def path_component(text: str) -> str:
+    """A file name made from input text (a solver name with its options, say): letters,
+    digits, `-`, `_` and inner `.` kept, anything else `_`, and when that changed the text, a
+    short hash of it appended so that two names never share a folder; never `.`, `..`, empty,
+    a separator or a colon."""
+    safe = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_.") else "_"
+                   for ch in text[:80]).strip(".")
+    if safe and safe == text:
+        return safe
+    digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+    return f"{safe or '_'}-{digest}"
+
+
+MARKER = ".xcheck-campaign"
+"""The file that makes a folder a campaign's: written first, into a new or empty folder only."""
+LOCK = ".xcheck-campaign.lock"
+HOLDER = ".xcheck-campaign.holder"
+"""The lock of a campaign folder (held by the one process running it, released by the kernel
+when that process dies) and who holds it (pid, host, start time), for the refusal message."""
+OWNED = (MANIFEST, "manifest.tmp", RESULTS, RESULTS + ".tmp", "summary.json", "summary.csv",
+         "report.md", "worst-disagreements.png")
+OWNED_TREES = {"reproducers": (".toml",), "figures": (".png", ".json")}
+"""What a campaign writes: these files, and files of these suffixes in these sub-folders; all
+that `--fresh` removes (with the folders it leaves empty)."""
+
+
+def prepare_folder(directory: Path) -> None:
+    """Make `directory` a campaign folder: create it, or adopt it if empty; refuse (InputError)
+    a file, or a non-empty folder without the campaign marker."""
+    if directory.exists() and not directory.is_dir():
+        raise InputError("out", f"{directory} is a file, not a folder")
+    directory.mkdir(parents=True, exist_ok=True)
+    marker = directory / MARKER
+    if marker.exists():
+        return
+    if any(directory.iterdir()):
+        raise InputError("out", f"{directory} is not empty and not a campaign folder (no "
+                         f"{MARKER}); choose a new or empty folder")
+    marker.write_text("this folder holds an xcheck campaign\n", encoding="utf-8")
+
+
+@contextmanager
+def campaign_lock(directory: Path) -> Iterator[None]:
+    """Hold the folder's lock (re-entrant in this process); InputError naming the holder when
+    another process holds it. A lock of a dead process is free: the kernel drops it."""
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(directory / LOCK, is_singleton=True)
+    holder = directory / HOLDER
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        try:
+            who = holder.read_text(encoding="utf-8", errors="replace").strip()[:200]
+        except OSError:
+            who = "another process"
+        raise InputError("out", f"{directory} is in use by {who or 'another process'}; wait "
+                         "for it to finish, or use another --out") from None
+    try:
+        if lock.lock_counter == 1:
+            import socket
+            from datetime import UTC, datetime
+
+            start = datetime.now(UTC).isoformat(timespec="seconds")
+            holder.write_text(f"pid {os.getpid()} on {socket.gethostname()} since {start}\n",
+                              encoding="utf-8")
+        yield
+    finally:
+        lock.release()
 
 
 def clear_campaign(directory: Path) -> None:
-    """Remove a campaign folder (to start afresh); refuse a folder that is not a campaign's."""
-    import shutil
-
+    """Remove what a campaign wrote into `directory` (to start afresh), nothing else; refuse
+    (InputError) a folder that is not a campaign's or one another process is running."""
     if not directory.exists():
         return
-    if not (directory / MANIFEST).exists() and any(directory.iterdir()):
-        raise InputError("out", f"{directory} is not a campaign folder; refusing to clear it")
-    shutil.rmtree(directory)
+    prepare_folder(directory)
+    with campaign_lock(directory):
+        for name in OWNED:
+            (directory / name).unlink(missing_ok=True)
+        for tree, suffixes in OWNED_TREES.items():
+            root = directory / tree
+            if not root.is_dir():
+                continue
+            for path in sorted(root.rglob("*"), reverse=True):  # files before their folders
+                if path.is_file() and not path.is_symlink() and path.suffix in suffixes:
+                    path.unlink()
+                elif path.is_dir() and not any(path.iterdir()):
+                    path.rmdir()
+            if not any(root.iterdir()):
+                root.rmdir()
 
 
 def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
     """Content hash of every file a campaign reads besides its spec: the scenario files of its
-    `files` sources and the modules of its `module:function` solvers (imported by then)."""
-    import sys
-
+    `files` sources and the modules of its `module:function` solvers (their `source`)."""
+    from comparisons.campaign.chunks import solver_by_name
     from comparisons.scenario import builtin_names
-    from comparisons.solvers import registry
+    from comparisons.solvers.registry import BUILTIN
     from comparisons.versions import file_digest
 
     paths = [Path(p) for src in spec.sources if src.kind == "files"
              for p in src.options.get("paths", ()) if p not in builtin_names()]
     for name in (spec.truth, *spec.solvers):
-        module_name, colon, _ = name.partition(":")
-        module = sys.modules.get(module_name) if colon and module_name not in \
-            registry.BUILTIN else None
-        if getattr(module, "__file__", None):
-            paths.append(Path(module.__file__))
+        module, colon, _ = name.partition(":")
+        source = getattr(solver_by_name(name), "source", None) if colon and \
+            module not in BUILTIN else None
+        if source:
+            paths.append(Path(source))
     return {str(p): file_digest(p) for p in paths}
 
 

@@ -15,6 +15,7 @@ def test_torn_manifest_without_results_is_rewritten(tmp_path):
     assert cli.main([*SPEC, "--out", str(reference)]) in (cli.EXIT_OK, cli.EXIT_DISAGREE)
     torn = tmp_path / "torn"
     torn.mkdir()
+    (torn / campaign.MARKER).write_bytes((reference / campaign.MARKER).read_bytes())  # first
     text = (reference / campaign.MANIFEST).read_text()
     (torn / campaign.MANIFEST).write_text(text[: len(text) // 2])
     assert cli.main([*SPEC, "--out", str(torn)]) in (cli.EXIT_OK, cli.EXIT_DISAGREE)
@@ -22,7 +23,8 @@ def test_torn_manifest_without_results_is_rewritten(tmp_path):
         json.loads(text)["spec"]
 
     def rows(d):
-        return [{k: v for k, v in json.loads(line).items() if "seconds" not in k}
+        return [{k: v for k, v in json.loads(line).items()
+                 if "seconds" not in k and k != "checksum"}
                 for line in (d / campaign.RESULTS).read_text().splitlines()]
 
     assert rows(torn) == rows(reference)

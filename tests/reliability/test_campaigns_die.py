@@ -31,7 +31,7 @@ from reliability_helpers import ROOT
 
 from comparisons import campaign, cli, generators
 
-TIMINGS = ("seconds", "truth_seconds")
+TIMINGS = ("seconds", "truth_seconds", "checksum")  # the checksum covers the timings
 CHUNK = 2
 N_ROWS = 24  # 24 scenarios x one candidate (the gated analytic solver), truth the oracle
 N_CHUNKS = N_ROWS // CHUNK
