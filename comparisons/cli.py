@@ -1,4 +1,4 @@
-"""The `xcheck` command: run, solve, campaign, figures, experiment, regress, cluster,
+"""The `xcheck` command: run, solve, campaign, search, figures, experiment, regress, cluster,
 timeline.
 
 Every sub-command is a module with an `add_parser(subparsers)`, `run(args) -> exit code` pair
@@ -14,7 +14,16 @@ import sys
 from collections.abc import Sequence
 from types import ModuleType
 
-from comparisons.commands import campaign, cluster, experiment, figures, regress, run, solve
+from comparisons.commands import (
+    campaign,
+    cluster,
+    experiment,
+    figures,
+    regress,
+    run,
+    search,
+    solve,
+)
 from comparisons.commands.options import EXIT_DISAGREE, EXIT_INPUT, EXIT_OK, Parser
 from comparisons.errors import InputError
 from comparisons.timeline import command as timeline
@@ -22,7 +31,7 @@ from comparisons.timeline import command as timeline
 __all__ = ["COMMANDS", "EXIT_DISAGREE", "EXIT_INPUT", "EXIT_OK", "build_parser", "main"]
 
 COMMANDS: dict[str, ModuleType] = {
-    "run": run, "solve": solve, "campaign": campaign, "figures": figures,
+    "run": run, "solve": solve, "campaign": campaign, "search": search, "figures": figures,
     "experiment": experiment, "regress": regress, "cluster": cluster, "timeline": timeline,
 }
 """Each sub-command's module, in the order `xcheck --help` lists them."""

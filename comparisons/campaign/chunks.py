@@ -2,6 +2,11 @@
 candidate (a solver's exception costs its rows, not the campaign), judge each candidate, and
 turn the verdicts into JSON-safe rows (metrics in radians, names ending in `_rad`; timings
 in seconds); then one reproducer file per disagreement.
+
+A scenario's generic-frame variants (spec.Frame) travel in the chunk of their base: their
+truth is the base's truth rotated covariantly ([R'N'] = Q_B [RN] Q_N^T, the same violations),
+and each candidate's answers over the base and its variants give the base row's `covariance`
+metrics (comparisons.variants.covariance).
 """
 
 from __future__ import annotations
@@ -12,8 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from comparisons.campaign.executors import map_chunks
-from comparisons.campaign.spec import SPACES_SUFFIX, CampaignSpec, row_solvers
+from comparisons.campaign.spec import SPACES_SUFFIX, CampaignSpec, Frame, row_solvers
 
 
 @dataclass(frozen=True)
@@ -26,6 +33,9 @@ class ChunkTask:
     solvers: tuple[str, ...]
     truth: str
     spaces: tuple[str, ...] = ()
+    frames: tuple[Frame | None, ...] = ()
+    """Per scenario the Frame it is a variant of (its base's position in this chunk), or
+    None; empty: no variants."""
 
     @property
     def row_solvers(self) -> tuple[str, ...]:
@@ -38,20 +48,40 @@ def scenario_ids(scenarios: Sequence[Any]) -> list[str]:
     return [f"{i:05d}-{s.name}" for i, s in enumerate(scenarios)]
 
 
-def make_tasks(spec: CampaignSpec, scenarios: Sequence[Any]) -> list[ChunkTask]:
-    """Cut the scenarios into chunks of `spec.chunk_size`."""
+def chunk_starts(n: int, k: int, frames: Sequence[Frame | None] = ()) -> list[int]:
+    """Where chunks of about k scenarios start: every k-th scenario, moved on past the
+    variants of a base so that a base and its variants share a chunk."""
+    starts, i = [], 0
+    while i < n:
+        starts.append(i)
+        i += k
+        while frames and i < n and frames[i] is not None:
+            i += 1
+    return starts
+
+
+def _local(frame: Frame | None, start: int) -> Frame | None:
+    return None if frame is None else Frame(frame.base - start, frame.Q_B, frame.Q_N)
+
+
+def make_tasks(spec: CampaignSpec, scenarios: Sequence[Any],
+               frames: Sequence[Frame | None] = ()) -> list[ChunkTask]:
+    """Cut the scenarios into chunks of `spec.chunk_size` (longer where a base scenario's
+    frame variants, `frames` of spec.build_campaign, would otherwise be split off)."""
     ids = scenario_ids(scenarios)
-    k = spec.chunk_size
+    starts = chunk_starts(len(scenarios), spec.chunk_size, frames)
+    ends = [*starts[1:], len(scenarios)]
     return [
         ChunkTask(
             index=j,
-            scenario_ids=tuple(ids[i : i + k]),
-            scenarios=tuple(scenarios[i : i + k]),
+            scenario_ids=tuple(ids[i:e]),
+            scenarios=tuple(scenarios[i:e]),
             solvers=spec.solvers,
             truth=spec.truth,
             spaces=spec.spaces,
+            frames=tuple(_local(f, i) for f in frames[i:e]) if any(frames[i:e]) else (),
         )
-        for j, i in enumerate(range(0, len(scenarios), k))
+        for j, (i, e) in enumerate(zip(starts, ends, strict=True))
     ]
 
 
@@ -159,24 +189,73 @@ def space_metrics(v: Any) -> dict[str, float]:
     return out
 
 
+def rotated_solution(s: Any, frame: Frame) -> Any:
+    """A solution of a base scenario written in its variant's frames: [R'N'] = Q_B [RN] Q_N^T
+    (the array angle and the evidence unchanged; psi and the arcs are on the base's circle,
+    so they are dropped)."""
+    from comparisons.solvers import Solution
+
+    if s.RN is None:
+        return s
+    RN = np.asarray(frame.Q_B) @ np.asarray(s.RN) @ np.asarray(frame.Q_N).T
+    return Solution(s.status, RN, s.alpha, certified=s.certified, message=s.message,
+                    seconds=0.0, extra=s.extra)
+
+
+def solve_truth(name: str, scenarios: list[Any], frames: Sequence[Frame | None]) -> list[Any]:
+    """The truth of every scenario: solved for the base scenarios, rotated for the variants."""
+    if not frames:
+        return solve_safely(name, scenarios)
+    bases = [i for i, f in enumerate(frames) if f is None]
+    solved = dict(zip(bases, solve_safely(name, [scenarios[i] for i in bases]), strict=True))
+    return [solved[i] if f is None else rotated_solution(solved[f.base], f)
+            for i, f in enumerate(frames)]
+
+
+def covariance_metrics(scenarios: Sequence[Any], solutions: Sequence[Any],
+                       frames: Sequence[Frame | None]) -> dict[int, dict[str, float]]:
+    """Per base scenario with variants (its position), the spread of the candidate's answers
+    over the base and its variants: `covariance_violation` (cosine; the alignment in rad) and
+    `covariance_rad` (attitude, after undoing the rotations). Only scenarios where every
+    variant has an attitude."""
+    from comparisons import variants
+
+    groups: dict[int, list[tuple[Any, Any]]] = {}
+    for i, f in enumerate(frames):
+        if f is not None:
+            groups.setdefault(f.base, []).append(
+                (variants.Variant(scenarios[i], np.asarray(f.Q_B), np.asarray(f.Q_N),
+                                  scenarios[f.base].name), solutions[i]))
+    out = {}
+    for base, members in groups.items():
+        members = [(variants.identity(scenarios[base]), solutions[base]), *members]
+        if all(s.status == "ok" and s.RN is not None for _, s in members):
+            c = variants.covariance([v for v, _ in members], [s.RN for _, s in members])
+            out[base] = {"covariance_violation": c.violation, "covariance_rad": c.attitude_rad}
+    return out
+
+
 def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
     """Solve a chunk with the truth and every candidate; one row per scenario x candidate,
-    plus one per scenario x candidate of `task.spaces` judging its arcs against sampling."""
+    plus one per scenario x candidate of `task.spaces` judging its arcs against sampling.
+    A base scenario's rows carry the candidate's covariance over its frame variants."""
     from comparisons import verdict
 
     scenarios = list(task.scenarios)
-    truths = solve_safely(task.truth, scenarios)
+    truths = solve_truth(task.truth, scenarios, task.frames)
     m_truths = [verdict.solution_metrics(sc, t) for sc, t in zip(scenarios, truths, strict=True)]
     sampled = solve_safely("sampling", scenarios) if task.spaces else []
     rows = []
     for name in task.solvers:
         solutions = solve_safely(name, scenarios)
+        spread = covariance_metrics(scenarios, solutions, task.frames)
         for i, (sid, sc, cand) in enumerate(zip(task.scenario_ids, scenarios, solutions,
                                                  strict=True)):
             m_c, m_t = verdict.solution_metrics(sc, cand), m_truths[i]
             v = verdict.judge_metrics(sc, cand, truths[i], m_c, m_t)
-            rows.append(verdict_row(sid, name, v, row_metrics(cand, truths[i], m_c, m_t),
-                                    cand.seconds, truths[i].seconds, cand.message))
+            measured = {**row_metrics(cand, truths[i], m_c, m_t), **spread.get(i, {})}
+            rows.append(verdict_row(sid, name, v, measured, cand.seconds, truths[i].seconds,
+                                    cand.message))
             if name in task.spaces:
                 v = verdict.judge_spaces(sc, cand, sampled[i])
                 rows.append(verdict_row(sid, name + SPACES_SUFFIX, v, space_metrics(v),

@@ -19,7 +19,7 @@ from comparisons.campaign.chunks import (
     write_reproducers,
 )
 from comparisons.campaign.executors import map_chunks
-from comparisons.campaign.spec import CampaignSpec, build_scenarios
+from comparisons.campaign.spec import CampaignSpec, Frame, build_campaign
 from comparisons.campaign.store import (
     RESULTS,
     append_rows,
@@ -66,16 +66,18 @@ def execute(
     dask: str | None = None,
     max_chunks: int | None = None,
     progress: bool = False,
+    frames: Sequence[Frame | None] = (),
 ) -> tuple[list[dict[str, Any]], bool]:
     """Run the missing chunks of a campaign into `directory`; return (rows, complete).
 
     `fn` maps a ChunkTask to its rows (each with at least scenario and solver); the runner
     adds the chunk index. `max_chunks` stops after that many new chunks (a partial run).
+    `frames`: per scenario the Frame it is a variant of (spec.build_campaign), or empty.
     """
     spec.validate()
     directory.mkdir(parents=True, exist_ok=True)
     check_manifest(directory, spec)
-    tasks = make_tasks(spec, scenarios)
+    tasks = make_tasks(spec, scenarios, frames)
     expected = expected_keys(tasks)
     path = directory / RESULTS
     done = resume_rows(path, expected)
@@ -104,9 +106,9 @@ def run_campaign(
     spec.validate()
     for name in (spec.truth, *spec.solvers):
         solver_by_name(name)  # unknown names fail here, before any work
-    scenarios = build_scenarios(spec)
+    scenarios, frames = build_campaign(spec)
     rows, complete = execute(spec, scenarios, directory, evaluate_chunk, workers=workers,
-                             dask=dask, max_chunks=max_chunks, progress=progress)
+                             dask=dask, max_chunks=max_chunks, progress=progress, frames=frames)
     summary = summarise(rows, spec, complete)
     summary["reproducers"] = write_reproducers(directory, rows, scenarios)
     write_summary(directory, summary)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from comparisons.errors import InputError
@@ -29,8 +29,14 @@ class Source:
 
     kind: `random` (options n, seed, family: `general` or `section3`, see
     generators.random_scenarios), `edge_cases` (option stride: every stride-th case of
-    the library, default 1), `figure2` (options n_beta, n_delta), `k_sweep` (options A, B,
-    C, n: K evenly over [0, 1]) or `files` (option paths).
+    the library, default 1), `degenerate` (options n, seed: n scenarios of the singular-geometry
+    library, comparisons.degenerate; n = 0: all of it), `bsk_grid` (Basilisk's unit-test grid),
+    `figure2` (options n_beta, n_delta), `k_sweep` (options A, B, C, n: K evenly over [0, 1])
+    or `files` (option paths).
+
+    Every source takes the option `frames` (with `frames_seed`): that many seeded random
+    body and inertial frame variants of each of its scenarios (comparisons.variants), run
+    right after it; `edge_cases` has EDGE_FRAMES of them unless told otherwise.
     """
 
     kind: str
@@ -93,6 +99,21 @@ class CampaignSpec:
             raise InputError("spaces", f"{self.spaces} must be among the solvers {self.solvers}")
 
 
+EDGE_FRAMES = 4
+"""Generic-frame variants of every edge case by default: the library writes its degeneracies
+on coordinate axes, where round-off that a generic frame shows cancels exactly."""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Where a variant came from: the position of its base scenario in the campaign and the
+    rotations of its body (Q_B) and inertial (Q_N) frames, row by row."""
+
+    base: int
+    Q_B: tuple[tuple[float, ...], ...]
+    Q_N: tuple[tuple[float, ...], ...]
+
+
 DEFAULT_RANDOM = 24
 DEFAULT_SECTION3 = 16
 
@@ -117,36 +138,76 @@ ACCEPTANCE_SECTION3 = 500
 
 
 def acceptance_spec(seed: int = 0) -> CampaignSpec:
-    """The acceptance campaign: 2000 random scenarios, 500 of the section3 family
-    and the edge-case library, judged as `xcheck run` judges them."""
-    return default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
+    """The acceptance campaign: 2000 random scenarios, 500 of the section3 family, the
+    edge-case library (with its generic-frame variants) and the whole singular-geometry
+    library (Basilisk's unit-test grid included), judged as `xcheck run` judges them."""
+    spec = default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
+    return replace(spec, sources=(*spec.sources, Source("degenerate", {"n": 0, "seed": seed})))
 
 
 def build_scenarios(spec: CampaignSpec) -> list[Any]:
     """The campaign's scenarios, source by source, deterministic for a given spec."""
-    from comparisons import edge_cases, generators, scenario
+    return build_campaign(spec)[0]
+
+
+def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
+    """The campaign's scenarios, source by source, each followed by its frame variants, and
+    per scenario the Frame it is a variant of (None for a scenario as its source wrote it)."""
+    from comparisons import variants
 
     out: list[Any] = []
+    frames: list[Frame | None] = []
     for i, src in enumerate(spec.sources):
         o = src.options
         try:
-            if src.kind == "random":
-                out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)),
-                                                   family=str(o.get("family", "general")))
-            elif src.kind == "edge_cases":
-                out += edge_cases.library()[:: int(o.get("stride", 1))]
-            elif src.kind == "figure2":
-                out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
-                                                                          o["n_beta"])))
-            elif src.kind == "k_sweep":
-                K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
-                out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
-            elif src.kind == "files":
-                out += [scenario.load(p) for p in o["paths"]]
-            else:
-                raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
-        except (KeyError, TypeError) as exc:
-            raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
+            n_frames = int(o.get("frames", EDGE_FRAMES if src.kind == "edge_cases" else 0))
+            seed = int(o.get("frames_seed", 0))
+        except (TypeError, ValueError):
+            raise InputError(f"sources[{i}].frames", f"expected an integer, got {o!r}") from None
+        if n_frames < 0:
+            raise InputError(f"sources[{i}].frames", f"must be >= 0, got {n_frames}")
+        for s in _source_scenarios(i, src):
+            frames.append(None)
+            out.append(s)
+            base = len(out) - 1
+            for v in variants.frame_variants(s, n_frames, seed=seed + base):
+                out.append(v.scenario)
+                frames.append(Frame(base, _rows(v.Q_B), _rows(v.Q_N)))
     if not out:
         raise InputError("sources", "the campaign has no scenarios")
+    return out, frames
+
+
+def _rows(Q: Any) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(float(x) for x in row) for row in Q)
+
+
+def _source_scenarios(i: int, src: Source) -> list[Any]:
+    from comparisons import degenerate, edge_cases, generators, scenario
+
+    o = src.options
+    out: list[Any] = []
+    try:
+        if src.kind == "random":
+            out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)),
+                                               family=str(o.get("family", "general")))
+        elif src.kind == "edge_cases":
+            out += edge_cases.library()[:: int(o.get("stride", 1))]
+        elif src.kind == "degenerate":
+            n = int(o.get("n", degenerate.DEFAULT_SIZE))
+            out += degenerate.library(int(o.get("seed", 0)), n or None)
+        elif src.kind == "bsk_grid":
+            out += degenerate.bsk_grid()
+        elif src.kind == "figure2":
+            out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
+                                                                      o["n_beta"])))
+        elif src.kind == "k_sweep":
+            K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
+            out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
+        elif src.kind == "files":
+            out += [scenario.load(p) for p in o["paths"]]
+        else:
+            raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
     return out

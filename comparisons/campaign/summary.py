@@ -16,6 +16,9 @@ from comparisons.campaign.spec import CampaignSpec
 
 PERCENTILES = (50, 90, 99, 100)
 WORST_PER_SOLVER = 5
+COVARIANCE_TOL = 1e-8
+"""Spread of a level over a scenario's frame variants (cosine; rad for the alignment) above
+which a candidate counts as frame-dependent there: the verdict's violation tolerance."""
 
 
 def percentile(values: Sequence[float], p: float) -> float:
@@ -51,6 +54,19 @@ def worst_first(row: dict[str, Any]) -> tuple[bool, int, float]:
     return tie_break, rank, -float(row.get("severity", 0.0))
 
 
+def covariance_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Over the rows that carry covariance metrics: how many, the largest spreads, and the
+    scenarios whose violation spread exceeds COVARIANCE_TOL (frame-dependent answers)."""
+    spread = [(r["metrics"]["covariance_violation"], r["metrics"].get("covariance_rad", 0.0),
+               r["scenario"]) for r in rows if "covariance_violation" in r.get("metrics", {})]
+    return {
+        "scenarios": len(spread),
+        "violation_max": max((v for v, _, _ in spread), default=None),
+        "attitude_max_rad": max((a for _, a, _ in spread), default=None),
+        "frame_dependent": sorted(sid for v, _, sid in spread if v > COVARIANCE_TOL),
+    }
+
+
 def summarise(
     rows: Sequence[dict[str, Any]], spec: CampaignSpec, complete: bool
 ) -> dict[str, Any]:
@@ -74,6 +90,7 @@ def summarise(
             "rows": len(mine),
             "verdicts": dict(sorted(Counter(r["verdict"]["outcome"] for r in mine).items())),
             "disagreements": sum(1 for r in mine if r["disagreement"]),
+            "covariance": covariance_summary(mine),
             "percentiles": {
                 name: {f"p{p}": percentile(v, p) for p in PERCENTILES}
                 for name, v in sorted(values.items())

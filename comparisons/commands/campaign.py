@@ -100,6 +100,10 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
     from comparisons.campaign import Source
 
     sources = []
+    if args.degenerate is not None:
+        sources.append(Source("degenerate", {"n": args.degenerate, "seed": args.seed}))
+    if args.bsk_grid:
+        sources.append(Source("bsk_grid"))
     if args.random:
         sources.append(Source("random", {"n": args.random, "seed": args.seed}))
     if args.section3:
@@ -120,5 +124,9 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
         sources.append(Source("files", {"paths": [str(p.resolve()) for p in args.scenario]}))
     if not sources:
         raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
-                         "--figure2 N, --k-sweep A B C N or --scenario FILE")
+                         "--degenerate N, --bsk-grid, --figure2 N, --k-sweep A B C N or "
+                         "--scenario FILE")
+    if args.frames is not None:
+        sources = [Source(s.kind, {**s.options, "frames": args.frames, "frames_seed": args.seed})
+                   for s in sources]
     return tuple(sources)

@@ -70,7 +70,21 @@ def add_sources(p: argparse.ArgumentParser) -> None:
     g.add_argument("--section3", type=count, default=0, metavar="N",
                    help=SECTION3_HELP)
     g.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
-    g.add_argument("--edge-cases", action="store_true", help="the whole edge-case library")
+    g.add_argument("--edge-cases", action="store_true",
+                   help="the whole edge-case library, each case also in 4 seeded generic "
+                        "body and inertial frames (--frames sets how many)")
+    g.add_argument("--degenerate", type=count, default=None, metavar="N",
+                   help="N scenarios of the singular-geometry library (0: all of it): parallel and "
+                        "anti-parallel pairs of the problem's vectors, tangencies and critical K, "
+                        "exactly, at +-1 and +-4 ulp and at 1e-16 to 1e-3 rad, alone and in pairs, "
+                        "both priority orders, seeded by --seed")
+    g.add_argument("--bsk-grid", action="store_true",
+                   help="Basilisk's oneAxisSolarArrayPoint unit-test grid (5 x 5 angles, both "
+                        "orders)")
+    g.add_argument("--frames", type=count, default=None, metavar="N",
+                   help="also run every scenario in N seeded random body and inertial frames and "
+                        "report each candidate's covariance (default: 4 for the edge cases, "
+                        "0 otherwise)")
     g.add_argument(
         "--figure2", type=positive_int, metavar="N",
         help="the N x N (beta, delta) grid of the paper's Figure 2",

@@ -51,6 +51,22 @@ def percentile_section(summary: dict[str, Any]) -> str:
     return "\n\n".join(parts)
 
 
+def covariance_section(summary: dict[str, Any]) -> str:
+    """Per solver, the spread of its answers over the generic-frame variants of a scenario."""
+    rows = [[name, c["scenarios"], c["violation_max"], c["attitude_max_rad"],
+             len(c["frame_dependent"]), ", ".join(f"`{x}`" for x in c["frame_dependent"][:5])]
+            for name, s in summary["solvers"].items()
+            if (c := s.get("covariance", {})).get("scenarios")]
+    if not rows:
+        return ""
+    return ("## Covariance over generic frames\n\nThe largest spread of a level's violation "
+            "(cosine; rad for the alignment) and of the attitude (rad, rotations undone) over "
+            "each scenario and its frame variants; frame-dependent: a violation spread above "
+            "1e-8.\n\n" + markdown_table(
+                ["solver", "scenarios", "violation spread", "attitude spread (rad)",
+                 "frame-dependent", "first of them"], rows))
+
+
 def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
     """The worst disagreements of each solver, with their reproducer files."""
     rows = [
@@ -161,7 +177,8 @@ def write_report(
         f"- complete: {'yes' if summary['complete'] else 'no (resume with the same command)'}"
     )
     parts = [head, verdict_section(summary), worst_section(summary, reproducers),
-             percentile_section(summary)]
+             covariance_section(summary), percentile_section(summary)]
+    parts = [p for p in parts if p]
     if figures:
         parts.append(figure_section(directory, figures))
     path = directory / REPORT
