@@ -208,6 +208,8 @@ def _source_scenarios(i: int, src: Source) -> list[Any]:
             out += [scenario.load(p) for p in o["paths"]]
         else:
             raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
+    except InputError:
+        raise
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
     return out

@@ -292,7 +292,7 @@ def test_every_source_kind_builds_its_scenarios(tmp_path):
         Source("random", {"n": 2, "seed": 4, "family": "section3"}),
     ), ("analytic",))
     built = campaign.build_scenarios(spec)
-    n_edge = len(edge_cases.library()[::10])
+    n_edge = len(edge_cases.library()[::10]) * (1 + campaign.EDGE_FRAMES)
     assert len(built) == 3 + n_edge + 12 + 5 + 1 + 2
     assert built[-2:] == generators.random_scenarios(2, 4, family="section3")
     built = built[:-2]
@@ -319,13 +319,16 @@ def test_acceptance_and_default_campaigns_check_basilisk_on_random_scenarios():
     from comparisons import edge_cases
     from comparisons.solvers.basilisk import unsupported_reason
 
-    n_edge = len(edge_cases.library())
-    for spec, n, n3 in ((campaign.acceptance_spec(), 2000, 500),
-                        (campaign.default_spec(), campaign.DEFAULT_RANDOM,
-                         campaign.DEFAULT_SECTION3)):
+    from comparisons import degenerate
+
+    n_edge = len(edge_cases.library()) * (1 + campaign.EDGE_FRAMES)
+    n_degenerate = len(degenerate.library(0, None))
+    for spec, n, n3, n_dg in ((campaign.acceptance_spec(), 2000, 500, n_degenerate),
+                              (campaign.default_spec(), campaign.DEFAULT_RANDOM,
+                               campaign.DEFAULT_SECTION3, 0)):
         assert spec.solvers == ("analytic", "basilisk") and spec.spaces == ("analytic",)
         built = campaign.build_scenarios(spec)
-        assert len(built) == n + n3 + n_edge
+        assert len(built) == n + n3 + n_edge + n_dg
         section3 = [s for s in built if s.name.startswith("section3-")]
         assert len(section3) == n3
         assert all(unsupported_reason(s) == "" for s in section3)
@@ -374,3 +377,119 @@ def test_row_metrics_match_the_geometry_of_both_attitudes():
                                                                    abs=1e-12)
                 checked += 1
     assert checked >= 4
+
+
+# ------------------------------------------------------------------ generic-frame variants
+
+
+def test_edge_cases_come_with_their_frame_variants_which_are_the_same_physics():
+    from comparisons import edge_cases, variants
+
+    spec = CampaignSpec("f", (Source("edge_cases", {"stride": 25}),), ("analytic",))
+    built, frames = campaign.build_campaign(spec)
+    bases = edge_cases.library()[::25]
+    assert [s for s, f in zip(built, frames, strict=True) if f is None] == bases
+    for s, f in zip(built, frames, strict=True):
+        if f is None:
+            continue
+        base = built[f.base]
+        assert s.name.startswith(base.name + "@frames-")
+        Q_B, Q_N = np.array(f.Q_B), np.array(f.Q_N)
+        assert Q_B @ Q_B.T == pytest.approx(np.eye(3), abs=1e-15)
+        assert variants.rotate_scenario(base, Q_B, Q_N, s.name) == s
+    # the count follows the option, and any source takes it
+    for n in (0, 2):
+        for src in (Source("edge_cases", {"stride": 25, "frames": n}),
+                    Source("random", {"n": 3, "frames": n})):
+            built, frames = campaign.build_campaign(CampaignSpec("f", (src,), ("analytic",)))
+            assert sum(f is not None for f in frames) == n * sum(f is None for f in frames)
+
+
+@given(st.lists(st.integers(0, 3), min_size=1, max_size=12), st.integers(1, 5))
+def test_chunks_never_split_a_scenario_from_its_variants(group_sizes, k):
+    frames = []
+    for n in group_sizes:
+        base = len(frames)
+        frames += [None] + [campaign.Frame(base, (), ())] * n
+    starts = campaign.chunk_starts(len(frames), k, frames)
+    assert starts[0] == 0 and starts == sorted(set(starts))
+    assert all(frames[i] is None for i in starts)
+    ends = [*starts[1:], len(frames)]
+    assert all(e - i >= min(k, len(frames) - i) for i, e in zip(starts, ends, strict=True))
+    # without variants the cut is every k-th scenario, as before
+    assert campaign.chunk_starts(len(frames), k) == list(range(0, len(frames), k))
+
+
+def tilted(scenarios):
+    """A frame-dependent candidate: the analytic answer turned 1e-5 rad about the body x axis
+    of whichever frame the scenario is written in."""
+    from comparisons import frames as fr
+
+    out = campaign.solve_safely("analytic", scenarios)
+    for s in out:
+        if s.RN is not None:
+            s.RN = fr.prv(np.array([1.0, 0.0, 0.0]), 1e-5) @ s.RN
+    return out
+
+
+def test_covariance_sees_a_frame_dependent_candidate_and_not_the_analytic_solver():
+    spec = CampaignSpec("f", (Source("random", {"n": 4, "seed": 3, "frames": 3}),),
+                        ("analytic",))
+    scenarios, frames = campaign.build_campaign(spec)
+    exact = campaign.covariance_metrics(scenarios, campaign.solve_safely("analytic", scenarios),
+                                        frames)
+    tilt = campaign.covariance_metrics(scenarios, tilted(scenarios), frames)
+    assert sorted(exact) == sorted(tilt) == [i for i, f in enumerate(frames) if f is None]
+    for base in exact:
+        assert exact[base]["covariance_rad"] < 1e-10
+        assert exact[base]["covariance_violation"] < 1e-10
+        # four frames: four different physical turns of 1e-5 rad, up to 2e-5 apart
+        assert 1e-6 < tilt[base]["covariance_rad"] <= 2e-5 + 1e-12
+
+
+def test_variant_rows_are_judged_against_the_rotated_truth():
+    spec = CampaignSpec("f", (Source("random", {"n": 2, "seed": 8, "frames": 2}),),
+                        ("analytic",), truth="sampling")
+    scenarios, frames = campaign.build_campaign(spec)
+    (task,) = campaign.make_tasks(spec, scenarios, frames)
+    truths = campaign.solve_truth("sampling", list(task.scenarios), task.frames)
+    for s, t, f in zip(task.scenarios, truths, task.frames, strict=True):
+        if f is not None:
+            from comparisons import metrics
+
+            base = metrics.evaluate(task.scenarios[f.base], truths[f.base].RN)["violations"]
+            assert metrics.evaluate(s, t.RN)["violations"] == pytest.approx(base, abs=1e-12)
+    rows = campaign.evaluate_chunk(task)
+    assert len(rows) == len(scenarios)
+    with_cov = [r for r in rows if "covariance_violation" in r["metrics"]]
+    assert len(with_cov) == 2 and all(r["metrics"]["covariance_rad"] < 1e-10 for r in with_cov)
+    summary = campaign.summarise(rows, spec, True)["solvers"]["analytic"]["covariance"]
+    assert summary["scenarios"] == 2 and summary["frame_dependent"] == []
+
+
+def test_summary_lists_the_frame_dependent_scenarios():
+    rows = [{"scenario": f"s{i}", "solver": "x", "disagreement": False, "severity": 0.0,
+             "verdict": {"outcome": "agree"}, "metrics": {"covariance_violation": v,
+                                                          "covariance_rad": 0.0}}
+            for i, v in enumerate([0.0, 2e-8, 1e-9])]
+    c = campaign.summarise(rows, CampaignSpec("c", (Source("edge_cases"),), ("x",)), True)
+    assert c["solvers"]["x"]["covariance"]["frame_dependent"] == ["s1"]
+
+
+def test_cli_lists_the_new_sources_and_applies_frames(tmp_path, capsys):
+    from comparisons import cli
+
+    assert cli.main(["campaign", "--help"]) == 0
+    text = capsys.readouterr().out
+    for option in ("--degenerate", "--bsk-grid", "--frames"):
+        assert option in text
+    assert cli.main(["campaign", "--random", "2", "--frames", "-1"]) == 2
+    args = cli.build_parser().parse_args(["campaign", "--degenerate", "5", "--bsk-grid",
+                                          "--random", "1", "--frames", "2", "--seed", "3"])
+    from comparisons.commands.campaign import sources_of
+
+    sources = sources_of(args)
+    assert [s.kind for s in sources] == ["degenerate", "bsk_grid", "random"]
+    assert all(s.options["frames"] == 2 and s.options["frames_seed"] == 3 for s in sources)
+    built, frames = campaign.build_campaign(CampaignSpec("c", sources, ("analytic",)))
+    assert sum(f is None for f in frames) == 5 + 50 + 1
