@@ -49,6 +49,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--max-chunks", type=count, default=None, metavar="N",
                    help="stop after N new chunks (resume later with the same command)")
     p.add_argument("--report", action="store_true", help="also write the Markdown report")
+    p.add_argument("--shrink", type=count, default=0, metavar="N",
+                   help="shrink every reproducer (fewer requirements, rounder numbers) while its "
+                        "disagreement persists, solving at most N scenarios each; writes "
+                        "NAME.min.toml beside it (default 0: no shrinking)")
     add_execution(p)
     return p
 
@@ -65,6 +69,9 @@ def run(args: argparse.Namespace) -> int:
     result = campaign.run_campaign(spec, directory, workers=args.workers, dask=args.dask,
                                    max_chunks=args.max_chunks, progress=not args.quiet)
     print_summary(result, directory)
+    if args.shrink:
+        shrink_reproducers(result.summary.get("reproducers", {}), directory, spec.truth,
+                           args.shrink)
     if args.report:
         write_campaign_report(result, spec, directory)
     return campaign_exit(result)
@@ -77,6 +84,20 @@ def print_summary(result: Any, directory: Path) -> None:
         print(f"{name}: {s['rows']} scenarios: {counts}")
     state = "complete" if result.complete else "partial (re-run the same command to resume)"
     print(f"{result.disagreements} disagreements; campaign {state}; results in {directory}/")
+
+
+def shrink_reproducers(reproducers: dict[str, str], directory: Path, truth: str,
+                       max_evals: int) -> None:
+    """The shrunk form of every attitude reproducer ("scenario|solver" -> path), beside it."""
+    from comparisons import shrink
+    from comparisons.campaign import SPACES_SUFFIX
+
+    for key, path in sorted(reproducers.items()):
+        solver = key.split("|", 1)[1]
+        if not solver.endswith(SPACES_SUFFIX):
+            out = shrink.shrink_file(directory / path, solver, truth, max_evals=max_evals)
+            if out is not None:
+                print(f"shrunk: {out}")
 
 
 def campaign_exit(result: Any) -> int:
