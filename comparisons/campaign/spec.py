@@ -36,7 +36,10 @@ class Source:
 
     Every source takes the option `frames` (with `frames_seed`): that many seeded random
     body and inertial frame variants of each of its scenarios (comparisons.variants), run
-    right after it; `edge_cases` has EDGE_FRAMES of them unless told otherwise.
+    right after it; `edge_cases` has EDGE_FRAMES of them unless told otherwise. The option
+    `ulps` (a list such as [1, -1, 2, -2]) adds each scenario's ulp neighbours: every
+    component of every inertial vector and of the current attitude's MRP moved by that many
+    units in the last place, one at a time (`ulp_neighbours`).
     """
 
     kind: str
@@ -166,6 +169,10 @@ def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
             raise InputError(f"sources[{i}].frames", f"expected an integer, got {o!r}") from None
         if n_frames < 0:
             raise InputError(f"sources[{i}].frames", f"must be >= 0, got {n_frames}")
+        try:
+            ulps = tuple(int(k) for k in o.get("ulps", ()))
+        except (TypeError, ValueError):
+            raise InputError(f"sources[{i}].ulps", f"expected integers, got {o!r}") from None
         for s in _source_scenarios(i, src):
             frames.append(None)
             out.append(s)
@@ -173,9 +180,37 @@ def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
             for v in variants.frame_variants(s, n_frames, seed=seed + base):
                 out.append(v.scenario)
                 frames.append(Frame(base, _rows(v.Q_B), _rows(v.Q_N)))
+            near = ulp_neighbours(s, ulps)
+            out += near
+            frames += [None] * len(near)
     if not out:
         raise InputError("sources", "the campaign has no scenarios")
     return out, frames
+
+
+def _nudged(values: tuple[float, ...], i: int, k: int) -> tuple[float, ...]:
+    import numpy as np
+
+    v = list(values)
+    for _ in range(abs(k)):
+        v[i] = float(np.nextafter(v[i], np.inf if k > 0 else -np.inf))
+    return tuple(v)
+
+
+def ulp_neighbours(s: Any, ulps: Sequence[int]) -> list[Any]:
+    """The scenario with one component of one inertial vector, or of sigma_BN, moved by k
+    units in the last place, for each k of `ulps` (named `NAME@ulpK-FIELD-I`); a vector whose
+    norm leaves 1 by more than the Scenario keeps is renormalised on the way in."""
+    out = []
+    for k in ulps:
+        for i in range(3):
+            out.append(replace(s, name=f"{s.name}@ulp{k:+d}-sigma-{i}",
+                               sigma_BN=_nudged(s.sigma_BN, i, k)))
+            for j, r in enumerate(s.requirements):
+                req = replace(r, inertial_N=_nudged(r.inertial_N, i, k))
+                out.append(replace(s, name=f"{s.name}@ulp{k:+d}-req{j}-{i}", requirements=(
+                    *s.requirements[:j], req, *s.requirements[j + 1 :])))
+    return out
 
 
 def _rows(Q: Any) -> tuple[tuple[float, ...], ...]:

@@ -150,4 +150,6 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
     if args.frames is not None:
         sources = [Source(s.kind, {**s.options, "frames": args.frames, "frames_seed": args.seed})
                    for s in sources]
+    if args.ulps:
+        sources = [Source(s.kind, {**s.options, "ulps": [1, -1, 2, -2]}) for s in sources]
     return tuple(sources)

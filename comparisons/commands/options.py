@@ -85,6 +85,9 @@ def add_sources(p: argparse.ArgumentParser) -> None:
                    help="also run every scenario in N seeded random body and inertial frames and "
                         "report each candidate's covariance (default: 4 for the edge cases, "
                         "0 otherwise)")
+    g.add_argument("--ulps", action="store_true",
+                   help="also run every scenario with each component of each inertial vector "
+                        "and of the attitude's MRP moved by +-1 and +-2 ulp, one at a time")
     g.add_argument(
         "--figure2", type=positive_int, metavar="N",
         help="the N x N (beta, delta) grid of the paper's Figure 2",
