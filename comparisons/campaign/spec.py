@@ -102,9 +102,12 @@ class CampaignSpec:
             raise InputError("spaces", f"{self.spaces} must be among the solvers {self.solvers}")
 
 
-EDGE_FRAMES = 4
+EDGE_FRAMES = 12
 """Generic-frame variants of every edge case by default: the library writes its degeneracies
-on coordinate axes, where round-off that a generic frame shows cancels exactly."""
+on coordinate axes, where round-off that a generic frame shows cancels exactly (with 4 frames
+Basilisk's worst alignment fault on the library was 1.5e-4 rad, with 12 1.25e-2 rad)."""
+RUN_EDGE_FRAMES = 4
+"""Frame variants of the edge cases in `xcheck run` (its two-minute budget)."""
 
 
 @dataclass(frozen=True)
@@ -131,7 +134,7 @@ def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | N
     n3 = DEFAULT_SECTION3 if n_section3 is None else n_section3
     sources = [Source("random", {"n": n, "seed": seed}) if n else None,
                Source("random", {"n": n3, "seed": seed, "family": "section3"}) if n3 else None,
-               Source("edge_cases")]
+               Source("edge_cases", {"frames": RUN_EDGE_FRAMES})]
     return CampaignSpec(name, tuple(s for s in sources if s is not None),
                         ("analytic", "basilisk"), spaces=("analytic",))
 

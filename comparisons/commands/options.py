@@ -71,7 +71,7 @@ def add_sources(p: argparse.ArgumentParser) -> None:
                    help=SECTION3_HELP)
     g.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
     g.add_argument("--edge-cases", action="store_true",
-                   help="the whole edge-case library, each case also in 4 seeded generic "
+                   help="the whole edge-case library, each case also in 12 seeded generic "
                         "body and inertial frames (--frames sets how many)")
     g.add_argument("--degenerate", type=count, default=None, metavar="N",
                    help="N scenarios of the singular-geometry library (0: all of it): parallel and "
@@ -83,7 +83,7 @@ def add_sources(p: argparse.ArgumentParser) -> None:
                         "orders)")
     g.add_argument("--frames", type=count, default=None, metavar="N",
                    help="also run every scenario in N seeded random body and inertial frames and "
-                        "report each candidate's covariance (default: 4 for the edge cases, "
+                        "report each candidate's covariance (default: 12 for the edge cases, "
                         "0 otherwise)")
     g.add_argument("--ulps", action="store_true",
                    help="also run every scenario with each component of each inertial vector "

@@ -316,12 +316,10 @@ def test_bad_sources_name_the_field(source, field):
 
 
 def test_acceptance_and_default_campaigns_check_basilisk_on_random_scenarios():
-    from comparisons import edge_cases
+    from comparisons import degenerate, edge_cases
     from comparisons.solvers.basilisk import unsupported_reason
 
-    from comparisons import degenerate
-
-    n_edge = len(edge_cases.library()) * (1 + campaign.EDGE_FRAMES)
+    n_edge = len(edge_cases.library()) * (1 + campaign.RUN_EDGE_FRAMES)
     n_degenerate = len(degenerate.library(0, None))
     for spec, n, n3, n_dg in ((campaign.acceptance_spec(), 2000, 500, n_degenerate),
                               (campaign.default_spec(), campaign.DEFAULT_RANDOM,
@@ -491,5 +489,5 @@ def test_cli_lists_the_new_sources_and_applies_frames(tmp_path, capsys):
     sources = sources_of(args)
     assert [s.kind for s in sources] == ["degenerate", "bsk_grid", "random"]
     assert all(s.options["frames"] == 2 and s.options["frames_seed"] == 3 for s in sources)
-    built, frames = campaign.build_campaign(CampaignSpec("c", sources, ("analytic",)))
+    _, frames = campaign.build_campaign(CampaignSpec("c", sources, ("analytic",)))
     assert sum(f is None for f in frames) == 5 + 50 + 1
