@@ -103,7 +103,8 @@ from comparisons.campaign.summary import (
 __all__ = [
     "ACCEPTANCE_RANDOM", "ACCEPTANCE_SECTION3", "DASK_BATCH", "DASK_CONFIG", "DEFAULT_RANDOM",
     "DEFAULT_SECTION3", "DISAGREEMENTS", "EDGE_FRAMES", "MANIFEST", "PERCENTILES", "RESULTS",
-    "RUN_EDGE_FRAMES", "SPACES_SUFFIX", "WORKER_ENV", "WORST_PER_SOLVER", "CampaignResult", "CampaignSpec",
+    "RUN_EDGE_FRAMES", "SPACES_SUFFIX", "WORKER_ENV", "WORST_PER_SOLVER", "CampaignResult",
+    "CampaignSpec",
     "ChunkTask", "Frame", "Source", "acceptance_spec", "append_rows", "build_campaign",
     "build_scenarios", "check_manifest", "chunk_starts", "clear_campaign", "complete_chunks",
     "covariance_metrics", "dask_batches", "default_spec", "evaluate_chunk", "execute",
