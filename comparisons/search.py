@@ -10,10 +10,11 @@ singular geometry of comparisons.degenerate and every offset down to the last bi
 reachable; K is free, zero, or 10^(-17 t) past a tangency of Eq. 31. The `section3` family is
 the problem Basilisk's modules express (K = 0, the cone about the Sun).
 
-The objective is the candidate's excess over the truth (`excess`): at the first level where
-they differ beyond the tolerance, the candidate's amount worse (rad for the alignment, cosine
-units otherwise; 0 when the candidate is better there); without such a level, the largest
-sub-tolerance excess (a gradient for the optimiser); pi when the candidate gives no attitude.
+The objective is the candidate's excess over the truth (comparisons.shrink.excess): at the
+first level where they differ beyond the tolerance, the candidate's amount worse (rad for the
+alignment, cosine units otherwise; 0 when the candidate is better there); without such a
+level, the largest sub-tolerance excess (a gradient for the optimiser); pi when the candidate
+gives no attitude.
 scipy's differential evolution maximises it, started from a population of which half is
 pinned singular geometry (every exponent at an exact pin or an ulp-scale offset) and half
 random draws (`initial_population`), each generation's population evaluated in chunks through
@@ -45,6 +46,7 @@ from scipy.spatial.transform import Rotation
 from comparisons import frames, variants
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
+from comparisons.shrink import excess
 
 SCHEMA_VERSION = 1
 LOG = "log.jsonl"
@@ -55,8 +57,6 @@ EXPONENT_SPAN = 17.0
 EXACT_FROM = 16.5 / EXPONENT_SPAN
 """t past this: the vector on its target exactly."""
 FAMILIES = ("general", "section3")
-NO_ATTITUDE = math.pi
-"""Excess of a candidate that gives no attitude where the truth does."""
 WORST_KEPT = 5
 SHRINK_EVALS = 16
 """Scenarios the shrinker may solve per worst scenario of a search."""
@@ -219,44 +219,6 @@ def initial_population(n: int, seed: int) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ the objective
-
-
-def _levels(m: dict[str, Any], scenario: Scenario) -> tuple[list[float], list[float]]:
-    """Per level the value the verdict compares (rad for the alignment, else the violation)
-    and its tolerance."""
-    tol = scenario.tolerances
-    out, tols = [], []
-    for d in m["requirements"]:
-        align = d["kind"] == "align"
-        out.append(d["angle_rad"] if align else d["violation"])
-        tols.append(tol.alignment_rad if align else tol.violation)
-    return out, tols
-
-
-def excess(scenario: Scenario, candidate: Any, truth: Any) -> tuple[float, str, int | None]:
-    """(excess, verdict outcome, level): the candidate's amount worse than the truth at the
-    first level where they differ beyond tolerance (0 if it is better there), else its
-    largest sub-tolerance excess; NO_ATTITUDE when it gives no attitude; 0 when the truth
-    fails or the candidate does not express the scenario. A truth that makes no claim of
-    certification (certified None, as the analytic solver) is taken at its word."""
-    from comparisons import verdict
-
-    if truth.certified is None:
-        truth = replace(truth, certified=True)
-    m_c = verdict.solution_metrics(scenario, candidate)
-    m_t = verdict.solution_metrics(scenario, truth)
-    outcome = verdict.judge_metrics(scenario, candidate, truth, m_c, m_t).outcome
-    if outcome == "solver_error":
-        return NO_ATTITUDE, outcome, None
-    if m_c is None or m_t is None or outcome in ("unsupported", "truth_uncertified"):
-        return 0.0, outcome, None
-    v_c, tols = _levels(m_c, scenario)
-    v_t, _ = _levels(m_t, scenario)
-    diffs = [c - t for c, t in zip(v_c, v_t, strict=True)]
-    for k, (d, tol) in enumerate(zip(diffs, tols, strict=True)):
-        if abs(d) > tol:
-            return max(d, 0.0), outcome, k
-    return max(0.0, *diffs), outcome, None
 
 
 @dataclass(frozen=True)

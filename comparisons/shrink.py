@@ -2,7 +2,7 @@
 
 As a property-testing shrinker does, `shrink` tries simpler forms of the scenario, one edit
 at a time in a fixed order, and keeps the first that still disagrees (the candidate's excess
-over the truth, comparisons.search.excess, at least `threshold`): fewer requirements, no
+over the truth, `excess`, at least `threshold`): fewer requirements, no
 array, then rounder numbers (each vector's components, the current attitude's MRP, K and
 theta rounded to 0, 1, 2, ... decimals; the current attitude also the identity). A pass over
 all edits repeats until none is kept or `max_evals` scenarios were solved. Edits are solved
@@ -11,6 +11,7 @@ BATCH at a time; the result is deterministic for a given scenario, candidate and
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
@@ -21,6 +22,8 @@ from comparisons.scenario import Scenario, dump, load
 
 DECIMALS: tuple[int, ...] = (0, 1, 2, 3, 4, 6, 8)
 """Roundings tried, coarsest first."""
+NO_ATTITUDE = math.pi
+"""Excess of a candidate that gives no attitude where the truth does."""
 MAX_EVALS = 120
 BATCH = 8
 """Edits solved together; the first of a batch that keeps the disagreement is taken."""
@@ -69,10 +72,47 @@ def edits(s: Scenario) -> Iterator[Scenario]:
             yield t
 
 
+def _levels(m: dict[str, Any], scenario: Scenario) -> tuple[list[float], list[float]]:
+    """Per level the value the verdict compares (rad for the alignment, else the violation)
+    and its tolerance."""
+    tol = scenario.tolerances
+    out, tols = [], []
+    for d in m["requirements"]:
+        align = d["kind"] == "align"
+        out.append(d["angle_rad"] if align else d["violation"])
+        tols.append(tol.alignment_rad if align else tol.violation)
+    return out, tols
+
+
+def excess(scenario: Scenario, candidate: Any, truth: Any) -> tuple[float, str, int | None]:
+    """(excess, verdict outcome, level): the candidate's amount worse than the truth at the
+    first level where they differ beyond tolerance (0 if it is better there), else its
+    largest sub-tolerance excess; NO_ATTITUDE when it gives no attitude; 0 when the truth
+    fails or the candidate does not express the scenario. A truth that makes no claim of
+    certification (certified None, as the analytic solver) is taken at its word."""
+    from comparisons import verdict
+
+    if truth.certified is None:
+        truth = replace(truth, certified=True)
+    m_c = verdict.solution_metrics(scenario, candidate)
+    m_t = verdict.solution_metrics(scenario, truth)
+    outcome = verdict.judge_metrics(scenario, candidate, truth, m_c, m_t).outcome
+    if outcome == "solver_error":
+        return NO_ATTITUDE, outcome, None
+    if m_c is None or m_t is None or outcome in ("unsupported", "truth_uncertified"):
+        return 0.0, outcome, None
+    v_c, tols = _levels(m_c, scenario)
+    v_t, _ = _levels(m_t, scenario)
+    diffs = [c - t for c, t in zip(v_c, v_t, strict=True)]
+    for k, (d, tol) in enumerate(zip(diffs, tols, strict=True)):
+        if abs(d) > tol:
+            return max(d, 0.0), outcome, k
+    return max(0.0, *diffs), outcome, None
+
+
 def excesses(scenarios: list[Scenario], candidate: str, truth: str) -> list[float]:
-    """The candidate's excess over the truth on each scenario (comparisons.search.excess)."""
+    """The candidate's excess over the truth on each scenario (`excess`)."""
     from comparisons.campaign.chunks import solve_safely
-    from comparisons.search import excess
 
     truths = solve_safely(truth, scenarios)
     cands = solve_safely(candidate, scenarios)

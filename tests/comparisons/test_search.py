@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from comparisons import cli, frames, metrics, search, variants
+from comparisons import cli, frames, metrics, search, shrink, variants
 from comparisons.errors import InputError
 from comparisons.solvers import Solution
 
@@ -83,7 +83,7 @@ def test_excess_is_the_first_differing_level_or_no_attitude():
     (truth,) = search_solve("analytic", [s])
     assert search.excess(s, truth, truth)[0] == 0.0
     e, outcome, level = search.excess(s, Solution("failed"), truth)
-    assert (e, outcome, level) == (search.NO_ATTITUDE, "solver_error", None)
+    assert (e, outcome, level) == (shrink.NO_ATTITUDE, "solver_error", None)
     # turning the answer 1e-3 rad off hR1 costs the alignment exactly that
     align = s.requirements[0]
     axis = np.cross(align.body_B, [0.0, 0.0, 1.0])
