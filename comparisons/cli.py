@@ -1,5 +1,5 @@
-"""The `xcheck` command: run, solve, scenarios, campaign, figures, experiment, regress, cluster,
-timeline.
+"""The `xcheck` command: run, solve, scenarios, campaign, search, figures, experiment, regress,
+cluster, timeline.
 
 Every sub-command is a module with an `add_parser(subparsers)`, `run(args) -> exit code` pair
 (comparisons.commands, and comparisons.timeline.command), registered in `COMMANDS`.
@@ -25,6 +25,7 @@ from comparisons.commands import (
     regress,
     run,
     scenarios,
+    search,
     solve,
 )
 from comparisons.commands.options import EXIT_DISAGREE, EXIT_INPUT, EXIT_OK, Parser
@@ -34,7 +35,8 @@ from comparisons.timeline import command as timeline
 __all__ = ["COMMANDS", "EXIT_DISAGREE", "EXIT_INPUT", "EXIT_OK", "build_parser", "main"]
 
 COMMANDS: dict[str, ModuleType] = {
-    "run": run, "solve": solve, "scenarios": scenarios, "campaign": campaign, "figures": figures,
+    "run": run, "solve": solve, "scenarios": scenarios, "campaign": campaign, "search": search,
+    "figures": figures,
     "experiment": experiment, "regress": regress, "cluster": cluster, "timeline": timeline,
 }
 """Each sub-command's module, in the order `xcheck --help` lists them."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from comparisons.errors import InputError
@@ -46,8 +46,17 @@ class Source:
 
     kind: `random` (options n, seed, family: `general` or `section3`, see
     generators.random_scenarios), `edge_cases` (option stride: every stride-th case of
-    the library, default 1), `figure2` (options n_beta, n_delta), `k_sweep` (options A, B,
-    C, n: K evenly over [0, 1]) or `files` (option paths).
+    the library, default 1), `degenerate` (options n, seed: n scenarios of the singular-geometry
+    library, comparisons.degenerate; n = 0: all of it), `bsk_grid` (Basilisk's unit-test grid),
+    `figure2` (options n_beta, n_delta), `k_sweep` (options A, B, C, n: K evenly over [0, 1])
+    or `files` (option paths).
+
+    Every source takes the option `frames` (with `frames_seed`): that many seeded random
+    body and inertial frame variants of each of its scenarios (comparisons.variants), run
+    right after it; `edge_cases` has EDGE_FRAMES of them unless told otherwise. The option
+    `ulps` (a list such as [1, -1, 2, -2]) adds each scenario's ulp neighbours: every
+    component of every inertial vector and of the current attitude's MRP moved by that many
+    units in the last place, one at a time (`ulp_neighbours`).
     """
 
     kind: str
@@ -109,6 +118,24 @@ class CampaignSpec:
             raise InputError("spaces", f"{self.spaces} must be among the solvers {self.solvers}")
 
 
+EDGE_FRAMES = 12
+"""Generic-frame variants of every edge case by default: the library writes its degeneracies
+on coordinate axes, where round-off that a generic frame shows cancels exactly (with 4 frames
+Basilisk's worst alignment fault on the library was 1.5e-4 rad, with 12 1.25e-2 rad)."""
+RUN_EDGE_FRAMES = 4
+"""Frame variants of the edge cases in `xcheck run` (its two-minute budget)."""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Where a variant came from: the position of its base scenario in the campaign and the
+    rotations of its body (Q_B) and inertial (Q_N) frames, row by row."""
+
+    base: int
+    Q_B: tuple[tuple[float, ...], ...]
+    Q_N: tuple[tuple[float, ...], ...]
+
+
 DEFAULT_RANDOM = 24
 DEFAULT_SECTION3 = 16
 
@@ -123,7 +150,7 @@ def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | N
     n3 = DEFAULT_SECTION3 if n_section3 is None else n_section3
     sources = [Source("random", {"n": n, "seed": seed}) if n else None,
                Source("random", {"n": n3, "seed": seed, "family": "section3"}) if n3 else None,
-               Source("edge_cases")]
+               Source("edge_cases", {"frames": RUN_EDGE_FRAMES})]
     return CampaignSpec(name, tuple(s for s in sources if s is not None),
                         ("analytic", "basilisk"), spaces=("analytic",))
 
@@ -133,36 +160,110 @@ ACCEPTANCE_SECTION3 = 500
 
 
 def acceptance_spec(seed: int = 0) -> CampaignSpec:
-    """The acceptance campaign: 2000 random scenarios, 500 of the section3 family
-    and the edge-case library, judged as `xcheck run` judges them."""
-    return default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
+    """The acceptance campaign: 2000 random scenarios, 500 of the section3 family, the
+    edge-case library (with its generic-frame variants) and the whole singular-geometry
+    library (Basilisk's unit-test grid included), judged as `xcheck run` judges them."""
+    spec = default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
+    return replace(spec, sources=(*spec.sources, Source("degenerate", {"n": 0, "seed": seed})))
 
 
 def build_scenarios(spec: CampaignSpec) -> list[Any]:
     """The campaign's scenarios, source by source, deterministic for a given spec."""
-    from comparisons import edge_cases, generators, scenario
+    return build_campaign(spec)[0]
+
+
+def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
+    """The campaign's scenarios, source by source, each followed by its frame variants, and
+    per scenario the Frame it is a variant of (None for a scenario as its source wrote it)."""
+    from comparisons import variants
 
     out: list[Any] = []
+    frames: list[Frame | None] = []
     for i, src in enumerate(spec.sources):
         o = src.options
         try:
-            if src.kind == "random":
-                out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)),
-                                                   family=str(o.get("family", "general")))
-            elif src.kind == "edge_cases":
-                out += edge_cases.library()[:: int(o.get("stride", 1))]
-            elif src.kind == "figure2":
-                out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
-                                                                          o["n_beta"])))
-            elif src.kind == "k_sweep":
-                K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
-                out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
-            elif src.kind == "files":
-                out += [scenario.Scenario.load(p) for p in o["paths"]]
-            else:
-                raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
-        except (KeyError, TypeError) as exc:
-            raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
+            n_frames = int(o.get("frames", EDGE_FRAMES if src.kind == "edge_cases" else 0))
+            seed = int(o.get("frames_seed", 0))
+        except (TypeError, ValueError):
+            raise InputError(f"sources[{i}].frames", f"expected an integer, got {o!r}") from None
+        if n_frames < 0:
+            raise InputError(f"sources[{i}].frames", f"must be >= 0, got {n_frames}")
+        try:
+            ulps = tuple(int(k) for k in o.get("ulps", ()))
+        except (TypeError, ValueError):
+            raise InputError(f"sources[{i}].ulps", f"expected integers, got {o!r}") from None
+        for s in _source_scenarios(i, src):
+            frames.append(None)
+            out.append(s)
+            base = len(out) - 1
+            for v in variants.frame_variants(s, n_frames, seed=seed + base):
+                out.append(v.scenario)
+                frames.append(Frame(base, _rows(v.Q_B), _rows(v.Q_N)))
+            near = ulp_neighbours(s, ulps)
+            out += near
+            frames += [None] * len(near)
     if not out:
         raise InputError("sources", "the campaign has no scenarios")
+    return out, frames
+
+
+def _nudged(values: tuple[float, ...], i: int, k: int) -> tuple[float, ...]:
+    import numpy as np
+
+    v = list(values)
+    for _ in range(abs(k)):
+        v[i] = float(np.nextafter(v[i], np.inf if k > 0 else -np.inf))
+    return tuple(v)
+
+
+def ulp_neighbours(s: Any, ulps: Sequence[int]) -> list[Any]:
+    """The scenario with one component of one inertial vector, or of sigma_BN, moved by k
+    units in the last place, for each k of `ulps` (named `NAME@ulpK-FIELD-I`); a vector whose
+    norm leaves 1 by more than the Scenario keeps is renormalised on the way in."""
+    out = []
+    for k in ulps:
+        for i in range(3):
+            out.append(replace(s, name=f"{s.name}@ulp{k:+d}-sigma-{i}",
+                               sigma_BN=_nudged(s.sigma_BN, i, k)))
+            for j, r in enumerate(s.requirements):
+                req = replace(r, inertial_N=_nudged(r.inertial_N, i, k))
+                out.append(replace(s, name=f"{s.name}@ulp{k:+d}-req{j}-{i}", requirements=(
+                    *s.requirements[:j], req, *s.requirements[j + 1 :])))
+    return out
+
+
+def _rows(Q: Any) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(float(x) for x in row) for row in Q)
+
+
+def _source_scenarios(i: int, src: Source) -> list[Any]:
+    from comparisons import degenerate, edge_cases, generators, scenario
+
+    o = src.options
+    out: list[Any] = []
+    try:
+        if src.kind == "random":
+            out += generators.random_scenarios(int(o["n"]), seed=int(o.get("seed", 0)),
+                                               family=str(o.get("family", "general")))
+        elif src.kind == "edge_cases":
+            out += edge_cases.library()[:: int(o.get("stride", 1))]
+        elif src.kind == "degenerate":
+            n = int(o.get("n", degenerate.DEFAULT_SIZE))
+            out += degenerate.library(int(o.get("seed", 0)), n or None)
+        elif src.kind == "bsk_grid":
+            out += degenerate.bsk_grid()
+        elif src.kind == "figure2":
+            out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
+                                                                      o["n_beta"])))
+        elif src.kind == "k_sweep":
+            K = [k / max(int(o["n"]) - 1, 1) for k in range(int(o["n"]))]
+            out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
+        elif src.kind == "files":
+            out += [scenario.Scenario.load(p) for p in o["paths"]]
+        else:
+            raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
+    except InputError:
+        raise
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
     return out
