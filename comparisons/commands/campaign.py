@@ -125,6 +125,13 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
         sources.append(Source("degenerate", {"n": args.degenerate, "seed": args.seed}))
     if args.bsk_grid:
         sources.append(Source("bsk_grid"))
+    if args.adversarial:
+        from comparisons.generators import ADVERSARIAL_FAMILIES
+
+        sources += [Source("random", {"n": args.adversarial, "seed": args.seed, "family": f})
+                    for f in ADVERSARIAL_FAMILIES]
+    if args.two_vector:
+        sources.append(Source("two_vector", {"n": args.two_vector, "seed": args.seed}))
     if args.random:
         sources.append(Source("random", {"n": args.random, "seed": args.seed}))
     if args.section3:
@@ -145,8 +152,8 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
         sources.append(Source("files", {"paths": [scenario.source_name(p) for p in args.scenario]}))
     if not sources:
         raise InputError("scenarios", "choose some: --random N, --section3 N, --edge-cases, "
-                         "--degenerate N, --bsk-grid, --figure2 N, --k-sweep A B C N or "
-                         "--scenario FILE")
+                         "--degenerate N, --adversarial N, --two-vector N, --bsk-grid, "
+                         "--figure2 N, --k-sweep A B C N or --scenario FILE")
     if args.frames is not None:
         sources = [Source(s.kind, {**s.options, "frames": args.frames, "frames_seed": args.seed})
                    for s in sources]

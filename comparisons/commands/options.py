@@ -93,6 +93,17 @@ def add_sources(p: argparse.ArgumentParser) -> None:
                         "anti-parallel pairs of the problem's vectors, tangencies and critical K, "
                         "exactly, at +-1 and +-4 ulp and at 1e-16 to 1e-3 rad, alone and in pairs, "
                         "both priority orders, seeded by --seed")
+    g.add_argument("--adversarial", type=count, default=0, metavar="N",
+                   help="N scenarios of each adversarial truth family (seeded by --seed): "
+                        "near_tangent (a band missing the aligned circle by 1e-15 to 1e-6, both "
+                        "signs), nearly_flat (a requirement varying by 1e-15 to 1e-6), two_arcs "
+                        "(two narrow disjoint arcs), near_parallel_cone (a cone axis nearly on "
+                        "the aligned axis), power_first_miss (power first, the band just "
+                        "missing the circle)")
+    g.add_argument("--two-vector", type=count, default=0, metavar="N",
+                   help="the two-vector problems the peers express (align, then a secondary "
+                        "as near as possible): N random ones plus the exactly and nearly "
+                        "parallel and anti-parallel pairs, in generic frames")
     g.add_argument("--bsk-grid", action="store_true",
                    help="Basilisk's oneAxisSolarArrayPoint unit-test grid (5 x 5 angles, both "
                         "orders)")

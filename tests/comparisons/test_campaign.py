@@ -491,3 +491,21 @@ def test_cli_lists_the_new_sources_and_applies_frames(tmp_path, capsys):
     assert all(s.options["frames"] == 2 and s.options["frames_seed"] == 3 for s in sources)
     _, frames = campaign.build_campaign(CampaignSpec("c", sources, ("analytic",)))
     assert sum(f is None for f in frames) == 5 + 50 + 1
+
+
+def test_adversarial_and_two_vector_sources_from_the_command_line():
+    # --adversarial N: N of each adversarial truth family; --two-vector N: problems every
+    # two-vector peer expresses (align, then a keep-in of half-angle 0)
+    from comparisons import generators, peers
+    from comparisons.cli import build_parser
+    from comparisons.commands.campaign import sources_of
+
+    args = build_parser().parse_args(["campaign", "--adversarial", "2", "--two-vector", "3"])
+    spec = campaign.CampaignSpec("cli", sources_of(args), ("analytic",))
+    scenarios = campaign.build_scenarios(spec)
+    families = [s.options.get("family") for s in spec.sources if s.kind == "random"]
+    assert families == list(generators.ADVERSARIAL_FAMILIES)
+    n_adversarial = 2 * len(generators.ADVERSARIAL_FAMILIES)
+    two = scenarios[n_adversarial:]
+    assert len(two) >= 3
+    assert all(peers.two_vector_reason(s) == "" for s in two)
