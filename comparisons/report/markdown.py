@@ -67,6 +67,29 @@ def covariance_section(summary: dict[str, Any]) -> str:
                  "frame-dependent", "first of them"], rows))
 
 
+def peers_section(rows: Sequence[dict[str, Any]], solvers: Sequence[str]) -> str:
+    """Side by side, on the scenarios every candidate expresses (comparisons.peers.peer_table):
+    verdict counts, the worst `worse` amount per level, seconds per call. Only for two or
+    more candidates with such scenarios in common."""
+    from comparisons import peers
+
+    candidates = [s for s in solvers if "/" not in s]
+    if len(candidates) < 2:
+        return ""
+    table = peers.peer_table(rows, candidates)
+    if not table["scenarios"]:
+        return ""
+    outcomes = [k for k in table["rows"][0]["counts"]
+                if any(r["counts"][k] for r in table["rows"])]
+    header = ["solver", *outcomes, "worst worse (per level)", "median s per call"]
+    body = [[r["solver"], *(r["counts"][k] for k in outcomes),
+             ", ".join(f"{k} {v:.3g}" for k, v in r["worst_by_level"].items()) or "-",
+             "-" if r["median_seconds"] is None else f"{r['median_seconds']:.3g}"]
+            for r in table["rows"]]
+    return (f"## Side by side\n\nThe {table['scenarios']} scenarios every candidate expresses.\n\n"
+            + markdown_table(header, body))
+
+
 def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
     """The worst disagreements of each solver, with their reproducer files."""
     rows = [
@@ -176,7 +199,8 @@ def write_report(
         f"- candidates: {', '.join(spec['solvers'])}; truth: {spec['truth']}\n"
         f"- complete: {'yes' if summary['complete'] else 'no (resume with the same command)'}"
     )
-    parts = [head, verdict_section(summary), worst_section(summary, reproducers),
+    parts = [head, verdict_section(summary), peers_section(rows, spec["solvers"]),
+             worst_section(summary, reproducers),
              covariance_section(summary), percentile_section(summary)]
     parts = [p for p in parts if p]
     if figures:

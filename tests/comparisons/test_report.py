@@ -312,3 +312,21 @@ def test_experiment_table_counts_what_holds():
     assert line["holds:align"] == 1.0 and line["holds:keep_out"] == 0.5
     assert line["keep_margin_rad.p50"] == pytest.approx(0.1)
     assert math.isnan(line["incidence_rad.p50"])
+
+
+def test_the_side_by_side_section_counts_only_scenarios_every_candidate_expresses():
+    from comparisons.report.markdown import peers_section
+
+    def row(scenario, solver, outcome, amount=None):
+        return {"scenario": scenario, "solver": solver, "seconds": 0.001,
+                "verdict": {"outcome": outcome, "amount": amount, "level": 0,
+                            "level_name": "0:align"}}
+
+    rows = [row("a", "p", "agree"), row("a", "q", "worse", 0.25),
+            row("b", "p", "tie"), row("b", "q", "unsupported"),
+            row("c", "p", "agree"), row("c", "q", "agree"), row("c", "p/spaces", "worse", 1.0)]
+    text = peers_section(rows, ["p", "q", "p/spaces"])
+    assert "The 2 scenarios every candidate expresses" in text  # b: q cannot express it
+    lines = {line.split(" | ")[0].strip("| "): line for line in text.splitlines()}
+    assert lines["q"].startswith("| q | 1 | 1 |") and "0:align 0.25" in lines["q"]
+    assert peers_section(rows, ["p"]) == ""
