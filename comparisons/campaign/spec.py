@@ -158,14 +158,23 @@ def default_spec(n_random: int | None = None, seed: int = 0, n_section3: int | N
 
 ACCEPTANCE_RANDOM = 2000
 ACCEPTANCE_SECTION3 = 500
+ACCEPTANCE_ADVERSARIAL = 400
+"""Scenarios of each adversarial truth family (generators.ADVERSARIAL_FAMILIES) in the
+acceptance campaign."""
 
 
 def acceptance_spec(seed: int = 0) -> CampaignSpec:
     """The acceptance campaign: 2000 random scenarios, 500 of the section3 family, the
-    edge-case library (with its generic-frame variants) and the whole singular-geometry
-    library (Basilisk's unit-test grid included), judged as `xcheck run` judges them."""
+    edge-case library (with its generic-frame variants), the whole singular-geometry library
+    (Basilisk's unit-test grid included) and 400 of each adversarial truth family, judged as
+    `xcheck run` judges them."""
+    from comparisons.generators import ADVERSARIAL_FAMILIES
+
     spec = default_spec(ACCEPTANCE_RANDOM, seed, ACCEPTANCE_SECTION3, name="acceptance")
-    return replace(spec, sources=(*spec.sources, Source("degenerate", {"n": 0, "seed": seed})))
+    adversarial = tuple(Source("random", {"n": ACCEPTANCE_ADVERSARIAL, "seed": seed,
+                                          "family": family}) for family in ADVERSARIAL_FAMILIES)
+    return replace(spec, sources=(*spec.sources, Source("degenerate", {"n": 0, "seed": seed}),
+                                  *adversarial))
 
 
 def build_scenarios(spec: CampaignSpec) -> list[Any]:

@@ -321,7 +321,9 @@ def test_acceptance_and_default_campaigns_check_basilisk_on_random_scenarios():
 
     n_edge = len(edge_cases.library()) * (1 + campaign.RUN_EDGE_FRAMES)
     n_degenerate = len(degenerate.library(0, None))
-    for spec, n, n3, n_dg in ((campaign.acceptance_spec(), 2000, 500, n_degenerate),
+    n_adversarial = 400 * len(generators.ADVERSARIAL_FAMILIES)
+    for spec, n, n3, n_dg in ((campaign.acceptance_spec(), 2000, 500,
+                               n_degenerate + n_adversarial),
                               (campaign.default_spec(), campaign.DEFAULT_RANDOM,
                                campaign.DEFAULT_SECTION3, 0)):
         assert spec.solvers == ("analytic", "basilisk") and spec.spaces == ("analytic",)
