@@ -54,7 +54,7 @@ class Source:
 
     Every source takes the option `frames` (with `frames_seed`): that many seeded random
     body and inertial frame variants of each of its scenarios (comparisons.variants), run
-    right after it; `edge_cases` has EDGE_FRAMES of them unless told otherwise. The option
+    right after it (`xcheck campaign --edge-cases` asks for EDGE_FRAMES of them). The option
     `ulps` (a list such as [1, -1, 2, -2]) adds each scenario's ulp neighbours: every
     component of every inertial vector and of the current attitude's MRP moved by that many
     units in the last place, one at a time (`ulp_neighbours`).
@@ -120,7 +120,8 @@ class CampaignSpec:
 
 
 EDGE_FRAMES = 12
-"""Generic-frame variants of every edge case by default: the library writes its degeneracies
+"""Generic-frame variants of every edge case of `xcheck campaign --edge-cases` unless --frames
+says otherwise: the library writes its degeneracies
 on coordinate axes, where round-off that a generic frame shows cancels exactly (with 4 frames
 Basilisk's worst alignment fault on the library was 1.5e-4 rad, with 12 1.25e-2 rad)."""
 RUN_EDGE_FRAMES = 4
@@ -192,7 +193,7 @@ def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
     for i, src in enumerate(spec.sources):
         o = src.options
         try:
-            n_frames = int(o.get("frames", EDGE_FRAMES if src.kind == "edge_cases" else 0))
+            n_frames = int(o.get("frames", 0))
             seed = int(o.get("frames_seed", 0))
         except (TypeError, ValueError):
             raise InputError(f"sources[{i}].frames", f"expected an integer, got {o!r}") from None

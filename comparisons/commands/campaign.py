@@ -138,7 +138,9 @@ def sources_of(args: argparse.Namespace) -> tuple[Any, ...]:
         sources.append(Source("random", {"n": args.section3, "seed": args.seed,
                                          "family": "section3"}))
     if args.edge_cases:
-        sources.append(Source("edge_cases"))
+        from comparisons.campaign import EDGE_FRAMES
+
+        sources.append(Source("edge_cases", {"frames": EDGE_FRAMES}))
     if args.figure2:
         sources.append(Source("figure2", {"n_beta": args.figure2, "n_delta": args.figure2}))
     if args.k_sweep:

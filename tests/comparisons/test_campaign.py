@@ -292,7 +292,7 @@ def test_every_source_kind_builds_its_scenarios(tmp_path):
         Source("random", {"n": 2, "seed": 4, "family": "section3"}),
     ), ("analytic",))
     built = campaign.build_scenarios(spec)
-    n_edge = len(edge_cases.library()[::10]) * (1 + campaign.EDGE_FRAMES)
+    n_edge = len(edge_cases.library()[::10])  # no frame variants unless a source asks
     assert len(built) == 3 + n_edge + 12 + 5 + 1 + 2
     assert built[-2:] == generators.random_scenarios(2, 4, family="section3")
     built = built[:-2]
