@@ -160,7 +160,26 @@ def solution_metrics(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
 
 
 def judge(scenario: Scenario, candidate: Solution, truth: Solution) -> Verdict:
-    """Judge the candidate's attitude (and array angle) against the truth's."""
+    """Judge the candidate's attitude (and array angle) against the truth's.
+
+    Examples
+    --------
+    The analytic reference of the built-in cruise scenario against the certified oracle, and
+    an attitude that misses the alignment by 1e-3 rad (worse at the alignment, the first
+    level, by that angle):
+
+    >>> from comparisons import frames, scenario
+    >>> from comparisons.solvers import Solution, registry
+    >>> sc = scenario.builtin("psyche-cruise")
+    >>> (analytic,) = registry.get("analytic").solve([sc])
+    >>> (truth,) = registry.get("oracle").solve([sc])
+    >>> judge(sc, analytic, truth).outcome
+    'agree'
+    >>> off = Solution("ok", RN=frames.prv([1.0, 0.0, 0.0], 1e-3) @ analytic.RN)
+    >>> v = judge(sc, off, truth)
+    >>> v.outcome, v.level_name, round(v.amount, 9)
+    ('worse', '0:align thrust', 0.001)
+    """
     return judge_metrics(scenario, candidate, truth, solution_metrics(scenario, candidate),
                          solution_metrics(scenario, truth))
 
