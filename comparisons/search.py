@@ -32,7 +32,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import subprocess
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
@@ -43,7 +42,7 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.spatial.transform import Rotation
 
-from comparisons import frames, variants
+from comparisons import frames, variants, versions
 from comparisons.errors import InputError
 from comparisons.scenario import ArrayGeometry, Requirement, Scenario
 from comparisons.shrink import excess
@@ -249,22 +248,6 @@ def evaluate_points(task: EvalTask) -> list[dict[str, Any]]:
 # ----------------------------------------------------------------------------- the log
 
 
-def code_version() -> str:
-    """The package version and, when run from a git checkout, its commit."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        v = version("attref-xcheck")
-    except PackageNotFoundError:
-        v = "unknown"
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True, cwd=Path(__file__).parent, timeout=5).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        commit = ""
-    return f"{v}+{commit}" if commit else v
-
-
 def point_key(x: Sequence[float]) -> str:
     """A point's key in the log: a hash of its coordinates' exact bits."""
     return hashlib.sha1(np.asarray(x, dtype=float).tobytes()).hexdigest()[:16]
@@ -347,7 +330,7 @@ def run_search(config: SearchConfig, directory: Path, *, budget_evals: int | Non
     logged = read_log(path, config)
     if not logged:
         path.write_text(json.dumps({"schema_version": SCHEMA_VERSION,
-                                    "code_version": code_version(),
+                                    "code": versions.code_version(),
                                     "config": asdict(config)}) + "\n")
     cache = {e["key"]: e for e in logged}
     logged_keys = set(cache)
@@ -420,7 +403,7 @@ def write_outputs(result: SearchResult, config: SearchConfig) -> None:
     plot_convergence(result, result.directory / "convergence.png",
                      f"{config.candidate} against {config.truth}, seed {config.seed}")
     curve = result.best_curve()
-    summary = {"schema_version": SCHEMA_VERSION, "code_version": code_version(),
+    summary = {"schema_version": SCHEMA_VERSION, "code": versions.code_version(),
                "config": asdict(config), "evaluations": len(result.evaluations),
                "best_excess": float(curve[-1]) if len(curve) else 0.0,
                "first_reached": {f"{t:g}": _first_at(curve, t) for t in (1e-8, 1e-6, 1e-4,

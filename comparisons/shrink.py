@@ -17,8 +17,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from comparisons import scenario
 from comparisons.errors import InputError
-from comparisons.scenario import Scenario, dump, load
+from comparisons.scenario import Scenario, dump
 
 DECIMALS: tuple[int, ...] = (0, 1, 2, 3, 4, 6, 8)
 """Roundings tried, coarsest first."""
@@ -148,7 +149,7 @@ def shrink_file(path: Path, candidate: str, truth: str, threshold: float | None 
     """Shrink the scenario file at `path` and write `NAME.min.toml` beside it; threshold
     (default: half the file's own excess) is the excess that must persist. None when the
     file shows no disagreement to shrink."""
-    s = load(path)
+    s = scenario.load(path)
     (own,) = excesses([s], candidate, truth)
     if own <= 0.0:
         return None

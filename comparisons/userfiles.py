@@ -2,11 +2,13 @@
 
 Only regular files are read, and at most one byte past a size limit: a FIFO with no writer,
 a device such as /dev/zero behind a link, a folder or a link loop is refused in one line
-(`InputError` naming the field) instead of hanging or growing memory without bound.
+(`InputError` naming the field) instead of hanging or growing memory without bound. File
+names made from input (solver names in reproducer folders) go through `path_component`.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 from pathlib import Path
@@ -49,3 +51,16 @@ def read_text(path: str | Path, field: str = "path", limit: int = MAX_FILE_BYTES
         return data.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError(field, f"{path} is not UTF-8 text") from None
+
+
+def path_component(text: str) -> str:
+    """A file name made from input text (a solver name with its options, say): letters,
+    digits, `-`, `_` and inner `.` kept, anything else `_`, and when that changed the text, a
+    short hash of it appended so that two names never share a folder; never `.`, `..`, empty,
+    a separator or a colon."""
+    safe = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_.") else "_"
+                   for ch in text[:80]).strip(".")
+    if safe and safe == text:
+        return safe
+    digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+    return f"{safe or '_'}-{digest}"

@@ -8,7 +8,7 @@ A campaign directory holds
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
 - `reproducers/<solver>/`: one scenario file per disagreement (the solver's name made a safe
-  file name, store.path_component).
+  file name, userfiles.path_component).
 
 The modules, in the order data flows through a run: `spec` (what to run, the scenarios),
 `chunks` (cutting the scenarios into tasks, solving and judging one, the rows),
@@ -99,7 +99,6 @@ from comparisons.campaign.store import (
     clear_campaign,
     complete_chunks,
     decode_row,
-    path_component,
     prepare_folder,
     read_results,
     resume_rows,
@@ -117,6 +116,7 @@ from comparisons.campaign.summary import (
     worst_first,
     write_summary,
 )
+from comparisons.userfiles import path_component
 
 __all__ = [
     "ACCEPTANCE_RANDOM",

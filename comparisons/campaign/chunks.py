@@ -286,7 +286,7 @@ def write_reproducers(
     from dataclasses import replace
 
     from comparisons import verdict
-    from comparisons.campaign.store import path_component
+    from comparisons.userfiles import path_component
 
     by_id = dict(zip(scenario_ids(scenarios), scenarios, strict=True))
     fields_of = verdict.Verdict.__dataclass_fields__

@@ -122,19 +122,6 @@ def resume_rows(path: Path, expected: dict[int, set[tuple[str, str]]]) -> tuple[
     return done, damaged
 
 
-def path_component(text: str) -> str:
-    """A file name made from input text (a solver name with its options, say): letters,
-    digits, `-`, `_` and inner `.` kept, anything else `_`, and when that changed the text, a
-    short hash of it appended so that two names never share a folder; never `.`, `..`, empty,
-    a separator or a colon."""
-    safe = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_.") else "_"
-                   for ch in text[:80]).strip(".")
-    if safe and safe == text:
-        return safe
-    digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
-    return f"{safe or '_'}-{digest}"
-
-
 MARKER = ".xcheck-campaign"
 """The file that makes a folder a campaign's: written first, into a new or empty folder only."""
 LOCK = ".xcheck-campaign.lock"

@@ -89,7 +89,7 @@ class IsolatedSolver:
     def _start(self) -> None:
         read_fd, write_fd = os.pipe()
         child = subprocess.Popen(
-            [sys.executable, "-m", "comparisons.solvers.isolated", str(write_fd)],
+            [sys.executable, "-m", "comparisons.solvers.isolated_child", str(write_fd)],
             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             pass_fds=(write_fd,), close_fds=True,
         )
@@ -144,31 +144,3 @@ class IsolatedSolver:
                 self._stop()
             except Exception:  # at interpreter exit, modules may be half torn down
                 pass
-
-
-def serve(to_parent: BinaryIO) -> None:
-    """The child: load the solver named in the first message, then answer each batch."""
-    from comparisons.solvers import registry
-
-    spec, path = receive(sys.stdin.buffer)
-    sys.path[:] = path
-    try:
-        solver = registry.load_user(spec)
-    except BaseException as exc:  # the user's module may even call sys.exit on import
-        detail = exc.problem if isinstance(exc, InputError) else f"{type(exc).__name__}: {exc}"
-        send(to_parent, ("error", registry.cap(detail)))
-        return
-    name = getattr(solver, "name", spec)
-    module = sys.modules.get(spec.partition(":")[0])
-    send(to_parent, ("ready", (name if isinstance(name, str) else spec,
-                               getattr(module, "__file__", None))))
-    while True:
-        try:
-            scenarios = receive(sys.stdin.buffer)
-        except EOFError:
-            return
-        send(to_parent, registry.solve_checked(solver, spec, scenarios))
-
-
-if __name__ == "__main__":
-    serve(os.fdopen(int(sys.argv[1]), "wb"))

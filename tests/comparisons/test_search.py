@@ -131,7 +131,7 @@ def test_search_is_deterministic_and_resumes_from_its_log(tmp_path):
     assert [e["excess"] for e in resumed.evaluations] == [e["excess"] for e in whole.evaluations]
     lines = (tmp_path / "b" / search.LOG).read_text().splitlines()
     header = json.loads(lines[0])
-    assert header["schema_version"] == search.SCHEMA_VERSION and header["code_version"]
+    assert header["schema_version"] == search.SCHEMA_VERSION and header["code"]["attref-xcheck"]
     assert len(lines) == 1 + 24  # nothing evaluated twice
     other = search.SearchConfig(BROKEN, "analytic", "general", seed=6, population=8)
     with pytest.raises(InputError):

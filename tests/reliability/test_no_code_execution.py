@@ -3,7 +3,10 @@
 Forbidden everywhere: pickle-like modules, eval/exec/compile/__import__, runpy, shell
 commands, `np.load` (pickles unless told not to), yaml. The one deliberate import of code
 named by the user is `importlib.import_module` in comparisons/solvers/registry.py (`--solver
-module:function`); `importlib.resources` only reads packaged data files.
+module:function`); `importlib.resources` only reads packaged data files. Two modules may use
+`subprocess`, neither on data: comparisons/versions.py asks git for the commit, and
+comparisons/solvers/isolated.py runs the user's own solver (already named by the user, so
+trusted as code) in a child process, talking to it over pickles on pipes it owns.
 """
 
 from __future__ import annotations
@@ -21,9 +24,14 @@ FORBIDDEN_MODULES = {"pickle", "cPickle", "_pickle", "dill", "cloudpickle", "mar
 FORBIDDEN_CALLS = {"eval", "exec", "compile", "__import__", "execfile", "system", "popen",
                    "import_module", "load"}
 """Called names (bare or as an attribute); `load` is checked against its owner below."""
-SAFE_LOADS = {"json", "tomllib", "scenario"}
+SAFE_LOADS = {"json", "tomllib", "scenario", "Scenario", "scenario.Scenario"}
 """Owners of a `.load(...)` call that parse data, never code."""
 REGISTRY = ROOT / "comparisons" / "solvers" / "registry.py"
+ALLOWED_MODULES = {
+    ROOT / "comparisons" / "versions.py": {"subprocess"},
+    ROOT / "comparisons" / "solvers" / "isolated.py": {"subprocess", "pickle"},
+}
+"""The reasoned exceptions of the module docstring, file by file."""
 
 
 def imported_modules(tree: ast.AST) -> set[str]:
@@ -60,7 +68,7 @@ def test_the_scan_sees_the_packages():
 def test_no_code_execution_on_data(path: Path):
     tree = ast.parse(path.read_text(), filename=str(path))
     roots = {m.split(".")[0] for m in imported_modules(tree)}
-    assert not roots & FORBIDDEN_MODULES, roots & FORBIDDEN_MODULES
+    assert not roots & FORBIDDEN_MODULES - ALLOWED_MODULES.get(path, set()), roots
     own = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
     for owner, name, line in called(tree):
         if name not in FORBIDDEN_CALLS or (not owner and name in own):
@@ -78,7 +86,11 @@ def test_importlib_is_used_only_for_solvers_and_packaged_data():
     for path in SOURCES:
         mods = {m for m in imported_modules(ast.parse(path.read_text()))
                 if m.split(".")[0] == "importlib"}
-        allowed = {"importlib"} if path == REGISTRY else {"importlib", "importlib.resources"}
+        allowed = {"importlib"} if path == REGISTRY else {
+            "importlib", "importlib.resources", "importlib.resources.files",
+            "importlib.metadata"}  # packaged data and installed versions: text, never code
+        if path == ROOT / "comparisons" / "solvers" / "orekit.py":
+            allowed |= {"importlib.util"}  # find_spec: is the optional extra installed?
         assert mods <= allowed, (path, mods)
         if path != REGISTRY:
             assert "import_module" not in path.read_text(), path
