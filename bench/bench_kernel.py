@@ -45,7 +45,7 @@ STAGES = [
      "            case[s, ia], conflict[s, ia] = "),
     ("cosines, violations, margins", "            for j in range(L):\n                c = _dot"),
     ("alignment error", "            h1_N = _mtv(R, h1)\n"),
-    ("quaternion and MRP", "            quaternion(R, q, sigma_RN, s)\n"),
+    ("quaternion and MRP", "            quaternion(R, q_RN, sigma_RN, s)\n"),
     ("incidence gamma and Section 5 array", "            if ip >= 0:\n"),
 ]
 """(stage, the source line it starts at), in the kernel's order; the last stage runs to the end

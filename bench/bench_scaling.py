@@ -295,8 +295,8 @@ def kernel_floor(n: int, repeats: int = 3) -> dict[str, float]:
                      strict=True))
     L = named["kind"].shape[0]
     floor_args = (named["BN"], *(named[k][:L] for k in ("U", "V", "PAR")),
-                  *(named[k] for k in ("RN", "q", "sigma_RN", "psi", "cosine", "viol",
-                                       "margin", "case", "align_err", "gamma")))
+                  *(named[k] for k in ("RN", "q_RN", "sigma_RN", "psi", "cosine", "violation",
+                                       "margin", "case", "alignment_error", "gamma")))
     floor_pass(*floor_args)  # compiles
     threads = numba.get_num_threads()
     numba.set_num_threads(1)

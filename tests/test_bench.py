@@ -44,8 +44,8 @@ def test_floor_pass_reads_every_requirement_and_writes_every_output_the_kernel_w
     named = dict(zip(inspect.signature(kernels.solve_aligned.py_func).parameters,
                      bench_kernel.kernel_arguments(n), strict=True))
     L = named["kind"].shape[0]
-    outputs = ("RN", "q", "sigma_RN", "psi", "cosine", "viol", "margin", "case", "align_err",
-               "gamma")
+    outputs = ("RN", "q_RN", "sigma_RN", "psi", "cosine", "violation", "margin", "case",
+               "alignment_error", "gamma")
     written = {k: named[k] for k in outputs}
     for k, x in written.items():  # every output the kernel writes without diagnostics
         assert x.size >= n, k
