@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
@@ -500,8 +501,15 @@ def to_dict(scenario: Scenario) -> dict[str, Any]:
 # --------------------------------------------------------------------------------- files
 
 
+_DEEP_NESTING = re.compile(r"(?:[\[{]\s*){100}")
+"""A hundred arrays or tables opened in a row: no scenario nests so deep, and a parser that
+recurses per level may overflow its stack on such text before it can refuse it."""
+
+
 def loads_toml(text: str) -> Scenario:
     """Parse and validate a scenario from TOML text."""
+    if _DEEP_NESTING.search(text):
+        raise InputError("file", "malformed TOML: nested too deeply")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -529,6 +537,8 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
 
 def loads_json(text: str) -> Scenario:
     """Parse and validate a scenario from JSON text (a key given twice is refused)."""
+    if _DEEP_NESTING.search(text):
+        raise InputError("file", "malformed JSON: nested too deeply")
     try:
         data = json.loads(text, object_pairs_hook=_unique_keys)
     except InputError:
@@ -617,9 +627,10 @@ def load_source(source: str | Path, stdin: Any = None) -> Scenario:
             raise InputError("stdin", f"more than {MAX_FILE_BYTES} characters")
         return loads_json(data) if data.lstrip().startswith("{") else loads_toml(data)
     path = Path(source)
-    if not path.exists() and text in builtin_names():
+    exists = os.path.lexists(path)  # False, not an OSError, for a name too long to stat
+    if not exists and text in builtin_names():
         return builtin(text)
-    if path.suffix.lower() not in (".toml", ".json") and not path.exists():
+    if path.suffix.lower() not in (".toml", ".json") and not exists:
         raise InputError("path", f"{text!r} is neither a .toml or .json file nor a built-in "
                          f"scenario ({', '.join(builtin_names())})")
     return load(path)
