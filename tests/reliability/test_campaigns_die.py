@@ -202,6 +202,15 @@ def test_finished_file_cut_anywhere_resumes_to_the_same_rows(tmp_path, reference
 
 
 @pytest.mark.dask
+def parent_of(pid: int) -> int:
+    """The parent process id of `pid` (0 once it has gone)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return 0
+    return int(stat.rsplit(")", 1)[1].split()[1])
+
+
 def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeypatch,
                                                          uninterrupted):
     """The Dask worker killed is one whose chunk waits at the gate (its task is lost for
@@ -219,9 +228,15 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeyp
         assert len(pids) == 2
         proc = start(out, gate, "--workers", "0", "--dask", cluster.scheduler_address)
         gate.allow(1)
-        wait_until(lambda: done_chunks(results) >= 1 and bool(gate.waiting() & pids), proc,
+
+        def waiting_workers() -> set[int]:
+            # a module:function solver runs in a child process of the worker that called it
+            # (solvers.isolated): the worker whose child waits at the gate
+            return {parent_of(pid) for pid in gate.waiting()} & pids
+
+        wait_until(lambda: done_chunks(results) >= 1 and bool(waiting_workers()), proc,
                    "a chunk written and a worker waiting")
-        victim = min(gate.waiting() & pids)
+        victim = min(waiting_workers())
         print(f"killed Dask worker {victim} with {done_chunks(results)} of {N_CHUNKS} chunks "
               "written")
         os.kill(victim, signal.SIGKILL)
