@@ -20,6 +20,9 @@ that the two agree on 1e5 random scenarios of each order and on the edge-case li
 rounding-conditioned geometry. `solve_aligned_serial` is the same source compiled without
 threads, for batches of one block (tests/analytic/test_reference.py: a scenario alone and
 inside a large batch give the same bits).
+
+Over 500 lines: numba inlines every helper into the one parallel loop, so the kernel, its
+helpers and the tolerances copied from the numpy path stay in one module.
 """
 
 from __future__ import annotations

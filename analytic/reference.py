@@ -17,6 +17,9 @@ current attitude (largest trace(RN BN^T)). DN is the smallest rotation of BN tha
 (its axis is perpendicular to h1), so that attitude is psi = 0 itself
 (choice.nearest_psi(h1_B, DN, BN) = 0, tests/analytic/test_alignment.py; exactly anti-parallel,
 every psi ties and 0 is taken): the reference is the point of the set nearest psi = 0.
+
+Over 500 lines: the entry point, the input checks shared by both paths, the numpy path of
+both priority orders and the Reference record it fills are one contract, tested as one.
 """
 
 from __future__ import annotations

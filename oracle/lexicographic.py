@@ -43,6 +43,9 @@ Multistart, one IPOPT run at a time until the bound certifies the best, at most 
 runs per level: the warm starts (the previous level's optima, or q_BN), the attitude recovered
 from a rank-one relaxation, then the deterministic super-Fibonacci set and q_BN, or, with an
 alignment held, q_BN and that set interleaved with attitudes evenly spread on its circle.
+
+Over 500 lines: the levels, their holds, polish and certificates are one loop whose
+invariants (held rows, the same held set for value and bound) must be read together.
 """
 
 from __future__ import annotations
