@@ -501,14 +501,14 @@ def to_dict(scenario: Scenario) -> dict[str, Any]:
 # --------------------------------------------------------------------------------- files
 
 
-_DEEP_NESTING = re.compile(r"(?:[\[{]\s*){100}")
+_DEEP_NESTING = r"(?:[\[{]\s*){100}"
 """A hundred arrays or tables opened in a row: no scenario nests so deep, and a parser that
 recurses per level may overflow its stack on such text before it can refuse it."""
 
 
 def loads_toml(text: str) -> Scenario:
     """Parse and validate a scenario from TOML text."""
-    if _DEEP_NESTING.search(text):
+    if re.search(_DEEP_NESTING, text):
         raise InputError("file", "malformed TOML: nested too deeply")
     try:
         data = tomllib.loads(text)
@@ -537,7 +537,7 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
 
 def loads_json(text: str) -> Scenario:
     """Parse and validate a scenario from JSON text (a key given twice is refused)."""
-    if _DEEP_NESTING.search(text):
+    if re.search(_DEEP_NESTING, text):
         raise InputError("file", "malformed JSON: nested too deeply")
     try:
         data = json.loads(text, object_pairs_hook=_unique_keys)
