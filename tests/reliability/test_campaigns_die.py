@@ -282,14 +282,12 @@ def test_ctrl_c_stops_a_campaign_and_it_resumes(execution, tmp_path, gate, monke
     assert rows_of(results) == uninterrupted
 
 
-@pytest.fixture
-def capped_oracle(monkeypatch):
-    """The oracle with an IPOPT CPU cap of 1 microsecond per run (solvers rebuilt)."""
+def cap_ipopt(monkeypatch, seconds: float) -> None:
+    """The oracle with an IPOPT CPU cap of `seconds` per run (solvers rebuilt)."""
     from oracle import nlp
 
-    monkeypatch.setattr(nlp, "MAX_CPU_SECONDS", 1e-6)
+    monkeypatch.setattr(nlp, "MAX_CPU_SECONDS", seconds)
     monkeypatch.setattr(nlp, "_SOLVERS", {})
-    return nlp
 
 
 def pathological_rows() -> tuple[list, list[dict]]:
@@ -298,25 +296,29 @@ def pathological_rows() -> tuple[list, list[dict]]:
     return scenarios, campaign.evaluate_chunk(task)
 
 
-def test_ipopt_at_its_time_cap_becomes_an_uncertified_verdict(capped_oracle):
+def test_ipopt_at_its_time_cap_becomes_an_uncertified_verdict(monkeypatch):
+    """With a 1 us CPU cap every verdict is `truth_uncertified` or the uncapped one (a
+    certificate does not depend on how IPOPT stopped), never a disagreement. IPOPT's CPU clock
+    is coarse, so on a fast host a run that starts near its optimum can finish inside one tick
+    and never see the cap: which scenarios hit it is not asserted, only that one does."""
     from comparisons.solvers.oracle import OracleSolver
     from oracle.lexicographic import DEFAULT_STARTS
 
+    _, uncapped = pathological_rows()
+    cap_ipopt(monkeypatch, 1e-6)
     scenarios, rows = pathological_rows()
-    # IPOPT's CPU clock is coarse: a run that starts at its optimum may finish inside 1 us,
-    # so the cap is asserted on some level of every scenario, not on each level.
-    assert [r["verdict"]["outcome"] for r in rows] == ["truth_uncertified"] * 3
-    # a scenario whose levels its warm starts already meet needs IPOPT only for the tie-break
-    assert all("not certified" in r["verdict"]["reason"]
-               or "the truth's tie-break failed" in r["verdict"]["reason"] for r in rows)
     assert any("Maximum_CpuTime_Exceeded" in r["verdict"]["reason"] for r in rows)
-    truth = OracleSolver().solve_one(scenarios[1])
-    assert truth.status == "ok" and truth.certified is False
-    statuses = [level["status"] for level in truth.extra["levels"][1:]]
-    assert "Maximum_CpuTime_Exceeded" in statuses
-    for level in truth.extra["levels"][1:]:
-        # the cost is bounded by its cap: at most the budget (starts + 2) of capped IPOPT runs
-        assert level["solves"] <= DEFAULT_STARTS + 2
+    for row, free in zip(rows, uncapped, strict=True):
+        assert not row["disagreement"]
+        assert row["verdict"]["outcome"] in {free["verdict"]["outcome"], "truth_uncertified"}
+    for sc in scenarios:
+        truth = OracleSolver().solve_one(sc)
+        assert truth.status == "ok"
+        for level in truth.extra["levels"][1:]:
+            # the cost is bounded by its cap: at most the budget (starts + 2) of capped IPOPT runs
+            assert level["solves"] <= DEFAULT_STARTS + 2
+            if level["status"] == "Maximum_CpuTime_Exceeded":
+                assert truth.certified is False or level["certified"]
 
 
 def test_convex_bound_failing_becomes_an_uncertified_verdict(monkeypatch):
