@@ -39,7 +39,7 @@ PSI_TOL = 1e-12  # arcs.PSI_TOL
 VIOLATION_TIE = 1e-12  # choice.VIOLATION_TIE
 NEAR_TIE = 1e-15  # choice.NEAR_TIE
 PARALLEL_TOL = 1e-12  # array.PARALLEL_TOL
-RELAXED_TIE = 1e-14  # reference.RELAXED_TIE
+RELAXED_TIE = 1e-12  # reference.RELAXED_TIE
 BLOCK = 512
 """Scenarios per parallel task (one workspace allocation per block)."""
 MAX_LEVELS = 8
@@ -552,13 +552,12 @@ def _trace_rt(R: tuple, BN: tuple) -> float:
 
 
 @njit(cache=True, inline="always")
-def _nearest_on_circle(h: tuple, D: tuple, BN: tuple) -> tuple:
-    """PRV(h, psi) D with psi maximising trace(PRV(h, psi) D BN^T) (choice.nearest_psi)."""
+def _nearest_psi(h: tuple, D: tuple, BN: tuple) -> float:
+    """psi maximising trace(PRV(h, psi) D BN^T) (choice.nearest_psi)."""
     M = _mm(D, _transpose(BN))
     hMh = _dot(h, _mv(M, h))
     w = h[0] * (M[5] - M[7]) + h[1] * (M[6] - M[2]) + h[2] * (M[1] - M[3])
-    psi = math.atan2(-w, M[0] + M[4] + M[8] - hMh)
-    return _mm(prv(h, math.cos(psi), math.sin(psi)), D)
+    return math.atan2(-w, M[0] + M[4] + M[8] - hMh)
 
 
 @njit(cache=True, inline="always")
@@ -568,43 +567,97 @@ def _alignment_error(R: tuple, h1: tuple, hR1: tuple) -> float:
 
 
 @njit(cache=True, inline="always")
-def _relaxed_key(R: tuple, BN: tuple, h1: tuple, hR1: tuple, a: tuple, s_N: tuple,
-                 K: float) -> tuple:
-    """(power violation, alignment error, -trace(R BN^T)) of a relaxed candidate."""
-    return (violation_of(_dot(a, _mv(R, s_N)), -K, K), _alignment_error(R, h1, hR1),
-            -_trace_rt(R, BN))
+def circle_terms(u: tuple, v_D: tuple, h: tuple) -> tuple:
+    """(m, p, q, r) of u . PRV(h, psi) v_D = m + p cos(psi) + q sin(psi), r = hypot(p, q)
+    (coefficients.circle_coefficients)."""
+    mm = _dot(u, h) * _dot(v_D, h)
+    p = _dot(u, v_D) - mm
+    qq = _dot(h, _cross(u, v_D))
+    return mm, p, qq, math.sqrt(p * p + qq * qq)
 
 
-@njit(cache=True, inline="always")
-def _better(k: tuple, best: tuple) -> bool:
-    if k[0] < best[0] - RELAXED_TIE:
-        return True
-    if abs(k[0] - best[0]) > RELAXED_TIE:
-        return False
-    if k[1] < best[1] - RELAXED_TIE:
-        return True
-    return abs(k[1] - best[1]) <= RELAXED_TIE and k[2] < best[2]
+@njit(cache=True)
+def circle_set(e: tuple, P: tuple, u_B: np.ndarray, v_N: np.ndarray, lo: np.ndarray,
+               hi: np.ndarray, skip: int, st: np.ndarray, sp: np.ndarray, nst: np.ndarray,
+               nsp: np.ndarray, w0: np.ndarray, w1: np.ndarray, w2: np.ndarray,
+               w3: np.ndarray) -> tuple:
+    """(start, stop, count) of the set every level but `skip` leaves, refined in order on the
+    circle PRV(e, psi) P (reference._levels); st to w3: solve_aligned's scratch (the set is in
+    two of them)."""
+    st[0], sp[0] = -PI, PI
+    n = 1
+    for j in range(lo.shape[0]):
+        if j == skip:
+            continue
+        mm, p, qq, r = circle_terms(_v(u_B, j), _mv(P, _v(v_N, j)), e)
+        widths = half_widths(mm, r, lo[j], hi[j])
+        psi0 = 0.0 if shape_case(r, widths) >= CIRCLE else math.atan2(qq, p)
+        n, _ = refine(st, sp, n, mm, r, psi0, lo[j], hi[j], widths, nst, nsp, w0, w1, w2, w3)
+        st, nst, sp, nsp = nst, st, nsp, sp
+    return st, sp, n
 
 
-@njit(cache=True, inline="always")
-def flat_relaxed(BN: tuple, D: tuple, circle: tuple, tilted: tuple, h1: tuple, hR1: tuple,
-                 a: tuple, s_N: tuple, K: float) -> tuple:
-    """The relaxed attitude nearest BN when the power is constant on the circle: the best of
-    the tilt, the circle under the same tilt, the tilted attitude turned about h1 and BN turned
-    until h1 is as far from hR1 as in the tilt (reference._flat_relaxed)."""
-    T = _mm(tilted, _transpose(circle))
-    best, k_best = tilted, _relaxed_key(tilted, BN, h1, hR1, a, s_N, K)
-    for i in range(3):
-        if i == 0:
-            R = _mm(T, _nearest_on_circle(h1, D, _mm(_transpose(T), BN)))
-        elif i == 1:
-            R = _nearest_on_circle(h1, tilted, BN)
-        else:
-            R = align_frame(BN, h1, hR1, _alignment_error(tilted, h1, hR1))
-        k = _relaxed_key(R, BN, h1, hR1, a, s_N, K)
+@njit(cache=True)
+def _relaxed_key(R: tuple, BN: tuple, h1: tuple, hR1: tuple, u_B: np.ndarray, v_N: np.ndarray,
+                 lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
+    """out = (each level's violation, the alignment's (level 1) error, -trace(R BN^T))."""
+    L = lo.shape[0]
+    for j in range(L):
+        out[j] = _alignment_error(R, h1, hR1) if j == 1 else violation_of(
+            _dot(_v(u_B, j), _mv(R, _v(v_N, j))), lo[j], hi[j])
+    out[L] = -_trace_rt(R, BN)
+
+
+@njit(cache=True)
+def _better(k: np.ndarray, best: np.ndarray) -> bool:
+    """k before best: the first level apart by more than RELAXED_TIE, else the slew."""
+    for j in range(k.shape[0] - 1):
+        if abs(k[j] - best[j]) > RELAXED_TIE:
+            return k[j] < best[j]
+    return k[-1] < best[-1]
+
+
+@njit(cache=True)
+def flat_relaxed(BN: tuple, tilted: tuple, h1: tuple, hR1: tuple, u_B: np.ndarray,
+                 v_N: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray,
+                 sp: np.ndarray, nst: np.ndarray, nsp: np.ndarray, w0: np.ndarray,
+                 w1: np.ndarray, w2: np.ndarray, w3: np.ndarray) -> tuple:
+    """The relaxed attitude when the power is constant on the circle (reference._flat_relaxed):
+    every level refined on the circles about h1 and about the body's hR1 through the tilt and
+    through BN turned until h1 is as far from hR1 as in the tilt; each circle's point nearest
+    BN, and on the second two the smallest turn of BN that puts hR1 (about h1) or h1 (about
+    hR1) at its nearest place left; the best by level, then slew."""
+    L = lo.shape[0]
+    near = align_frame(BN, h1, hR1, _alignment_error(tilted, h1, hR1))
+    k, k_best = np.empty(L + 1), np.empty(L + 1)
+    _relaxed_key(tilted, BN, h1, hR1, u_B, v_N, lo, hi, k_best)
+    best = tilted
+    for c in range(6):
+        P = tilted if c < 2 else near
+        e = h1 if c % 2 == 0 else _mv(P, hR1)
+        S_st, S_sp, n = circle_set(e, P, u_B, v_N, lo, hi, 1, st, sp, nst, nsp, w0, w1, w2, w3)
+        if c < 4:
+            psi = nearest(S_st, S_sp, n, _nearest_psi(e, P, BN))
+        elif c == 4:  # hR1's body direction on its circle about h1, nearest BN's
+            psi = nearest(S_st, S_sp, n, _peak(circle_terms(_mv(BN, hR1), _mv(P, hR1), e)))
+        else:  # h1's inertial direction on its circle about hR1, nearest BN's
+            psi = nearest(S_st, S_sp, n, _peak(circle_terms(h1, _mv(P, _mtv(BN, h1)), e)))
+        R = _mm(prv(e, math.cos(psi), math.sin(psi)), P)
+        if c == 4:
+            R = align_frame(BN, _mv(R, hR1), hR1)
+        elif c == 5:
+            R = align_frame(BN, h1, _mtv(R, h1))
+        _relaxed_key(R, BN, h1, hR1, u_B, v_N, lo, hi, k)
         if _better(k, k_best):
-            best, k_best = R, k
+            best = R
+            k_best[:] = k
     return best
+
+
+@njit(cache=True, inline="always")
+def _peak(terms: tuple) -> float:
+    """psi of the largest m + p cos(psi) + q sin(psi), terms = (m, p, q, r)."""
+    return math.atan2(terms[2], terms[1])
 
 
 @njit(parallel=True, cache=True)
@@ -678,12 +731,7 @@ def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has
             for j in range(L):
                 if j == ia:
                     continue
-                v_D = _mv(D, _v(v_N, j))
-                u = _v(u_B, j)
-                mm = _dot(u, h1) * _dot(v_D, h1)
-                p = _dot(u, v_D) - mm
-                qq = _dot(h1, _cross(u, v_D))
-                r = math.sqrt(p * p + qq * qq)
+                mm, p, qq, r = circle_terms(_v(u_B, j), _mv(D, _v(v_N, j)), h1)
                 widths = half_widths(mm, r, lo[j], hi[j])
                 case[s, j] = shape_case(r, widths)
                 # the phase psi0 matters to neither the whole circle nor a constant level
@@ -705,8 +753,8 @@ def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has
             if ia == 1 and conflict[s, 0]:  # power first, and its band misses the circle
                 Rt = tilt(R, _v(u_B, 0), _v(v_N, 0), hi[0])
                 if case[s, 0] == CONSTANT:
-                    Rt = flat_relaxed(_m9(BN, _row(BN, s)), D, R, Rt, h1, hR1, _v(u_B, 0),
-                                      _v(v_N, 0), hi[0])
+                    Rt = flat_relaxed(_m9(BN, _row(BN, s)), Rt, h1, hR1, u_B, v_N, lo, hi, st,
+                                      sp, nst, nsp, w0, w1, w2, w3)
                 R = Rt
                 case[s, 1] = ALIGN_RELAXED
             _store9(R, RN, s)

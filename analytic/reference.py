@@ -7,9 +7,10 @@ any other order raises UnsupportedOrder, an InputError with field "requirements"
 - power first, then the alignment kept as close as possible, then the rest: if the power band
   meets the aligned circle this is the alignment-first problem; otherwise the best attitude of
   the circle is tilted by gamma_best - gamma_max about s x a, which holds power with the
-  least alignment error (Eq. 23 gap), and when the power is constant on the circle the nearest
-  of the attitudes of that least error (`_flat_relaxed`); the later requirements are then only
-  evaluated.
+  least alignment error (Eq. 23 gap), and the later requirements are only evaluated (that
+  attitude is the only one of least error); when the power is constant on the circle the
+  attitudes of least error are a circle or a surface, on which the later requirements are
+  refined as on the aligned circle (`_flat_relaxed`).
 Ties: a level whose band misses the set keeps the candidate points (arc ends, extrema) within
 1e-15 (cosine) of its least violation, and a level constant to 1e-12 on the circle keeps the
 whole set (choice.NEAR_TIE, VIOLATION_TIE); after the last level, the point nearest the
@@ -56,7 +57,7 @@ from analytic.inputs import (
     vector_array,
 )
 from analytic.power import incidence
-from analytic.vectors import cross, dot, matvec
+from analytic.vectors import cross, dot, matvec, tmatvec
 
 if TYPE_CHECKING:
     from scipy.spatial.transform import Rotation
@@ -70,10 +71,10 @@ CHUNK = 32768
 KIND_CODES = {"align": kernels.ALIGN, "power": kernels.POWER, "keep_in": kernels.KEEP_IN,
               "keep_out": kernels.KEEP_OUT}
 """Requirement kinds as the compiled kernel's codes."""
-RELAXED_TIE = 1e-14
-"""Power violations (cosine) and alignment errors (rad) within this are equal when choosing
-among the candidate relaxed attitudes of a constant power level (`_flat_relaxed`): rounding of
-unit-vector cosines, the verdict's comparisons.verdict.ROUNDING."""
+RELAXED_TIE = VIOLATION_TIE
+"""Violations (cosine) and alignment errors (rad) within this are equal when choosing among
+the candidate relaxed attitudes of a constant power level (`_flat_relaxed`): the tolerance
+that called the level constant (its cosine varies by up to this over the set)."""
 SPACE_CAPACITY = 6
 """Intervals per scenario and level allocated for the compiled kernel's solution spaces (more
 are allocated when a set needs them)."""
@@ -316,38 +317,76 @@ def _tilt(RN: np.ndarray, a_B: np.ndarray, s_N: np.ndarray, K: np.ndarray) -> np
     return frames.prv_to_dcm(n, -phi) @ RN
 
 
-def _flat_relaxed(BN: np.ndarray, DN: np.ndarray, circle: np.ndarray, tilted: np.ndarray,
-                  h1_B: np.ndarray, hR1_N: np.ndarray, a_B: np.ndarray, s_N: np.ndarray,
-                  K: np.ndarray) -> np.ndarray:
+def _flat_relaxed(BN: np.ndarray, tilted: np.ndarray, reqs: list[tuple], h1_B: np.ndarray,
+                  hR1_N: np.ndarray) -> np.ndarray:
     """Power first, its band missing the circle, and the power constant on it (Case.CONSTANT:
     a along h1 or the Sun along hR1, beta or delta of Eq. 22 at 0 or pi). The attitudes of least
-    alignment error are then a circle or a surface, not one point, and the tilt of the aligned
-    attitude `circle` nearest BN (`tilted`) need not be the one nearest BN. Candidates, each the
-    nearest BN of its set: `tilted`; the circle under the same tilt T (T PRV(h1, psi) DN: T is
-    the same at every psi when the Sun is on hR1); the tilted attitude turned about h1
-    (PRV(h1, psi) T DN: every psi's tilt when a is on h1); BN turned toward hR1 until h1 is as
-    far from it as in `tilted` (both: every such attitude holds power). The best of them by
-    power violation, then alignment error, then slew (ties within RELAXED_TIE)."""
-    T = tilted @ np.swapaxes(circle, -1, -2)
-    cands = (T @ aligned_attitude(DN, h1_B, nearest_psi(h1_B, DN, np.swapaxes(T, -1, -2) @ BN)),
-             aligned_attitude(tilted, h1_B, nearest_psi(h1_B, tilted, BN)),
-             align_frame(BN, h1_B, hR1_N, alignment_error(tilted, h1_B, hR1_N)))
+    alignment error are then not one point. a along h1: the circle PRV(h1, psi) `tilted`; the
+    Sun along hR1: the circle PRV(x, psi) `tilted`, x = tilted hR1 the body's hR1 (held); both:
+    the surface of attitudes with x as far from h1 as in `tilted`, every one holding power, on
+    which BN turned toward hR1 (`align_frame` with the miss) is the nearest.
 
-    def key(R: np.ndarray) -> tuple[np.ndarray, ...]:
-        c = dot(a_B, matvec(R, s_N))
-        return (violation(c, -K, K), alignment_error(R, h1_B, hR1_N),
-                -np.trace(R @ np.swapaxes(BN, -1, -2), axis1=-2, axis2=-1))
+    The later levels are refined on the circles about h1 and about x through `tilted` and
+    through that nearest attitude (`_levels`: the method of the aligned circle), and each
+    circle's point nearest BN is a candidate. On the surface two more: the set of x the levels
+    leave on the circle about h1, its x nearest BN's and the smallest turn of BN that puts hR1
+    there (exact when the later levels depend on x alone: cones about +-hR1, e.g. about the
+    Sun); the same with h1's inertial direction on the circle about x (cones of body axis
+    +-h1). The best candidate by every level in order (the alignment error at the alignment's
+    place), then slew, ties within RELAXED_TIE (docs/errata.md, erratum 12)."""
+    near = align_frame(BN, h1_B, hR1_N, alignment_error(tilted, h1_B, hR1_N))
+    cands, sets = [], []
+    for P in (tilted, near):
+        for e_B in (h1_B, matvec(P, hR1_N)):
+            S = _levels(reqs, 1, e_B, P)[0]
+            cands.append(aligned_attitude(P, e_B, S.nearest(nearest_psi(e_B, P, BN))))
+            sets.append((S, e_B))
+    (S, e_B), P = sets[2], near  # hR1's body direction on its circle about h1, nearest BN's
+    _, p, q = circle_coefficients(matvec(BN, hR1_N), hR1_N, e_B, P)
+    x_B = matvec(aligned_attitude(P, e_B, S.nearest(np.arctan2(q, p))), hR1_N)
+    cands.append(align_frame(BN, x_B, hR1_N))
+    (S, e_B) = sets[3]  # h1's inertial direction on its circle about hR1, nearest BN's
+    _, p, q = circle_coefficients(h1_B, tmatvec(BN, h1_B), e_B, P)
+    h1_N = tmatvec(aligned_attitude(P, e_B, S.nearest(np.arctan2(q, p))), h1_B)
+    cands.append(align_frame(BN, h1_B, h1_N))
+
+    def key(R: np.ndarray) -> np.ndarray:
+        levels = [alignment_error(R, h1_B, hR1_N) if j == 1 else
+                  violation(dot(u, matvec(R, v)), lo, hi) for j, (_, u, v, lo, hi) in
+                  enumerate(reqs)]
+        return np.stack([*levels, -np.trace(R @ np.swapaxes(BN, -1, -2), axis1=-2, axis2=-1)],
+                        -1)
 
     best, k_best = tilted, key(tilted)
     for R in cands:
         k = key(R)
-        same_v = np.abs(k[0] - k_best[0]) <= RELAXED_TIE
-        same_e = np.abs(k[1] - k_best[1]) <= RELAXED_TIE
-        better = (k[0] < k_best[0] - RELAXED_TIE) | same_v & (
-            (k[1] < k_best[1] - RELAXED_TIE) | same_e & (k[2] < k_best[2]))
+        diff = k[:, :-1] - k_best[:, :-1]
+        decisive = np.abs(diff) > RELAXED_TIE
+        first = np.argmax(decisive, axis=-1)[:, None]
+        better = np.where(decisive.any(-1), np.take_along_axis(diff, first, -1)[:, 0] < 0,
+                          k[:, -1] < k_best[:, -1])
         best = np.where(better[:, None, None], R, best)
-        k_best = tuple(np.where(better, x, y) for x, y in zip(k, k_best, strict=True))
+        k_best = np.where(better[:, None], k, k_best)
     return best
+
+
+def _levels(reqs: list[tuple], skip: int, h_B: np.ndarray,
+            R0: np.ndarray) -> tuple[ArcSet, list, list, list]:
+    """Every level of reqs = [(req, u_B, v_N, lo, hi)] but index `skip`, in order, refined on
+    the circle PRV(h_B, psi) R0 (unit h_B; paper Eqs. 12, 20, 38 in the sinusoid form): (the
+    final set, the set after each level, each level's Case alone, its conflict mask)."""
+    S = ArcSet.circle(R0.shape[:1])
+    spaces, cases, conflicts = [], [], []
+    for i, (_req, u, v, lo, hi) in enumerate(reqs):
+        if i == skip:
+            continue
+        m, p, q = circle_coefficients(u, v, h_B, R0)
+        r, psi0 = np.sqrt(p * p + q * q), np.arctan2(q, p)  # |p|, |q| <= 2: no overflow
+        cases.append(_shape_case(m, r, lo, hi))
+        S, conflict = refine(S, m, r, psi0, lo, hi)
+        spaces.append(S)
+        conflicts.append(conflict)
+    return S, spaces, cases, conflicts
 
 
 def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None,
@@ -356,28 +395,17 @@ def _solve(BN: np.ndarray, reqs: list[tuple], ia: int, array: tuple | None,
     h1_B, hR1_N = reqs[ia][1], reqs[ia][2]
     DN = align_frame(BN, h1_B, hR1_N)
     N = BN.shape[0]
-    S = ArcSet.circle((N,))
-    spaces, cases, conflicts = [], [], []
-    for i, (_req, u, v, lo, hi) in enumerate(reqs):
-        if i == ia:
-            continue
-        m, p, q = circle_coefficients(u, v, h1_B, DN)
-        r, psi0 = np.sqrt(p * p + q * q), np.arctan2(q, p)  # |p|, |q| <= 2: no overflow
-        cases.append(_shape_case(m, r, lo, hi))
-        S, conflict = refine(S, m, r, psi0, lo, hi)
-        spaces.append(S)
-        conflicts.append(conflict)
+    S, spaces, cases, conflicts = _levels(reqs, ia, h1_B, DN)
     psi = S.nearest(np.zeros(N))  # psi = 0: the aligned attitude nearest BN (module doc)
     RN = aligned_attitude(DN, h1_B, psi)
     align_case = np.full(N, Case.ALIGNED, np.int8)
     if ia == 1:
         relaxed = conflicts[0]
-        a_B, s_N, K = reqs[0][1], reqs[0][2], reqs[0][4]
-        tilted = _tilt(RN, a_B, s_N, K)
+        tilted = _tilt(RN, reqs[0][1], reqs[0][2], reqs[0][4])
         i = np.flatnonzero(relaxed & (cases[0] == Case.CONSTANT))
         if i.size:
-            tilted[i] = _flat_relaxed(BN[i], DN[i], RN[i], tilted[i], h1_B[i], hR1_N[i],
-                                      a_B[i], s_N[i], K[i])
+            tilted[i] = _flat_relaxed(BN[i], tilted[i], [(x[0], *(y[i] for y in x[1:]))
+                                                          for x in reqs], h1_B[i], hR1_N[i])
         RN = np.where(relaxed[:, None, None], tilted, RN)
         align_case = np.where(relaxed, Case.ALIGN_RELAXED, Case.ALIGNED).astype(np.int8)
     cases.insert(ia, align_case)

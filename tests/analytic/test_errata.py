@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+import sys
 import tomllib
 from pathlib import Path
 
@@ -241,3 +243,136 @@ def test_power_first_with_two_parallel_pairs_holds_power_nearest_the_current_att
         assert ref.violation[0, 0] <= 1e-12
         assert ref.alignment_error[0] == pytest.approx(phi, abs=1e-9)
         assert slew == pytest.approx(abs(theta0 - phi), abs=1e-7)
+
+
+def _relaxed_circle_cases(rng):
+    """Power first (K = 0) with one pair parallel, the Sun on +-hR1 or a on +-h1 (both signs),
+    exactly, at +-1 and +-4 ulp of one component of the pinned vector and in two random
+    frames, each with a keep-out cone (c <= 1/2) about the attitude of least alignment error
+    nearest BN (there c = 1) and a keep-in cone (c >= -1/2) about its opposite (c = -1): where
+    the old code stopped, every cone is violated by 1/2."""
+    from comparisons import variants
+    from comparisons.scenario import Requirement, Scenario
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "comparisons"))
+    import brute_force
+
+    out = []
+    for pin, sign in itertools.product(("s-hR1", "a-h1"), (1.0, -1.0)):
+        h1, hR1, a, sun = (unit(rng.normal(size=3)) for _ in range(4))
+        if pin == "s-hR1":
+            sun = sign * hR1
+        else:
+            a = sign * h1
+        sigma = tuple(an.frames.dcm_to_mrp(Rotation.random(random_state=rng).as_matrix()))
+        for k, i in ((0, 0), (1, 0), (-1, 1), (4, 2), (-4, 1)):
+            a_k, s_k = (a, _nudged(sun, k, i)) if pin == "s-hR1" else (_nudged(a, k, i), sun)
+            base = (Requirement("power", tuple(a_k), tuple(s_k), K=0.0),
+                    Requirement("align", tuple(h1), tuple(hR1)))
+            bare = Scenario(f"{pin}{sign:+.0f}-ulp{k}", sigma, base)
+            R_n = brute_force.relaxed_truth(bare)  # the least-error attitude nearest BN
+            e = R_n @ hR1 if pin == "s-hR1" else h1  # the circle's axis: c = (u.e)^2 + ...
+            u = unit(rng.normal(size=3))
+            while abs(u @ e) > 0.7:  # ... (1 - (u.e)^2) cos(psi) reaches past the bound
+                u = unit(rng.normal(size=3))
+            for kind, v, theta in (("keep_out", R_n.T @ u, np.pi / 3),
+                                   ("keep_in", -R_n.T @ u, 2 * np.pi / 3)):
+                s = Scenario(f"{bare.name}-{kind}", sigma, (*base, Requirement(
+                    kind, tuple(u), tuple(v), theta=theta)))
+                out.append(s)
+                if k == 0:
+                    out += [x.scenario for x in variants.frame_variants(s, 2, seed=len(out))]
+    return out, brute_force
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_power_first_constant_power_refines_the_cones_on_the_least_error_circle(rng, compiled):
+    # A constant power level that misses the aligned circle leaves a circle of attitudes of
+    # least alignment error; the cones after it are solved on that circle. Independent truth:
+    # brute_force.relaxed_truth builds the circle from the geometry (scipy) and samples it.
+    scenarios, brute_force = _relaxed_circle_cases(rng)
+    assert len(scenarios) == 56
+    for s in scenarios:
+        truth = brute_force.relaxed_truth(s)
+        reqs = [KINDS[r.kind](np.array(r.body_B), np.array(r.inertial_N), *(
+            [r.K] if r.kind == "power" else [] if r.kind == "align" else [r.theta]))
+            for r in s.requirements]
+        ref = _reference(s.BN[None], reqs, None, compiled=compiled)
+        cone = reqs[2]
+        c_t = unit(cone.u_B) @ truth @ unit(cone.v_N)
+        v_t = max(0.0, c_t - np.cos(cone.theta)) if cone.kind == "keep_out" else max(
+            0.0, np.cos(cone.theta) - c_t)
+        slew_t = np.arccos(np.clip((np.trace(truth @ s.BN.T) - 1) / 2, -1, 1))
+        slew = np.arccos(np.clip((np.trace(ref.RN[0] @ s.BN.T) - 1) / 2, -1, 1))
+        assert ref.violation[0, 0] <= 1e-12, s.name
+        assert ref.alignment_error[0] == pytest.approx(
+            alignment_error(truth, unit(reqs[1].u_B), unit(reqs[1].v_N)), abs=1e-9), s.name
+        assert ref.violation[0, 2] <= v_t + 1e-12, s.name
+        assert v_t == 0.0, s.name  # the cone holds somewhere on the circle: the test bites
+        assert slew <= slew_t + 1e-7, s.name
+
+
+def _surface_cases(rng):
+    """The erratum's scenario (a = h1, s = hR1: the least-error attitudes are a surface), at
+    +-1 and +-4 ulp of both pairs and in two random frames, each with a keep-out cone about
+    the Sun (a cone that depends on hR1's body direction alone) and a keep-in cone of body
+    axis -h1 (h1's inertial direction alone), both violated by 0.3 at the attitude of least
+    error nearest BN (where the old code stopped)."""
+    from comparisons import variants
+    from comparisons.scenario import Requirement, Scenario
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "comparisons"))
+    import brute_force
+
+    BN0, reqs0, _ = load("power-first-two-parallel-pairs")
+    sigma = tuple(an.frames.dcm_to_mrp(BN0))
+    a0, s0 = unit(reqs0[0].u_B), unit(reqs0[0].v_N)
+    out = []
+    for k, i in ((0, 0), (1, 0), (-1, 1), (4, 2), (-4, 0)):
+        a, sun = _nudged(a0, k, i), _nudged(s0, -k, (i + 1) % 3)
+        base = (Requirement("power", tuple(a), tuple(sun), K=0.0),
+                Requirement("align", tuple(a0), tuple(s0)))
+        bare = Scenario(f"surface-ulp{k}", sigma, base)
+        R_n = brute_force.relaxed_truth(bare, n_surface=181)  # nearest BN, to a degree
+        u, v = unit(rng.normal(size=3)), unit(rng.normal(size=3))
+        u, v = u * np.sign(u @ R_n @ s0), v * np.sign(a0 @ R_n @ v)
+        c_out = u @ R_n @ s0 - 0.3
+        c_in = -a0 @ R_n @ v + 0.3
+        for kind, cone in (("keep_out", Requirement("keep_out", tuple(u), tuple(s0),
+                                                    theta=float(np.arccos(c_out)))),
+                           ("keep_in", Requirement("keep_in", tuple(-a0), tuple(v),
+                                                   theta=float(np.arccos(c_in))))):
+            s = Scenario(f"{bare.name}-{kind}", sigma, (*base, cone))
+            out.append(s)
+            if k == 0:
+                out += [x.scenario for x in variants.frame_variants(s, 2, seed=len(out))]
+    return out, brute_force
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_power_first_two_parallel_pairs_refines_cones_of_hR1_or_h1_on_the_surface(rng, compiled):
+    # Both pairs parallel: every attitude with h1 . (body hR1) = K holds power with the least
+    # alignment error (a surface). A cone about the Sun depends on hR1's body direction alone
+    # and a cone of body axis h1 on h1's inertial direction alone: the levels are then solved
+    # on one circle of those directions and the nearest attitude is the smallest turn of BN.
+    # Independent witness: brute_force.relaxed_truth samples the surface on a (psi1, psi2) grid
+    # (scipy); the analytic answer may be no worse at any level, nor farther from BN.
+    scenarios, brute_force = _surface_cases(rng)
+    assert len(scenarios) == 14
+    for s in scenarios:
+        truth = brute_force.relaxed_truth(s, n_surface=361)
+        reqs = [KINDS[r.kind](np.array(r.body_B), np.array(r.inertial_N), *(
+            [r.K] if r.kind == "power" else [] if r.kind == "align" else [r.theta]))
+            for r in s.requirements]
+        ref = _reference(s.BN[None], reqs, None, compiled=compiled)
+        cone = s.requirements[2]
+        c_t = np.array(cone.body_B) @ truth @ np.array(cone.inertial_N)
+        lo, hi = cone.bounds
+        v_t = max(0.0, lo - c_t, c_t - hi)
+        slew_t = np.arccos(np.clip((np.trace(truth @ s.BN.T) - 1) / 2, -1, 1))
+        slew = np.arccos(np.clip((np.trace(ref.RN[0] @ s.BN.T) - 1) / 2, -1, 1))
+        assert ref.violation[0, 0] <= 1e-12, s.name
+        assert ref.alignment_error[0] == pytest.approx(np.pi / 2, abs=1e-9), s.name
+        assert v_t == 0.0, s.name  # the cone holds somewhere on the surface: the test bites
+        assert ref.violation[0, 2] <= 1e-12, s.name
+        assert slew <= slew_t + 1e-9, s.name

@@ -13,6 +13,11 @@
   every value in [|alpha - delta|, min(alpha + delta, 2 pi - alpha - delta)], alpha =
   angle(a, w) (spherical triangle inequality): w is feasible when that range meets
   [pi/2 - gamma, pi/2 + gamma], gamma = arcsin K.
+- `relaxed_truth`: power first, the power band missing the aligned circle, with a along h1 or
+  the Sun along hR1 (the power constant on the circle): the attitudes of least alignment error
+  are built from the geometry (a circle about h1, about the body's hR1, or the surface of h1
+  at arccos K from hR1), and the later levels are solved on them as `aligned_truth` solves the
+  aligned circle (the surface by a (psi1, psi2) grid: a witness, not an optimum).
 """
 
 from __future__ import annotations
@@ -73,25 +78,105 @@ def _slew(s: Scenario, RN: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip((np.trace(M, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
 
 
-def aligned_truth(s: Scenario, n: int = N_PSI) -> np.ndarray:
-    """The best attitude found on the aligned circle, lexicographically (align first)."""
-    psi = np.linspace(-math.pi, math.pi, n)
-    levels = range(1, len(s.requirements))
-    extra = []
-    for j in levels:  # each level's local minimisers, refined
-        v = _violations(s, circle(s, psi), j)
-        for k in np.argsort(v)[:4]:
-            h = 2 * math.pi / (n - 1)
-            extra.append(golden(lambda x, j=j: float(_violations(s, circle(s, np.array([x])),
-                                                                   j)[0]), psi[k] - h, psi[k] + h))
-    psi = np.concatenate([psi, extra])
-    RN = circle(s, psi)
-    keep = np.ones(psi.size, bool)
+def _lexicographic(s: Scenario, RN: np.ndarray, levels: list[int]) -> np.ndarray:
+    """The attitude of RN (n, 3, 3) least violating each level in turn (ties within 1e-15),
+    then nearest the current attitude."""
+    keep = np.ones(RN.shape[0], bool)
     for j in levels:
         v = _violations(s, RN, j)
         keep &= v <= v[keep].min() + 1e-15
     i = np.flatnonzero(keep)
     return RN[i[np.argmin(_slew(s, RN[i]))]]
+
+
+def circle_truth(s: Scenario, attitudes, levels: list[int], n: int = N_PSI) -> np.ndarray:
+    """The best attitude found on the circle attitudes(psi) (psi (m,) -> (m, 3, 3)), by the
+    given levels in order then slew: dense psi, each level's local minimisers refined."""
+    psi = np.linspace(-math.pi, math.pi, n)
+    extra = []
+    for j in levels:  # each level's local minimisers, refined
+        v = _violations(s, attitudes(psi), j)
+        for k in np.argsort(v)[:4]:
+            h = 2 * math.pi / (n - 1)
+            extra.append(golden(lambda x, j=j: float(_violations(s, attitudes(np.array([x])),
+                                                                   j)[0]), psi[k] - h, psi[k] + h))
+    return _lexicographic(s, attitudes(np.concatenate([psi, extra])), levels)
+
+
+def aligned_truth(s: Scenario, n: int = N_PSI) -> np.ndarray:
+    """The best attitude found on the aligned circle, lexicographically: align first, or power
+    first when its band meets the circle (the alignment, constant there, is skipped)."""
+    levels = [j for j, r in enumerate(s.requirements) if r.kind != "align"]
+    return circle_truth(s, lambda psi: circle(s, psi), levels, n)
+
+
+PARALLEL = 1e-12
+"""|x cross y| (unit vectors) at or below which `relaxed_truth` takes x and y as parallel."""
+
+
+def _about(axis: np.ndarray, R0: np.ndarray):
+    """psi -> Rotation(psi about the body axis) R0: a circle of attitudes through R0."""
+    return lambda psi: Rotation.from_rotvec(np.asarray(psi)[:, None] * axis).as_matrix() @ R0
+
+
+def _least_error_attitude(a: np.ndarray, sun: np.ndarray, h1: np.ndarray, hR1: np.ndarray,
+                          gamma: float) -> np.ndarray:
+    """An attitude of least alignment error holding |a . s_B| <= sin gamma, a along +-h1:
+    h1, hR1's body direction x and the Sun's s_B in one plane, x at rho from h1 and s_B at
+    pi/2 -+ gamma from it (the near edge of the band), delta = angle(s, hR1) apart."""
+    delta = float(_angle(sun, hR1))
+    p = np.cross(h1, [0.3, 0.5, 0.7])
+    p /= np.linalg.norm(p)
+    if delta < 0.5 * math.pi - gamma:
+        rho, to_sun = 0.5 * math.pi - gamma - delta, 0.5 * math.pi - gamma
+        x = math.cos(rho) * h1 + math.sin(rho) * p
+    else:
+        rho, to_sun = delta - 0.5 * math.pi - gamma, 0.5 * math.pi + gamma
+        x = math.cos(rho) * h1 - math.sin(rho) * p
+    s_B = math.cos(to_sun) * h1 + math.sin(to_sun) * p
+    return Rotation.align_vectors(np.stack([x, s_B]), np.stack([hR1, sun]))[0].as_matrix()
+
+
+def relaxed_truth(s: Scenario, n: int = N_PSI, n_surface: int = 721) -> np.ndarray | None:
+    """The best attitude found, lexicographically over every level (power held), of a
+    power-first scenario whose power band misses the aligned circle with a along +-h1 or the
+    Sun along +-hR1 (within PARALLEL); None for any other scenario.
+
+    Sun along hR1 only: s_B = +-x, so the least error puts hR1's body direction x at the point
+    of the band |a . x| <= K nearest h1 (in the plane of h1 and a), and every rotation about x
+    keeps it: a circle. a along h1 only: `_least_error_attitude` turned about h1. Both: every
+    attitude with h1 . x = K holds power and none nearer does: x on a cone about h1 and any
+    turn about x, sampled on an n_surface x n_surface grid."""
+    power = s.requirements[0]
+    if power.kind != "power" or s.requirements[1].kind != "align":
+        return None
+    a, sun = np.array(power.body_B), np.array(power.inertial_N)
+    h1, hR1 = np.array(s.requirements[1].body_B), np.array(s.requirements[1].inertial_N)
+    gamma = math.asin(power.K)
+    a_h1 = np.linalg.norm(np.cross(a, h1)) <= PARALLEL
+    s_hR1 = np.linalg.norm(np.cross(sun, hR1)) <= PARALLEL
+    levels = [0, *range(2, len(s.requirements))]
+    if not (a_h1 or s_hR1) or _excess(a, h1[None], float(_angle(sun, hR1)), gamma)[0] <= 0:
+        return None
+    if a_h1 and s_hR1:
+        phi = math.acos(power.K)
+        p = np.cross(h1, [0.3, 0.5, 0.7])
+        p /= np.linalg.norm(p)
+        x0 = math.cos(phi) * h1 + math.sin(phi) * p
+        R0 = Rotation.align_vectors(x0[None], hR1[None])[0].as_matrix()
+        g = np.linspace(-math.pi, math.pi, n_surface)
+        p1, p2 = (x.ravel() for x in np.meshgrid(g, g))
+        RN = (Rotation.from_rotvec(p1[:, None] * h1) * Rotation.from_rotvec(
+            p2[:, None] * x0)).as_matrix() @ R0
+        return _lexicographic(s, RN, levels)
+    if s_hR1:
+        beta = float(_angle(a, h1))
+        to_a = min(max(beta, 0.5 * math.pi - gamma), 0.5 * math.pi + gamma)
+        w = h1 - (h1 @ a) * a
+        x = math.cos(to_a) * a + math.sin(to_a) * w / np.linalg.norm(w)
+        R0 = Rotation.align_vectors(x[None], hR1[None])[0].as_matrix()
+        return circle_truth(s, _about(x, R0), levels, n)
+    return circle_truth(s, _about(h1, _least_error_attitude(a, sun, h1, hR1, gamma)), levels, n)
 
 
 def _excess(a: np.ndarray, w: np.ndarray, delta: float, gamma: float) -> np.ndarray:
@@ -174,24 +259,29 @@ def rounding_connected(s: Scenario, R_c: np.ndarray, R_t: np.ndarray) -> bool:
 def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, dict]:
     """(name, what, size) of every disagreement of the analytic solver with the truths, and
     the largest difference per family (cosine, rad for the alignment). The harness's Tolerances
-    (comparisons.scenario): align first, no `worse` verdict against `aligned_truth`
-    (comparisons.verdict.judge; a tie-break loss counts unless `rounding_connected`);
-    power first, the power requirement held to `violation` (0 is always reachable) and the
-    alignment error within `alignment_rad` of `relaxed_alignment`."""
+    (comparisons.scenario): align first, and power first where its band meets the aligned
+    circle, no `worse` verdict against `aligned_truth` (comparisons.verdict.judge; a tie-break
+    loss counts unless `rounding_connected`); power first otherwise, the power requirement
+    held to `violation` (0 is always reachable), the alignment error within `alignment_rad` of
+    `relaxed_alignment`, and where `relaxed_truth` applies no `worse` verdict against it."""
     out, worst = [], {}
     for s, sol in zip(scenarios, AnalyticSolver().solve(scenarios), strict=True):
         tol = s.tolerances
         m = metrics.evaluate(s, sol.RN)
         fam = "-".join(s.name.split("@")[0].split("-")[1:3]) + (
             ":pair" if "," in s.name else ":one")
+        truth = None
         if s.order[0] == "power":
             rho = relaxed_alignment(s)
             gap = m["alignment_rad"] - rho
             worst[fam] = max(worst.get(fam, 0.0), m["violations"][0], abs(gap))
             if m["violations"][0] > tol.violation or abs(gap) > tol.alignment_rad:
                 out.append((s.name, "power first", m["violations"][0], gap))
-            continue
-        truth = aligned_truth(s, n_psi)
+                continue
+            truth = relaxed_truth(s, n_psi) if rho > 0.0 else aligned_truth(s, n_psi)
+            if truth is None:
+                continue
+        truth = aligned_truth(s, n_psi) if truth is None else truth
         m_t = metrics.evaluate(s, truth)
         v = verdict.judge(s, sol, Solution("ok", RN=truth, certified=True))
         worst[fam] = max(worst.get(fam, 0.0), *(abs(x - y) for x, y in zip(
