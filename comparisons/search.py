@@ -15,10 +15,12 @@ first level where they differ beyond the tolerance, the candidate's amount worse
 alignment, cosine units otherwise; 0 when the candidate is better there); without such a
 level, the largest sub-tolerance excess (a gradient for the optimiser); pi when the candidate
 gives no attitude.
-scipy's differential evolution maximises it, started from a population of which half is
+scipy's differential evolution (method `de`) or a seeded (mu + lambda) evolutionary loop
+(method `evolution`, `_evolve`) maximises it, started from a population of which half is
 pinned singular geometry (every exponent at an exact pin or an ulp-scale offset) and half
 random draws (`initial_population`), each generation's population evaluated in chunks through
-comparisons.campaign.executors.map_chunks (in process, the pool, or Dask).
+comparisons.campaign.executors.map_chunks (in process, the pool, or Dask). docs/search.md
+compares the two at equal budgets.
 
 A run folder holds `log.jsonl` (a header with the schema version, the code version and the
 configuration, then one line per evaluation: x, excess, outcome, level), `worst/` (the worst
@@ -56,6 +58,10 @@ EXPONENT_SPAN = 17.0
 EXACT_FROM = 16.5 / EXPONENT_SPAN
 """t past this: the vector on its target exactly."""
 FAMILIES = ("general", "section3")
+METHODS = ("de", "evolution")
+"""Optimisers: scipy's differential evolution, or `_evolve`."""
+EXPONENTS = (9, 12, 15, 19, 22, 25)
+"""Coordinates that are offset exponents (1.0: exactly on the target)."""
 WORST_KEPT = 5
 SHRINK_EVALS = 16
 """Scenarios the shrinker may solve per worst scenario of a search."""
@@ -73,11 +79,14 @@ class SearchConfig:
     seed: int = 0
     population: int = 32
     chunk_size: int = 8
+    method: str = "de"
 
     def validate(self) -> None:
         """Raise InputError naming the field if the search cannot run."""
         if self.family not in FAMILIES:
             raise InputError("family", f"expected one of {FAMILIES}, got {self.family!r}")
+        if self.method not in METHODS:
+            raise InputError("method", f"expected one of {METHODS}, got {self.method!r}")
         if self.population < 5:
             raise InputError("population", f"must be >= 5, got {self.population}")
         if self.chunk_size < 1:
@@ -263,7 +272,8 @@ def read_log(path: Path, config: SearchConfig) -> list[dict[str, Any]]:
         header = json.loads(lines[0])
     except (IndexError, json.JSONDecodeError):
         return []
-    if header.get("config") != asdict(config) or header.get("schema_version") != SCHEMA_VERSION:
+    logged = {"method": "de", **(header.get("config") or {})}  # logs from before `method`
+    if logged != asdict(config) or header.get("schema_version") != SCHEMA_VERSION:
         raise InputError("out", f"{path} holds another search ({header.get('config')}); "
                          "use --fresh or another --name")
     out = []
@@ -315,7 +325,7 @@ def run_search(config: SearchConfig, directory: Path, *, budget_evals: int | Non
                budget_seconds: float | None = None, workers: int | None = None,
                dask: str | None = None,
                on_generation: Callable[[int, float], None] | None = None) -> SearchResult:
-    """Maximise the candidate's excess with differential evolution until the budget is spent
+    """Maximise the candidate's excess with the configured method until the budget is spent
     (evaluations, new seconds, or both; the one reached first); resume from the log."""
     config.validate()
     if budget_evals is None and budget_seconds is None:
@@ -367,16 +377,45 @@ def run_search(config: SearchConfig, directory: Path, *, budget_evals: int | Non
             on_generation(len(done), max((e["excess"] for e in done), default=0.0))
         return spent()
 
+    init = initial_population(config.population, config.seed)
     try:
-        differential_evolution(objective, [(0.0, 1.0)] * DIM, init=initial_population(
-            config.population, config.seed), seed=config.seed, vectorized=True,
-            updating="deferred", maxiter=10**6, tol=0.0, atol=-1.0, polish=False,
-            mutation=(0.5, 1.0), recombination=0.7, callback=callback)
+        if config.method == "evolution":
+            _evolve(objective, init, config.seed, callback)
+        else:
+            differential_evolution(objective, [(0.0, 1.0)] * DIM, init=init, seed=config.seed,
+                                   vectorized=True, updating="deferred", maxiter=10**6,
+                                   tol=0.0, atol=-1.0, polish=False, mutation=(0.5, 1.0),
+                                   recombination=0.7, callback=callback)
     except _Budget:  # atol < 0: never "converged", only the budget stops the optimiser
         pass
     result = SearchResult(directory, done, True)
     write_outputs(result, config)
     return result
+
+
+def _evolve(objective: Callable[[np.ndarray], np.ndarray], init: np.ndarray, seed: int,
+            callback: Callable[[], bool]) -> None:
+    """A seeded (mu + lambda) evolutionary loop minimising objective (vectorised: columns are
+    points) until it raises _Budget or callback() says stop: each generation, as many children
+    as the population, each a copy of one of the best quarter with one coordinate (and about
+    one more) moved by a Gaussian step of log-uniform size 1e-4 to 0.3, and a moved offset
+    exponent snapped onto its target (1.0) with probability 0.3; the best of parents and
+    children survive (ties: the older)."""
+    rng = np.random.default_rng([seed, 2])
+    pop, n = init.copy(), len(init)
+    fit = objective(pop.T)
+    while not callback():
+        parents = pop[np.argsort(fit, kind="stable")[: max(2, n // 4)]]
+        kids = parents[rng.integers(len(parents), size=n)]
+        moved = rng.uniform(size=kids.shape) < 1.0 / DIM
+        moved[np.arange(n), rng.integers(DIM, size=n)] = True
+        step = 10.0 ** rng.uniform(-4.0, -0.5, size=(n, 1)) * rng.normal(size=kids.shape)
+        kids = np.where(moved, np.clip(kids + step, 0.0, 1.0), kids)
+        snap = moved[:, EXPONENTS] & (rng.uniform(size=(n, len(EXPONENTS))) < 0.3)
+        kids[:, EXPONENTS] = np.where(snap, 1.0, kids[:, EXPONENTS])
+        pop, fit = np.concatenate([pop, kids]), np.concatenate([fit, objective(kids.T)])
+        keep = np.argsort(fit, kind="stable")[:n]
+        pop, fit = pop[keep], fit[keep]
 
 
 def write_outputs(result: SearchResult, config: SearchConfig) -> None:

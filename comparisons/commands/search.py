@@ -41,7 +41,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    "(K = 0, the cone about the Sun: what Basilisk expresses); auto: section3 "
                    "for a candidate that does not express the general family")
     p.add_argument("--population", type=count, default=32,
-                   help="population of the differential evolution (default 32)")
+                   help="population of the optimiser (default 32)")
+    p.add_argument("--method", choices=("de", "evolution"), default="de",
+                   help="optimiser: de (scipy's differential evolution, default) or evolution "
+                   "(a seeded mu + lambda loop); docs/search.md compares them")
     budget = p.add_argument_group("budget (at least one; the first reached stops)")
     budget.add_argument("--budget-evals", type=count, default=None, metavar="N",
                         help="stop after N evaluations in all (those of earlier runs count)")
@@ -69,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from comparisons import search
 
     config = search.SearchConfig(args.solver, args.truth, _family(args.family, args.solver),
-                                 args.seed, args.population)
+                                 args.seed, args.population, method=args.method)
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.solver)
     directory = out_folder(args, f"search-{args.name or f'{safe}-{args.seed}'}")
     if args.fresh and directory.exists():

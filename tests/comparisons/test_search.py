@@ -122,8 +122,10 @@ def test_search_finds_the_printed_eq7_faults_and_replays_them(tmp_path):
     assert code == 1
 
 
-def test_search_is_deterministic_and_resumes_from_its_log(tmp_path):
-    config = search.SearchConfig(BROKEN, "analytic", "general", seed=5, population=8)
+@pytest.mark.parametrize("method", search.METHODS)
+def test_search_is_deterministic_and_resumes_from_its_log(tmp_path, method):
+    config = search.SearchConfig(BROKEN, "analytic", "general", seed=5, population=8,
+                                 method=method)
     whole = search.run_search(config, tmp_path / "a", budget_evals=24, workers=0)
     search.run_search(config, tmp_path / "b", budget_evals=8, workers=0)
     resumed = search.run_search(config, tmp_path / "b", budget_evals=24, workers=0)
@@ -133,9 +135,13 @@ def test_search_is_deterministic_and_resumes_from_its_log(tmp_path):
     header = json.loads(lines[0])
     assert header["schema_version"] == search.SCHEMA_VERSION and header["code"]["attref-xcheck"]
     assert len(lines) == 1 + 24  # nothing evaluated twice
-    other = search.SearchConfig(BROKEN, "analytic", "general", seed=6, population=8)
+    other = search.SearchConfig(BROKEN, "analytic", "general", seed=6, population=8,
+                                method=method)
     with pytest.raises(InputError):
         search.run_search(other, tmp_path / "b", budget_evals=8, workers=0)
+    with pytest.raises(InputError, match="method"):
+        search.run_search(search.SearchConfig(BROKEN, "analytic", method="annealing"),
+                          tmp_path / "c", budget_evals=8, workers=0)
 
 
 def test_search_command_needs_a_budget_and_names_bad_input(tmp_path, capsys):
