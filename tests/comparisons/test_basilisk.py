@@ -391,3 +391,28 @@ def test_section3_family_is_expressible_and_the_module_never_loses_to_the_oracle
                 for s, m, t in zip(scenarios, mine, truth, strict=True)]
     assert all(m.status == "ok" for m in mine)
     assert set(outcomes) <= {"agree", "tie"}, outcomes
+
+
+def test_b15_the_cone_about_the_sun_is_not_used_with_both_pairs_parallel(solver):
+    # docs/basilisk.md B15: a along h1 and the Sun along -hR1 (to 2.7e-15 and 3.8e-13), power
+    # first: power holds exactly when hR1's body direction x is perpendicular to h1, and the
+    # keep-out cone about -s is u . x <= cos(theta), so its least violation is the closed form
+    # -|u perp h1| - cos(theta) (0.695). Basilisk returns its attitude without the cone.
+    from dataclasses import replace
+    from pathlib import Path
+
+    from comparisons import metrics
+    from comparisons.scenario import load
+    from comparisons.solvers.analytic import AnalyticSolver
+
+    s = load(Path(__file__).resolve().parents[2] / "docs" / "basilisk-cases"
+             / "b15-power-first-cone-search.toml")
+    h1, u = np.array(s.requirements[1].body_B), np.array(s.requirements[2].body_B)
+    least = -np.linalg.norm(u - (u @ h1) * h1) - math.cos(s.requirements[2].theta)
+    bare = replace(s, requirements=s.requirements[:2])
+    R_b, R_bare = solver.solve([s])[0].RN, solver.solve([bare])[0].RN
+    v_b = metrics.evaluate(s, R_b)["violations"][2]
+    v_a = metrics.evaluate(s, AnalyticSolver().solve([s])[0].RN)["violations"][2]
+    assert v_a == pytest.approx(least, abs=1e-9)
+    assert v_b > least + 0.4
+    assert np.allclose(R_b, R_bare, atol=1e-12)  # the cone changed nothing
