@@ -2,7 +2,8 @@
 validation against them with `jsonschema`.
 
 `SCHEMA_VERSION` is the `schema_version` field of every JSON output (`xcheck solve --json`,
-a campaign's `manifest.json`, `summary.json` and each `results.jsonl` row); it changes when a
+`xcheck campaign --json`, `xcheck experiment --json`, a campaign's `manifest.json`,
+`summary.json`, each `results.jsonl` row and `scenarios.jsonl` line); it changes when a
 field is removed or changes meaning, not when one is added. docs/outputs.md documents each
 schema.
 
@@ -28,9 +29,11 @@ from comparisons.errors import InputError
 SCHEMA_VERSION = 1
 """The version of the output formats described by the schemas of this package."""
 
-NAMES = ("scenario", "solve", "result-row", "summary", "manifest")
-"""The schemas: a scenario file, `xcheck solve --json`, one `results.jsonl` row, a campaign's
-`summary.json` and its `manifest.json`."""
+NAMES = ("scenario", "solve", "result-row", "scenario-line", "summary", "manifest",
+         "campaign-output", "experiment-output")
+"""The schemas: a scenario file, `xcheck solve --json`, one `results.jsonl` row, one
+`scenarios.jsonl` line, a campaign's `summary.json` and its `manifest.json`, `xcheck campaign
+--json` and `xcheck experiment --json`."""
 
 
 @cache
@@ -44,9 +47,13 @@ def schema(name: str) -> dict[str, Any]:
 
 @cache
 def _validator(name: str) -> Any:
+    """The validator of a schema, its `$ref`s to the others resolved by their `$id`."""
     from jsonschema import Draft202012Validator
+    from referencing import Registry, Resource
 
-    return Draft202012Validator(schema(name))
+    registry = Registry().with_resources(
+        (schema(n)["$id"], Resource.from_contents(schema(n))) for n in NAMES)
+    return Draft202012Validator(schema(name), registry=registry)
 
 
 def _failures(name: str, instance: Any) -> list[Any]:

@@ -4,6 +4,9 @@ A campaign directory holds
 - `.xcheck-campaign`: the marker of a campaign's folder; `.xcheck-campaign.lock`, held by the
   process running it, and `.xcheck-campaign.holder`, who that is,
 - `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
+- `scenarios.jsonl`: one line per scenario, its id and its inputs (the scenario as a file
+  holds it), written before the first chunk: reproducers and reports need no regeneration
+  (store.read_scenarios),
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
@@ -29,7 +32,7 @@ oracle, run in this process:
 >>> with tempfile.TemporaryDirectory() as folder:
 ...     result = run_campaign(spec, Path(folder), workers=0)
 ...     sorted(p.name for p in Path(folder).iterdir() if not p.name.startswith("."))
-['manifest.json', 'results.jsonl', 'summary.csv', 'summary.json']
+['manifest.json', 'results.jsonl', 'scenarios.jsonl', 'summary.csv', 'summary.json']
 >>> result.complete, result.summary["rows"] == len(result.records)
 (True, True)
 """
@@ -75,6 +78,7 @@ from comparisons.campaign.spec import (
     DEFAULT_SECTION3,
     EDGE_FRAMES,
     RUN_EDGE_FRAMES,
+    SOURCE_OPTIONS,
     SPACES_SUFFIX,
     CampaignSpec,
     Frame,
@@ -82,8 +86,12 @@ from comparisons.campaign.spec import (
     acceptance_spec,
     build_campaign,
     build_scenarios,
+    check_tolerances,
     default_spec,
+    load_spec,
     row_solvers,
+    spec_from_data,
+    tolerance_names,
 )
 from comparisons.campaign.store import (
     HOLDER,
@@ -92,6 +100,7 @@ from comparisons.campaign.store import (
     MARKER,
     RESULTS,
     ROW_SCHEMA,
+    SCENARIOS,
     append_rows,
     campaign_inputs,
     campaign_lock,
@@ -101,11 +110,13 @@ from comparisons.campaign.store import (
     decode_row,
     prepare_folder,
     read_results,
+    read_scenarios,
     resume_rows,
     rewrite_rows,
     row_checksum,
     scan_results,
     sort_rows,
+    write_scenarios,
 )
 from comparisons.campaign.summary import (
     PERCENTILES,
@@ -113,6 +124,7 @@ from comparisons.campaign.summary import (
     numeric_metrics,
     percentile,
     summarise,
+    unchecked,
     worst_first,
     write_summary,
 )
@@ -135,6 +147,8 @@ __all__ = [
     "RESULTS",
     "ROW_SCHEMA",
     "RUN_EDGE_FRAMES",
+    "SCENARIOS",
+    "SOURCE_OPTIONS",
     "SPACES_SUFFIX",
     "WORKER_ENV",
     "WORST_PER_SOLVER",
@@ -150,6 +164,7 @@ __all__ = [
     "campaign_inputs",
     "campaign_lock",
     "check_manifest",
+    "check_tolerances",
     "chunk_starts",
     "clear_campaign",
     "client_security",
@@ -162,6 +177,7 @@ __all__ = [
     "evaluate_chunk",
     "execute",
     "expected_keys",
+    "load_spec",
     "local_cluster",
     "make_tasks",
     "map_chunks",
@@ -171,6 +187,7 @@ __all__ = [
     "percentile",
     "prepare_folder",
     "read_results",
+    "read_scenarios",
     "resume_rows",
     "rewrite_rows",
     "rotated_solution",
@@ -188,10 +205,14 @@ __all__ = [
     "solver_by_name",
     "sort_rows",
     "space_metrics",
+    "spec_from_data",
     "summarise",
+    "tolerance_names",
+    "unchecked",
     "verdict_row",
     "worker_environment",
     "worst_first",
     "write_reproducers",
+    "write_scenarios",
     "write_summary",
 ]

@@ -170,7 +170,7 @@ def verdict_row(sid: str, solver: str, v: Any, metrics: dict[str, float],
         "schema_version": SCHEMA_VERSION,
         "scenario": sid,
         "solver": solver,
-        "verdict": v.to_dict(),
+        "verdict": {**v.to_dict(), "scenario": sid},  # one id for the row and its verdict
         "disagreement": v.outcome in DISAGREEMENTS,
         "severity": abs(v.amount) if v.amount is not None else 0.0,
         "metrics": metrics,

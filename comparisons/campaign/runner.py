@@ -15,6 +15,7 @@ from comparisons.campaign.chunks import (
     evaluate_chunk,
     expected_keys,
     make_tasks,
+    scenario_ids,
     solver_by_name,
     write_reproducers,
 )
@@ -31,6 +32,7 @@ from comparisons.campaign.store import (
     read_results,
     resume_rows,
     sort_rows,
+    write_scenarios,
 )
 from comparisons.campaign.summary import summarise, write_summary
 
@@ -80,6 +82,10 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
              dask: str | None, max_chunks: int | None, progress: bool,
              frames: Sequence[Frame | None]) -> tuple[list[dict[str, Any]], bool]:
     check_manifest(directory, spec)
+    ids = scenario_ids(scenarios)
+    write_scenarios(directory, ids, scenarios,
+                    [ids[f.base] if f is not None else None for f in frames] if frames
+                    else [None] * len(ids))
     tasks = make_tasks(spec, scenarios, frames)
     expected = expected_keys(tasks)
     path = directory / RESULTS

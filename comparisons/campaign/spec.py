@@ -50,7 +50,10 @@ class Source:
     n scenarios of the singular-geometry library, comparisons.degenerate; n = 0: all of it),
     `bsk_grid` (Basilisk's unit-test grid), `two_vector` (options n, seed: the two-vector
     problems of comparisons.peers.library), `figure2` (options n_beta, n_delta), `k_sweep`
-    (options A, B, C, n: K evenly over [0, 1]) or `files` (option paths).
+    (options A, B, C, n: K evenly over [0, 1]), `files` (option paths: scenario files or
+    built-in names), `inline` (option scenarios: scenario tables as a file holds them, e.g.
+    one read from standard input) or `disperse` (options scenario, count, seed, dispersion:
+    a dispersion file's content, comparisons.dispersions).
 
     Every source takes the option `frames` (with `frames_seed`): that many seeded random
     body and inertial frame variants of each of its scenarios (comparisons.variants), run
@@ -64,12 +67,58 @@ class Source:
     options: dict[str, Any] = field(default_factory=dict)
 
 
+SOURCE_OPTIONS: dict[str, frozenset[str]] = {
+    "random": frozenset({"n", "seed", "family"}),
+    "edge_cases": frozenset({"stride"}),
+    "degenerate": frozenset({"n", "seed"}),
+    "bsk_grid": frozenset(),
+    "two_vector": frozenset({"n", "seed"}),
+    "figure2": frozenset({"n_beta", "n_delta"}),
+    "k_sweep": frozenset({"A", "B", "C", "n"}),
+    "files": frozenset({"paths"}),
+    "inline": frozenset({"scenarios"}),
+    "disperse": frozenset({"scenario", "count", "seed", "dispersion"}),
+}
+"""The options of each source kind, besides VARIANT_OPTIONS."""
+VARIANT_OPTIONS = frozenset({"frames", "frames_seed", "ulps"})
+
+
+def tolerance_names() -> tuple[str, ...]:
+    """The verdict's tolerances a campaign may set (comparisons.scenario.Tolerances)."""
+    from dataclasses import fields
+
+    from comparisons.scenario import Tolerances
+
+    return tuple(f.name for f in fields(Tolerances))
+
+
+def check_tolerances(tolerances: dict[str, Any], where: str = "tolerances") -> dict[str, float]:
+    """The campaign-wide tolerances as floats; InputError naming an unknown name or a value
+    that is not a positive finite number."""
+    from comparisons.scenario import Tolerances
+
+    if not isinstance(tolerances, dict):
+        raise InputError(where, f"expected a table of NAME = VALUE, got {tolerances!r}")
+    names = tolerance_names()
+    for name in tolerances:
+        if name not in names:
+            raise InputError(f"{where}.{name}", f"no such tolerance; have {', '.join(names)}")
+    try:
+        checked = Tolerances(**tolerances)
+    except InputError as err:
+        raise InputError(f"{where}.{err.field}", err.problem) from None
+    return {name: getattr(checked, name) for name in sorted(tolerances)}
+
+
 @dataclass(frozen=True)
 class CampaignSpec:
-    """A campaign: the scenario sources, the solvers checked, the truth, the chunk size.
+    """A campaign: the scenario sources, the solvers checked, the truth, the chunk size, the
+    campaign-wide tolerances.
 
     spaces: candidates whose solution spaces (arcs of psi per level) are also judged against
     the sampling oracle (verdict_spaces.judge_spaces), as extra rows named `<solver>/spaces`.
+    tolerances: verdict tolerances (names of comparisons.scenario.Tolerances) set on every
+    scenario of the campaign, over what its file says.
     """
 
     name: str
@@ -78,6 +127,7 @@ class CampaignSpec:
     truth: str = "oracle"
     chunk_size: int = 8
     spaces: tuple[str, ...] = ()
+    tolerances: dict[str, float] = field(default_factory=dict)
 
     @property
     def row_solvers(self) -> tuple[str, ...]:
@@ -85,8 +135,11 @@ class CampaignSpec:
         return row_solvers(self.solvers, self.spaces)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form written to the manifest."""
-        return json.loads(json.dumps(asdict(self)))
+        """The JSON form written to the manifest (`tolerances` only when some are set)."""
+        out = json.loads(json.dumps(asdict(self)))
+        if not self.tolerances:
+            del out["tolerances"]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> CampaignSpec:
@@ -100,6 +153,7 @@ class CampaignSpec:
                 truth=str(data.get("truth", "oracle")),
                 chunk_size=int(data.get("chunk_size", 8)),
                 spaces=tuple(data.get("spaces", ())),
+                tolerances=dict(data.get("tolerances", {})),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError("spec", f"not a campaign spec ({exc})") from exc
@@ -117,6 +171,16 @@ class CampaignSpec:
             raise InputError("solvers", f"the truth {self.truth!r} cannot also be a candidate")
         if not set(self.spaces) <= set(self.solvers):
             raise InputError("spaces", f"{self.spaces} must be among the solvers {self.solvers}")
+        check_tolerances(self.tolerances)
+        for i, src in enumerate(self.sources):
+            if src.kind not in SOURCE_OPTIONS:
+                raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}; "
+                                 f"have {', '.join(SOURCE_OPTIONS)}")
+            allowed = SOURCE_OPTIONS[src.kind] | VARIANT_OPTIONS
+            unknown = sorted(set(src.options) - allowed)
+            if unknown:
+                raise InputError(f"sources[{i}].{unknown[0]}", f"not an option of a "
+                                 f"{src.kind} source; have {', '.join(sorted(allowed))}")
 
 
 EDGE_FRAMES = 12
@@ -215,6 +279,8 @@ def build_campaign(spec: CampaignSpec) -> tuple[list[Any], list[Frame | None]]:
             frames += [None] * len(near)
     if not out:
         raise InputError("sources", "the campaign has no scenarios")
+    if spec.tolerances:
+        out = [replace(s, tolerances=replace(s.tolerances, **spec.tolerances)) for s in out]
     return out, frames
 
 
@@ -275,10 +341,131 @@ def _source_scenarios(i: int, src: Source) -> list[Any]:
             out += generators.k_sweep(float(o["A"]), float(o["B"]), float(o["C"]), K)
         elif src.kind == "files":
             out += [scenario.Scenario.load(p) for p in o["paths"]]
+        elif src.kind == "inline":
+            for j, d in enumerate(o["scenarios"]):
+                try:
+                    out.append(scenario.from_dict(d))
+                except InputError as err:
+                    raise InputError(f"scenarios[{j}].{err.field}", err.problem) from None
+        elif src.kind == "disperse":
+            from comparisons import dispersions
+
+            out += dispersions.plan({k: v for k, v in o.items()
+                                     if k not in VARIANT_OPTIONS}).scenarios()
         else:
             raise InputError(f"sources[{i}].kind", f"unknown source kind {src.kind!r}")
-    except InputError:
+    except InputError as err:
+        if src.kind in ("inline", "disperse"):
+            raise InputError(f"sources[{i}].{err.field}", err.problem) from None
         raise
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"sources[{i}]", f"bad options {o!r} for {src.kind} ({exc})") from None
     return out
+
+
+# ------------------------------------------------------------------------- spec files
+
+SPEC_KEYS = ("name", "solvers", "truth", "spaces", "chunk_size", "tolerances", "seed", "out",
+             "sources")
+"""The keys of a campaign spec file (TOML; docs/campaigns.md)."""
+SEEDED = ("random", "degenerate", "two_vector", "disperse")
+"""Source kinds whose `seed` defaults to the spec file's `seed` (as `--seed` sets it)."""
+
+
+def _typed(data: dict[str, Any], key: str, kind: type, default: Any) -> Any:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise InputError(key, f"expected {getattr(kind, '__name__', 'a value')}, got "
+                         f"{value!r:.80}")
+    return value
+
+
+def _names(data: dict[str, Any], key: str, default: list[str]) -> tuple[str, ...]:
+    value = _typed(data, key, list, default)
+    if not all(isinstance(v, str) and v for v in value):
+        raise InputError(key, f"expected a list of solver names, got {value!r:.80}")
+    return tuple(value)
+
+
+def _file_source(i: int, table: Any, folder: Any, seed: int) -> Source:
+    """A `[[sources]]` table of a spec file as a Source: `kind` and its options side by side,
+    paths relative to the spec file's folder, `seed` defaulting to the file's."""
+    from comparisons import dispersions, scenario
+
+    where = f"sources[{i}]"
+    if not isinstance(table, dict) or not isinstance(table.get("kind"), str):
+        raise InputError(f"{where}.kind", "each [[sources]] table needs a kind")
+    options = {k: v for k, v in table.items() if k != "kind"}
+    kind = table["kind"]
+    if "frames" in options:
+        options.setdefault("frames_seed", seed)
+    if kind == "files":
+        paths = options.get("paths")
+        if not isinstance(paths, list) or not all(isinstance(p, str) for p in paths):
+            raise InputError(f"{where}.paths", "expected a list of scenario files or names")
+        options["paths"] = [scenario.source_name(dispersions.relative(
+            p, folder, scenario.builtin_names())) for p in paths]
+    elif kind == "disperse" and "file" in options:
+        variant = {k: options.pop(k) for k in VARIANT_OPTIONS if k in options}
+        extra = sorted(set(options) - {"file", "seed"})
+        if extra:
+            raise InputError(f"{where}.{extra[0]}", "give the dispersions in the file or in "
+                             "this table, not both")
+        try:
+            own = dispersions.options_from_file(dispersions.relative(
+                options["file"], folder, dispersions.builtin_names()))
+        except InputError as err:
+            raise InputError(f"{where}.{err.field}", err.problem) from None
+        options = {**own, **variant, **({"seed": options["seed"]} if "seed" in options else {})}
+    elif kind == "disperse":
+        try:
+            options = dispersions.options_from_data(options, folder)
+        except InputError as err:
+            raise InputError(f"{where}.{err.field}", err.problem) from None
+    if kind in SEEDED:
+        options.setdefault("seed", seed)
+    return Source(kind, options)
+
+
+def spec_from_data(data: dict[str, Any], folder: Any) -> tuple[CampaignSpec, Any]:
+    """A campaign spec file's content as (CampaignSpec, out folder or None); relative paths
+    (scenario files, dispersion files, out) are relative to `folder`. Validated."""
+    from pathlib import Path
+
+    folder = Path(folder)
+    unknown = sorted(set(data) - set(SPEC_KEYS))
+    if unknown:
+        raise InputError(unknown[0], f"unknown key; allowed: {', '.join(SPEC_KEYS)}")
+    seed = _typed(data, "seed", int, 0)
+    tables = _typed(data, "sources", list, [])
+    spec = CampaignSpec(
+        name=_typed(data, "name", str, "campaign"),
+        sources=tuple(_file_source(i, t, folder, seed) for i, t in enumerate(tables)),
+        solvers=_names(data, "solvers", ["analytic"]),
+        truth=_typed(data, "truth", str, "oracle"),
+        chunk_size=_typed(data, "chunk_size", int, 8),
+        spaces=_names(data, "spaces", []),
+        tolerances=check_tolerances(_typed(data, "tolerances", dict, {})),
+    )
+    spec.validate()
+    out = data.get("out")
+    if out is not None and not isinstance(out, str):
+        raise InputError("out", f"expected a folder name, got {out!r:.80}")
+    return spec, (folder / out if out is not None else None)
+
+
+def load_spec(path: Any) -> tuple[CampaignSpec, Any]:
+    """spec_from_data of a campaign spec file (TOML); InputError fields name the file."""
+    import tomllib
+    from pathlib import Path
+
+    from comparisons.userfiles import read_text
+
+    path = Path(path)
+    text = read_text(path, "spec")
+    try:
+        return spec_from_data(tomllib.loads(text), path.parent)
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"{path}", f"malformed TOML: {err}") from None
+    except InputError as err:
+        raise InputError(f"{path}: {err.field}", err.problem) from None

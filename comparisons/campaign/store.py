@@ -22,6 +22,10 @@ from comparisons.errors import InputError
 
 MANIFEST = "manifest.json"
 RESULTS = "results.jsonl"
+SCENARIOS = "scenarios.jsonl"
+"""One line per scenario of the campaign: its id, the id of the scenario it is a frame
+variant of (or null), its inputs as a scenario file holds them, and a checksum
+(comparisons/schemas/scenario-line.schema.json)."""
 
 
 ROW_SCHEMA = "results-row.schema.json"
@@ -89,6 +93,44 @@ def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
         os.fsync(fh.fileno())
 
 
+def write_scenarios(directory: Path, ids: Sequence[str], scenarios: Sequence[Any],
+                    variant_of: Sequence[str | None]) -> None:
+    """scenarios.jsonl: every scenario's id, the id of its base when it is a frame variant,
+    and its inputs (scenario.to_dict), each line with its checksum; replaced atomically."""
+    from comparisons.scenario import to_dict
+    from comparisons.schemas import SCHEMA_VERSION
+
+    rewrite_rows(directory / SCENARIOS, (
+        {"schema_version": SCHEMA_VERSION, "scenario": sid, "variant_of": base,
+         "inputs": to_dict(sc)} for sid, sc, base in zip(ids, scenarios, variant_of,
+                                                           strict=True)))
+
+
+def read_scenarios(directory: Path) -> dict[str, Any]:
+    """The campaign's scenarios by id, from scenarios.jsonl (reproducers and reports need no
+    regeneration); InputError naming the line when one is damaged."""
+    from comparisons.scenario import from_dict
+    from comparisons.schemas import errors
+
+    path = directory / SCENARIOS
+    if not path.exists():
+        raise InputError("scenarios", f"{path} does not exist (a campaign run writes it)")
+    out = {}
+    for n, line in enumerate(path.read_bytes().split(b"\n"), start=1):
+        if not line.strip():
+            continue
+        try:
+            data = json.loads(line.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+            data = None
+        if data is None or errors("scenario-line", data) or data["checksum"] != \
+                row_checksum(data):
+            raise InputError(f"{SCENARIOS}:{n}", "damaged line (run the campaign again to "
+                             "rewrite the file)")
+        out[data["scenario"]] = from_dict(data["inputs"])
+    return out
+
+
 def rewrite_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
     """Replace the file atomically with exactly these rows."""
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -128,8 +170,8 @@ LOCK = ".xcheck-campaign.lock"
 HOLDER = ".xcheck-campaign.holder"
 """The lock of a campaign folder (held by the one process running it, released by the kernel
 when that process dies) and who holds it (pid, host, start time), for the refusal message."""
-OWNED = (MANIFEST, "manifest.tmp", RESULTS, RESULTS + ".tmp", "summary.json", "summary.csv",
-         "report.md", "worst-disagreements.png")
+OWNED = (MANIFEST, "manifest.tmp", RESULTS, RESULTS + ".tmp", SCENARIOS, SCENARIOS + ".tmp",
+         "summary.json", "summary.csv", "report.md", "worst-disagreements.png")
 OWNED_TREES = {"reproducers": (".toml",), "figures": (".png", ".json")}
 """What a campaign writes: these files, and files of these suffixes in these sub-folders; all
 that `--fresh` removes (with the folders it leaves empty)."""
@@ -210,8 +252,11 @@ def campaign_inputs(spec: CampaignSpec) -> dict[str, str]:
     from comparisons.solvers.registry import BUILTIN
     from comparisons.versions import file_digest
 
-    paths = [Path(p) for src in spec.sources if src.kind == "files"
-             for p in src.options.get("paths", ()) if p not in builtin_names()]
+    named = [p for src in spec.sources if src.kind == "files" for p in src.options.get(
+        "paths", ())]
+    named += [src.options["scenario"] for src in spec.sources if src.kind == "disperse"
+              and isinstance(src.options.get("scenario"), str)]
+    paths = [Path(p) for p in named if p not in builtin_names()]
     for name in (spec.truth, *spec.solvers):
         module, colon, _ = name.partition(":")
         source = getattr(solver_by_name(name), "source", None) if colon and \
@@ -232,8 +277,16 @@ def _manifest(spec: CampaignSpec) -> dict[str, Any]:
 def _mismatch(found: Any, wanted: dict[str, Any]) -> tuple[str, str] | None:
     """The field and what differs between a stored manifest and the one this run would write
     (None: the same)."""
-    if not isinstance(found, dict) or found.get("spec") != wanted["spec"]:
+    if not isinstance(found, dict) or not isinstance(found.get("spec"), dict):
         return "spec", "holds a different campaign"
+    if found["spec"] != wanted["spec"]:
+        was, now = found["spec"], wanted["spec"]
+        key = next((k for k in sorted(was.keys() | now.keys()) if was.get(k) != now.get(k)),
+                   "spec")
+        if key == "tolerances":
+            return key, (f"was run with tolerances {was.get(key, {})}, this campaign sets "
+                         f"{now.get(key, {})}")
+        return "spec", f"holds a different campaign (its {key} differs)"
     stored = found.get("inputs")
     for path, digest in wanted["inputs"].items():
         if not isinstance(stored, dict) or stored.get(path) != digest:

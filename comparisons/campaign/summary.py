@@ -117,6 +117,13 @@ def summarise(
     }
 
 
+def unchecked(summary: dict[str, Any]) -> list[str]:
+    """The solvers of a summary that support none of the campaign's scenarios (every row of
+    theirs `unsupported`): a campaign of them checked nothing."""
+    return [name for name, s in summary["solvers"].items()
+            if s["rows"] and s["verdicts"].get("unsupported", 0) == s["rows"]]
+
+
 def write_summary(directory: Path, summary: dict[str, Any]) -> None:
     """summary.json (everything) and summary.csv (one line per solver and verdict kind)."""
     (directory / "summary.json").write_text(

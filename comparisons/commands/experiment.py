@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +30,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="random scenarios (24)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scenario", action="append", type=Path, default=[], metavar="FILE",
-                   help="use these scenario files instead of random ones; repeatable")
+                   help="use these scenario files (or built-in names, or - for standard "
+                   "input) instead of random ones; repeatable")
     p.add_argument("--solver", default="oracle", help="solver of every order (oracle)")
     p.add_argument(
         "--order", action="append", default=None, metavar="KINDS",
@@ -41,8 +44,35 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "the prioritised truth (--solver, default oracle) on --random N two-vector "
         "scenarios, one row per weight ratio (how far weights are from priorities)",
     )
+    p.add_argument("--json", action="store_true",
+                   help="print the table as JSON on stdout (schema: comparisons/schemas/"
+                   "experiment-output.schema.json); the text goes to stderr")
     add_execution(p, resumable=False)
     return p
+
+
+def experiment_output(kind: str, solver: str, table: list[dict[str, Any]],
+                      paths: dict[str, Path]) -> dict[str, Any]:
+    """What `xcheck experiment --json` prints (schema experiment-output): the experiment, its
+    solver, one table line per order (or weight ratio), the files written."""
+    from comparisons.campaign import sanitise
+    from comparisons.schemas import SCHEMA_VERSION
+    from comparisons.versions import code_version
+
+    return sanitise({"schema_version": SCHEMA_VERSION, "code": code_version(),
+                     "experiment": kind, "solver": solver, "table": table,
+                     "files": {k: str(v) for k, v in paths.items()}})
+
+
+def _report(args: argparse.Namespace, kind: str, table: list[dict[str, Any]],
+            paths: dict[str, Path]) -> int:
+    text = sys.stderr if args.json else sys.stdout
+    print(paths["md"].read_text().split("\n\n")[1], file=text)
+    print(f"written: {', '.join(str(p) for p in paths.values())}", file=text)
+    if args.json:
+        print(json.dumps(experiment_output(kind, args.solver, table, paths), indent=2,
+                         allow_nan=False))
+    return EXIT_OK
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,9 +82,7 @@ def run(args: argparse.Namespace) -> int:
     if args.wahba:
         result = experiment.weight_experiment(args.random, seed=args.seed, truth=args.solver)
         paths = experiment.write_weight_outputs(result, out_folder(args, args.name))
-        print(paths["md"].read_text().split("\n\n")[1])
-        print(f"written: {', '.join(str(p) for p in paths.values())}")
-        return EXIT_OK
+        return _report(args, "weights", json.loads(paths["json"].read_text())["rows"], paths)
     if args.scenario:
         scenarios = [scenario.Scenario.load(p) for p in args.scenario]
     else:
@@ -66,6 +94,4 @@ def run(args: argparse.Namespace) -> int:
     result = experiment.run_experiment(scenarios, args.solver, orders, workers=args.workers,
                                        dask=args.dask)
     paths = experiment.write_outputs(result, out_folder(args, args.name))
-    print(paths["md"].read_text().split("\n\n")[1])
-    print(f"written: {', '.join(str(p) for p in paths.values())}")
-    return EXIT_OK
+    return _report(args, "orders", experiment.tabulate(result), paths)

@@ -19,6 +19,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "xcheck scenarios psyche-cruise > mine.toml",
     )
     p.add_argument("name", nargs="?", help="the built-in scenario to print")
+    p.add_argument("--dispersions", action="store_true",
+                   help="the built-in dispersion files instead (xcheck campaign --disperse): "
+                   "listed, or NAME printed as a starting file")
     return p
 
 
@@ -40,6 +43,12 @@ def run(args: argparse.Namespace) -> int:
     """List the built-ins, or print one."""
     from comparisons.scenario import builtin_text
 
+    if args.dispersions:
+        from comparisons import dispersions
+
+        print(dispersions.builtin_text(args.name) if args.name else
+              "\n".join(dispersions.builtin_names()), end="" if args.name else "\n")
+        return EXIT_OK
     if args.name is None:
         print("\n".join(listing()))
     else:

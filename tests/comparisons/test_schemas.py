@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from comparisons import edge_cases, generators, scenario, schemas, verdict
+from comparisons import campaign, dispersions, edge_cases, generators, scenario, schemas, verdict
 from comparisons.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -38,7 +38,9 @@ def test_the_outcomes_of_the_schemas_are_the_verdicts():
 
 
 def raw_scenario_files() -> list[Path]:
-    return sorted([*ROOT.glob("scenarios/**/*.toml"),
+    """Every scenario file shipped (scenarios/campaigns/ holds campaign spec files)."""
+    return sorted([*(p for p in ROOT.glob("scenarios/**/*.toml")
+                     if "campaigns" not in p.relative_to(ROOT).parts),
                    *ROOT.glob("comparisons/data/examples/*.toml")])
 
 
@@ -88,3 +90,40 @@ def test_the_scenario_schema_names_the_bad_field(edit, field):
     assert err.value.field == field
     with pytest.raises(InputError):
         scenario.from_dict(data)
+
+
+def test_the_manifest_schema_knows_every_source_kind_and_tolerance():
+    spec = schemas.schema("manifest")["properties"]["spec"]["properties"]
+    kinds = spec["sources"]["items"]["properties"]["kind"]["enum"]
+    assert sorted(kinds) == sorted(campaign.SOURCE_OPTIONS)
+    assert tuple(spec["tolerances"]["propertyNames"]["enum"]) == campaign.tolerance_names()
+
+
+def test_a_schema_refers_to_another_by_its_id():
+    line = {"schema_version": 1, "scenario": "00000-x", "variant_of": None,
+            "inputs": {"attitude": {"sigma_BN": [0, 0, 0]}, "requirements": []},
+            "checksum": "sha256:0123456789abcdef"}
+    assert schemas.errors("scenario-line", line) == ["inputs.requirements: [] should be "
+                                                     "non-empty"]
+
+
+def test_the_shipped_spec_and_dispersion_files_load():
+    spec, out = campaign.load_spec(ROOT / "scenarios" / "campaigns" / "psyche-dispersed.toml")
+    assert out.resolve() == (ROOT / "runs" / "psyche-dispersed").resolve()
+    assert len(campaign.build_scenarios(spec)) == 202
+    for name in dispersions.builtin_names():
+        assert dispersions.plan(dispersions.options_from_file(name)).count > 0
+
+
+def test_experiment_json_fits_its_schema(tmp_path, capsys):
+    from comparisons import cli
+
+    capsys.readouterr()
+    code = cli.main(["experiment", "--scenario", "psyche-cruise", "--solver", "analytic",
+                     "--json", "--workers", "0", "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    schemas.validate("experiment-output", data)
+    assert data["experiment"] == "orders" and len(data["table"]) == 6  # 3! orders
+    assert "written:" in err

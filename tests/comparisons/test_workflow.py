@@ -1,6 +1,7 @@
 """A GN&C engineer's workflow, end to end: start a scenario from `xcheck scenarios`, solve it
 from Python and from the command line, compare the attitudes as scipy Rotations, run a
-campaign of it, validate every JSON output against its schema, and check it with the pytest
+campaign of it, disperse it 200 times in a campaign spec file, replay that campaign from its
+manifest, validate every JSON output against its schema, and check it with the pytest
 helper."""
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from comparisons import frames, scenario, schemas, testing
+from comparisons.campaign import read_scenarios
 from comparisons.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -91,3 +93,102 @@ def test_the_pytest_helper_passes_my_scenario(mine, tmp_path):
     result = testing.check_against_truth([mine, Scenario.load("earth-antenna")], "analytic",
                                          tmp_path)
     assert result.summary["solvers"]["analytic"]["verdicts"] == {"agree": 2}
+
+
+DISPERSIONS = """
+scenario = "mine.toml"
+count = 200
+seed = 11
+
+[[dispersion]]
+field = "requirements[0].inertial_N"
+angle_deg = 5.0
+
+[[dispersion]]
+field = "requirements[1].inertial_N"
+distribution = "normal"
+sigma_deg = 2.0
+bound_deg = 6.0
+
+[[dispersion]]
+field = "requirements[1].K"
+low = 0.0
+high = 0.25
+
+[[dispersion]]
+field = "requirements[2].theta"
+distribution = "normal"
+sigma_deg = 3.0
+
+[[dispersion]]
+field = "attitude"
+angle_deg = 60.0
+
+[[dispersion]]
+field = "array.angle"
+plus_minus_deg = 180.0
+"""
+
+SPEC = """
+name = "mine-dispersed"
+solvers = ["analytic"]
+truth = "sampling"
+chunk_size = 50
+out = "runs/mine-dispersed"
+
+[tolerances]
+violation = 1e-8
+
+[[sources]]
+kind = "disperse"
+file = "mine-dispersions.toml"
+"""
+
+
+def json_lines(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_my_scenario_dispersed_200_times_from_a_spec_file_then_replayed(mine, tmp_path):
+    folder = mine.parent
+    (folder / "mine-dispersions.toml").write_text(DISPERSIONS)
+    (folder / "campaign.toml").write_text(SPEC)
+    done = xcheck("campaign", "--spec", str(folder / "campaign.toml"), "--workers", "0",
+                  "--quiet", "--json")
+    assert done.returncode == 0, done.stderr
+    output = json.loads(done.stdout)
+    schemas.validate("campaign-output", output)
+    out = folder / "runs" / "mine-dispersed"
+    assert output["directory"] == str(out) and output["exit_code"] == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    schemas.validate("manifest", manifest)
+    assert manifest["spec"]["tolerances"] == {"violation": 1e-8}
+    assert manifest["inputs"] == {str(mine): manifest["inputs"][str(mine)]}
+    lines = json_lines(out / "scenarios.jsonl")
+    rows = json_lines(out / "results.jsonl")
+    for item in (*lines, *rows):
+        schemas.validate("scenario-line" if "inputs" in item else "result-row", item)
+    summary = json.loads((out / "summary.json").read_text())
+    schemas.validate("summary", summary)
+    assert len(lines) == len(rows) == 200 and output["summary"] == summary
+    assert [d["inputs"]["name"] for d in lines[:2]] == ["mine-d0000", "mine-d0001"]
+    assert summary["solvers"]["analytic"]["verdicts"].get("agree", 0) >= 190, summary
+    # the inputs kept beside the rows are the scenarios: solve one without regenerating it
+    kept = read_scenarios(out)
+    sc = kept[rows[7]["scenario"]]
+    assert angle_between(sc.solve("analytic").rotation, sc.solve("sampling").rotation) < 1e-6
+    thrust = np.array([s.requirements[0].inertial_N for s in kept.values()])
+    nominal = np.array(Scenario.load(mine).requirements[0].inertial_N)
+    assert np.arccos(np.clip(thrust @ nominal, -1, 1)).max() <= np.radians(5.0) + 1e-12
+
+    replay = xcheck("campaign", "--replay", str(out), "--workers", "0", "--quiet", "--json")
+    assert replay.returncode == 0, replay.stderr
+    again = json.loads(replay.stdout)
+    schemas.validate("campaign-output", again)
+    assert again["replay"]["equal"] and again["replay"]["rows_equal"] == 200
+    assert again["directory"] == str(out.with_name("mine-dispersed-replay"))
+
+    # the pytest helper, against the certified oracle, on a handful of them
+    handful = [kept[r["scenario"]] for r in rows[:5]]
+    result = testing.check_against_truth(handful, "analytic", tmp_path / "helper")
+    assert result.summary["solvers"]["analytic"]["rows"] == 5
