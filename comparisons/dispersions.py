@@ -27,10 +27,11 @@ Angles are in radians, or in degrees with keys ending in `_deg` (`angle_deg`, `s
 atom at each bound), a draw here is from the distribution truncated to them (inverse CDF of a
 uniform draw), so no value piles up at a bound.
 
-Deterministic: dispersion j draws from its own stream (`numpy.random.SeedSequence(seed)`,
-child j), a fixed number of uniforms per scenario, so a dispersed scenario depends only on
-the seed, its index and its dispersion: adding scenarios (a larger count) keeps the first
-ones, and each draw maps to its value by an inverse CDF.
+Deterministic: each dispersion draws from a stream of its own, seeded by the seed and its
+field (`numpy.random.default_rng([seed, field_key(field)])`), a fixed number of uniforms per
+scenario, each mapped to its value by an inverse CDF; so a dispersed scenario depends only
+on the seed, its index and its dispersions: a larger count keeps the first scenarios, and
+adding, removing or reordering a dispersion leaves the others' values as they were.
 """
 
 from __future__ import annotations
@@ -283,8 +284,8 @@ class Plan:
 
     def scenarios(self) -> list[Scenario]:
         """The `count` dispersed scenarios, `<base>-dNNNN` (index from 0, at least 4 digits)."""
-        streams = np.random.SeedSequence(self.seed).spawn(len(self.dispersions))
-        draws = [np.random.default_rng(s).random((self.count, _DRAWS)) for s in streams]
+        draws = [np.random.default_rng([self.seed, field_key(d.field)]).random(
+            (self.count, _DRAWS)) for d in self.dispersions]
         values = [d.values(_nominal(self.base, d.requirement, d.part), u)
                   for d, u in zip(self.dispersions, draws, strict=True)]
         width = max(4, len(str(self.count - 1)))
@@ -297,6 +298,13 @@ class Plan:
                 f"dispersion {k} of {self.base.name} (seed {self.seed}): "
                 f"{', '.join(d.field for d in self.dispersions)}")))
         return out
+
+
+def field_key(field: str) -> int:
+    """A field's part of its stream's seed: the first 8 bytes of the SHA-256 of its name."""
+    import hashlib
+
+    return int.from_bytes(hashlib.sha256(field.encode()).digest()[:8], "little")
 
 
 def _checked(build: Callable[..., Scenario], *args: Any) -> Scenario:

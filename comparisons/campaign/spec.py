@@ -405,26 +405,31 @@ def _file_source(i: int, table: Any, folder: Any, seed: int) -> Source:
             raise InputError(f"{where}.paths", "expected a list of scenario files or names")
         options["paths"] = [scenario.source_name(dispersions.relative(
             p, folder, scenario.builtin_names())) for p in paths]
-    elif kind == "disperse" and "file" in options:
-        variant = {k: options.pop(k) for k in VARIANT_OPTIONS if k in options}
-        extra = sorted(set(options) - {"file", "seed"})
-        if extra:
-            raise InputError(f"{where}.{extra[0]}", "give the dispersions in the file or in "
-                             "this table, not both")
-        try:
-            own = dispersions.options_from_file(dispersions.relative(
-                options["file"], folder, dispersions.builtin_names()))
-        except InputError as err:
-            raise InputError(f"{where}.{err.field}", err.problem) from None
-        options = {**own, **variant, **({"seed": options["seed"]} if "seed" in options else {})}
     elif kind == "disperse":
         try:
-            options = dispersions.options_from_data(options, folder)
+            found = _dispersion_options(options, folder, seed)
         except InputError as err:
             raise InputError(f"{where}.{err.field}", err.problem) from None
+        options = {**found, **{k: options[k] for k in VARIANT_OPTIONS if k in options}}
     if kind in SEEDED:
         options.setdefault("seed", seed)
     return Source(kind, options)
+
+
+def _dispersion_options(table: dict[str, Any], folder: Any, seed: int) -> dict[str, Any]:
+    """A `disperse` source's options from its `[[sources]]` table: the dispersion file it
+    names (`file`; its seed unless the table gives one) or the dispersion keys inline."""
+    from comparisons import dispersions
+
+    own = {k: v for k, v in table.items() if k not in VARIANT_OPTIONS}
+    if "file" not in own:
+        return dispersions.options_from_data({"seed": seed, **own}, folder)
+    extra = sorted(set(own) - {"file", "seed"})
+    if extra:
+        raise InputError(extra[0], "give the dispersions in the file or in this table, not both")
+    found = dispersions.options_from_file(dispersions.relative(
+        own["file"], folder, dispersions.builtin_names()), seed)
+    return {**found, **({"seed": own["seed"]} if "seed" in own else {})}
 
 
 def spec_from_data(data: dict[str, Any], folder: Any) -> tuple[CampaignSpec, Any]:

@@ -286,7 +286,7 @@ def _mismatch(found: Any, wanted: dict[str, Any]) -> tuple[str, str] | None:
         if key == "tolerances":
             return key, (f"was run with tolerances {was.get(key, {})}, this campaign sets "
                          f"{now.get(key, {})}")
-        return "spec", f"holds a different campaign (its {key} differs)"
+        return "spec", f"holds a different campaign (its {key!r} differs)"
     stored = found.get("inputs")
     for path, digest in wanted["inputs"].items():
         if not isinstance(stored, dict) or stored.get(path) != digest:

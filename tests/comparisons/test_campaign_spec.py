@@ -251,3 +251,15 @@ def test_a_replay_equals_its_campaign_and_sees_a_changed_row(capsys, mine, tmp_p
                           str(tmp_path / "third"), "--workers", "0", "--quiet")
     assert code == 2 and one_line(err).startswith(f"xcheck campaign: error: inputs: {mine} "
                                                   "changed since the campaign ran")
+
+
+def test_the_manifest_form_keeps_tolerances_and_omits_none():
+    spec = campaign.CampaignSpec("t", (campaign.Source("bsk_grid"),), ("analytic",),
+                                 tolerances={"psi_rad": 1e-5})
+    assert campaign.CampaignSpec.from_dict(json.loads(json.dumps(spec.to_dict()))) == spec
+    plain = campaign.CampaignSpec("t", (campaign.Source("bsk_grid"),), ("analytic",))
+    assert "tolerances" not in plain.to_dict()  # manifests and baselines written before
+    from comparisons import regress
+
+    baseline = json.loads((regress.BASELINE / regress.BASELINE_FILE).read_text())["spec"]
+    assert baseline == regress.REGRESSION_SPEC.to_dict()

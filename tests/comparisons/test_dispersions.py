@@ -165,6 +165,10 @@ def test_dispersed_scenarios_are_named_deterministic_and_prefix_stable():
         "psyche-cruise")["dispersion"][1:]).scenarios()
     assert [s.requirements[1].K for s in fewer] == [s.requirements[1].K for s in first]
     assert all(s.requirements[0].inertial_N == BASE.requirements[0].inertial_N for s in fewer)
+    backwards = psyche_plan(count=20, dispersion=dispersions.options_from_file(
+        "psyche-cruise")["dispersion"][::-1]).scenarios()
+    assert [(s.sigma_BN, s.requirements, s.array) for s in backwards] == [
+        (s.sigma_BN, s.requirements, s.array) for s in first]
     # what is not dispersed stays nominal
     assert all(s.requirements[2].body_B == BASE.requirements[2].body_B for s in first)
 
