@@ -125,9 +125,12 @@ def spec_of(args: argparse.Namespace) -> tuple[Any, Path | None]:
     if args.spec is not None:
         refuse_campaign_options(args, "--spec", "the spec file")
         return campaign.load_spec(args.spec)
+    def given(value: Any, default: Any) -> Any:
+        return default if value is None else value
+
     spec = campaign.CampaignSpec(
-        args.name or "campaign", sources_of(args), tuple(args.solver or ["analytic"]),
-        args.truth or "oracle", args.chunk_size or 8, tuple(args.spaces),
+        given(args.name, "campaign"), sources_of(args), tuple(given(args.solver, ["analytic"])),
+        given(args.truth, "oracle"), given(args.chunk_size, 8), tuple(args.spaces),
         parse_tolerances(args.tolerance))
     spec.validate()
     return spec, None
