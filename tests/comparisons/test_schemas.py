@@ -115,15 +115,23 @@ def test_the_shipped_spec_and_dispersion_files_load():
         assert dispersions.plan(dispersions.options_from_file(name)).count > 0
 
 
-def test_experiment_json_fits_its_schema(tmp_path, capsys):
+@pytest.mark.parametrize(("argv", "kind", "lines"), [
+    (["--scenario", "psyche-cruise"], "orders", 6),  # 3! orders
+    (["--wahba", "--random", "2"], "weights", None),
+])
+def test_experiment_json_fits_its_schema(tmp_path, capsys, argv, kind, lines):
     from comparisons import cli
+    from comparisons.solvers import wahba
 
     capsys.readouterr()
-    code = cli.main(["experiment", "--scenario", "psyche-cruise", "--solver", "analytic",
-                     "--json", "--workers", "0", "--out", str(tmp_path)])
+    code = cli.main(["experiment", *argv, "--solver", "analytic", "--json", "--workers", "0",
+                     "--out", str(tmp_path)])
     out, err = capsys.readouterr()
     assert code == 0, err
     data = json.loads(out)
     schemas.validate("experiment-output", data)
-    assert data["experiment"] == "orders" and len(data["table"]) == 6  # 3! orders
-    assert "written:" in err
+    assert data["experiment"] == kind and "written:" in err
+    assert len(data["table"]) == (lines or len(wahba.STUDY_RATIOS))
+    bad = {**data, "table": [{k: v for k, v in data["table"][0].items() if k != "solved"
+                              and k != "counts"}]}
+    assert schemas.errors("experiment-output", bad)  # a line without its required key
