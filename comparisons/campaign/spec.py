@@ -435,6 +435,7 @@ def _dispersion_options(table: dict[str, Any], folder: Any, seed: int) -> dict[s
 def spec_from_data(data: dict[str, Any], folder: Any) -> tuple[CampaignSpec, Any]:
     """A campaign spec file's content as (CampaignSpec, out folder or None); relative paths
     (scenario files, dispersion files, out) are relative to `folder`. Validated."""
+    import os
     from pathlib import Path
 
     folder = Path(folder)
@@ -456,7 +457,7 @@ def spec_from_data(data: dict[str, Any], folder: Any) -> tuple[CampaignSpec, Any
     out = data.get("out")
     if out is not None and not isinstance(out, str):
         raise InputError("out", f"expected a folder name, got {out!r:.80}")
-    return spec, (folder / out if out is not None else None)
+    return spec, (Path(os.path.normpath(folder / out)) if out is not None else None)
 
 
 def load_spec(path: Any) -> tuple[CampaignSpec, Any]:

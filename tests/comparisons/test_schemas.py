@@ -109,7 +109,7 @@ def test_a_schema_refers_to_another_by_its_id():
 
 def test_the_shipped_spec_and_dispersion_files_load():
     spec, out = campaign.load_spec(ROOT / "scenarios" / "campaigns" / "psyche-dispersed.toml")
-    assert out.resolve() == (ROOT / "runs" / "psyche-dispersed").resolve()
+    assert out == ROOT / "runs" / "psyche-dispersed"  # normalised, no ".."
     assert len(campaign.build_scenarios(spec)) == 202
     for name in dispersions.builtin_names():
         assert dispersions.plan(dispersions.options_from_file(name)).count > 0
