@@ -131,11 +131,14 @@ def lexicographic_compare(v1: Any, v2: Any, tol: Any) -> tuple[int, int | None, 
 
     Returns (sign, level, amount): sign -1 when v1 is better, +1 when worse, 0 when equal
     within tol at every level; level is the first level that decides; amount = v1 - v2 there.
+    NaN fails closed: a level with a NaN value (or tolerance) is never equal and decides, v1
+    worse when its own value is NaN, better when only v2's is (amount NaN).
     """
     tols = np.broadcast_to(np.asarray(tol, dtype=float), (len(v1),))
     for i, (a, b, t) in enumerate(zip(v1, v2, tols, strict=True)):
-        if abs(a - b) > t:
-            return (1 if a > b else -1), i, float(a - b)
+        if not abs(a - b) <= t:
+            worse = math.isnan(a) or (not math.isnan(b) and a > b)
+            return (1 if worse else -1), i, float(a - b)
     return 0, None, 0.0
 
 

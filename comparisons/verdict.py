@@ -21,8 +21,10 @@ Outcomes (`OUTCOMES`):
   instead (`details["parted_at"]`, `details["violations_resolved"]`).
 - `truth_uncertified`: the oracle failed, is not certified, or the candidate beats it (a
   candidate better than the truth, also with its own earlier values held, means the truth
-  failed).
-- `solver_error`: the candidate failed or returned something that is not an attitude.
+  failed). A truth whose only uncertified levels are `ill_conditioned` (known to their
+  rounding figure, `truth_figures`) still judges, those levels' tolerances widened by it.
+- `solver_error`: the candidate failed or returned something that is not an attitude, or a
+  compared metric that is not a number (`not_finite`: NaN fails closed, it is never equal).
 - `unsupported`: the candidate cannot express the scenario's priority order.
 
 Tolerances come from `Scenario.tolerances` (defaults in comparisons.scenario.Tolerances):
@@ -122,9 +124,26 @@ def _uncertified(truth: Solution) -> str:
     levels = truth.extra.get("levels")
     if not isinstance(levels, list):
         return "truth not certified"
-    bad = [f"{lv.get('index')}:{lv.get('kind')} (gap {lv.get('gap')}, {lv.get('status')})"
+    bad = [f"{lv.get('index')}:{lv.get('kind')} (gap {lv.get('gap')}, {lv.get('status')}"
+           + (f": {lv['note']}" if lv.get("note") else "") + ")"
            for lv in levels if isinstance(lv, dict) and not lv.get("certified", True)]
     return "truth not certified at " + ", ".join(bad) if bad else "truth not certified"
+
+
+def truth_figures(truth: Solution) -> list[float] | None:
+    """Per level, the cosine by which the truth's value may lie below the exact optimum
+    (the oracle's `rounding` gain; 0 for a certified level), when the truth is certified or
+    every level it leaves uncertified is only `ill_conditioned` (known to that figure); None
+    when the truth is not usable."""
+    levels = truth.extra.get("levels")
+    if not isinstance(levels, list):
+        return [] if truth.certified else None
+    if not truth.certified and any(
+            not lv.get("certified", True) and lv.get("status") != "ill_conditioned"
+            for lv in levels if isinstance(lv, dict)):
+        return None
+    figures = [lv.get("rounding") if isinstance(lv, dict) else None for lv in levels]
+    return [float(x) if _finite(x) else 0.0 for x in figures]
 
 
 def level_name(scenario: Scenario, level: int) -> str:
@@ -146,6 +165,19 @@ def _comparable(scenario: Scenario, m: dict[str, Any]) -> tuple[list[float], lis
             values.append(d["violation"])
             tols.append(tol.violation)
     return values, tols
+
+
+def _finite(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def not_finite(m: dict[str, Any]) -> list[str]:
+    """The metrics a verdict compares (each level's violation and angle, the slew, the array
+    error) that are not finite numbers: a verdict fails closed on them, NaN is never equal."""
+    bad = [f"{i}:{d.get('kind')} {key}" for i, d in enumerate(m["requirements"])
+           for key in ("violation", "angle_rad") if not _finite(d.get(key))]
+    return bad + [key for key in ("slew_rad", "array_error_rad")
+                  if key in m and not _finite(m[key])]
 
 
 def solution_metrics(scenario: Scenario, s: Solution) -> dict[str, Any] | None:
@@ -196,12 +228,24 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
     if m_c is None:
         why = candidate.message or "no valid attitude returned"
         return Verdict("solver_error", name, why)
-    if m_t is None or not truth.certified:
+    if not_finite(m_c):
+        return Verdict("solver_error", name, "not a number: " + ", ".join(not_finite(m_c)),
+                       details={"candidate": m_c})
+    figures = truth_figures(truth)
+    if m_t is None or figures is None:
         why = truth.message or ("truth failed" if m_t is None else _uncertified(truth))
         return Verdict("truth_uncertified", name, why, details={"candidate": m_c})
+    if not_finite(m_t):
+        return Verdict("truth_uncertified", name, "truth not a number: "
+                       + ", ".join(not_finite(m_t)), details={"candidate": m_c})
     v_c, tols = _comparable(scenario, m_c)
     v_t, _ = _comparable(scenario, m_t)
     tols = conditioning_tolerances(scenario, tols)
+    # an ill-conditioned level of the truth is known to its figure only: a candidate within
+    # it is not worse there (the exact optimum may lie that far above the truth's value)
+    tols = [t + (f if r.kind != "align" else 0.0) for t, f, r in
+            zip(tols, figures + [0.0] * (len(tols) - len(figures)), scenario.requirements,
+                strict=False)]
     details: dict[str, Any] = {
         "violations_candidate": m_c["violations"],
         "violations_truth": m_t["violations"],
@@ -222,10 +266,13 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
     if "array_error_rad" in m_c:
         err = m_c["array_error_rad"]
         details["array_error_rad"] = err
-        if abs(err) > scenario.tolerances.alpha_rad:
+        if not abs(err) <= scenario.tolerances.alpha_rad:
             n = len(scenario.requirements)
             return Verdict("worse", name, "array Sun angle off its target", n, "array",
                            abs(err), details)
+    if not _finite(details["distance_rad"]):
+        return Verdict("solver_error", name, "attitude distance not a number",
+                       details=details)
     if details["distance_rad"] <= scenario.tolerances.attitude_rad:
         return Verdict("agree", name, details=details)
     return _tie_break(scenario, candidate, truth, m_c, m_t, details, resolve)
@@ -268,7 +315,7 @@ def _trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[s
     resolved = resolve_with_candidate(scenario, candidate, truth, v_c, i)
     m_r = solution_metrics(scenario, resolved) if resolved is not None else None
     details["parted_at"] = k
-    if resolved is None or m_r is None or not resolved.certified:
+    if resolved is None or m_r is None or truth_figures(resolved) is None:
         why = ("no re-solve: the truth is not the oracle" if resolved is None
                else resolved.message or _uncertified(resolved))
         return Verdict("truth_uncertified", name, f"the answers part at level {k} within "
@@ -378,6 +425,11 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
         return all(x <= y + ROUNDING for x, y in zip(a["violations"], b["violations"], strict=True))
 
     tie_certified = truth.extra.get("tie_break_certified", True)
+    if not (_finite(excess) and _finite(spread)):
+        # fails closed: a slew or a spread that is not a number proves nothing, never a tie
+        return Verdict("solver_error" if not _finite(m_c["slew_rad"]) else "truth_uncertified",
+                       name, f"tie-break not comparable (slew excess {excess}, spread "
+                       f"{spread})", details=details)
     if candidate.extra.get("honours_tie_break", True):
         if excess > margin and no_worse(m_t, m_c):
             if tie_certified is False:

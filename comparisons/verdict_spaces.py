@@ -17,7 +17,7 @@ from comparisons import frames, metrics
 from comparisons.errors import InputError
 from comparisons.scenario import Scenario
 from comparisons.solvers import Solution
-from comparisons.verdict import Verdict, level_name
+from comparisons.verdict import Verdict, conditioning_tolerances, level_name
 
 
 def sinusoid(u_B: np.ndarray, w_D: np.ndarray, e_B: np.ndarray) -> tuple[float, float, float]:
@@ -88,16 +88,23 @@ def _violation_on_circle(r: Any, mpq: tuple[float, float, float], psi: np.ndarra
 
 
 def _optimal_within(scenario: Scenario, sinusoids: list[tuple[float, float, float]],
-                    sets: tuple[metrics.Arcs, metrics.Arcs], level: int) -> float:
-    """The largest excess, over levels 1..level, of a violation at a point of either arc set
-    (the two sets of one level, same psi) over that level's best value on both: every point
-    of both sets is equally optimal within the violation tolerance when this is below it."""
+                    sets: tuple[metrics.Arcs, metrics.Arcs], level: int) -> list[float]:
+    """Per level 1..level, the excess of a violation at a point of either arc set (the two
+    sets of one level, same psi) over that level's best value on both: every point of both
+    sets is equally optimal when each is within its level's tolerance."""
     psi = np.concatenate([_arc_points(a) for a in sets])
-    excess = 0.0
-    for j in range(1, level + 1):
-        v = _violation_on_circle(scenario.requirements[j], sinusoids[j - 1], psi)
-        excess = max(excess, float(v.max() - v.min()))
-    return excess
+    return [float(np.ptp(_violation_on_circle(scenario.requirements[j], sinusoids[j - 1], psi)))
+            for j in range(1, level + 1)]
+
+
+def _guaranteed_gain(scenario: Scenario, sinusoids: list[tuple[float, float, float]],
+                     sets: tuple[metrics.Arcs, metrics.Arcs], level: int) -> float:
+    """How much better at `level` every point of the candidate's set (sets[0]) is than every
+    point of the truth's (sets[1]): the truth's least violation there less the candidate's
+    greatest (negative when the candidate is somewhere worse)."""
+    r, mpq = scenario.requirements[level], sinusoids[level - 1]
+    v_c, v_t = (_violation_on_circle(r, mpq, _arc_points(a)) for a in sets)
+    return float(v_t.min() - v_c.max())
 
 
 def judge_spaces(
@@ -118,10 +125,16 @@ def judge_spaces(
     the amplitude of its cosine; a level with ends taken from such a level keeps its widened
     tolerance (a minimiser located to sqrt(violation) carries into every level below).
     Extrema given for a well-conditioned level are checked too.
+    Arcs that differ at a level after levels equal within tolerance, where every point of
+    the candidate's set is at least as good as every point of the sampling oracle's, are a
+    `trade` (`details["trades"]`): the candidate kept more of a level equal within tolerance.
     Arcs that differ are still equally optimal, a `tie` (`details["ties"]` names the levels),
-    when at every point of both sets each level's violation so far is within the violation
+    when at every point of both sets each level's violation so far is within that level's
     tolerance of its best value there (e.g. a minimiser level whose two candidate points
-    differ by rounding: keep-h1-parallel-1e-12).
+    differ by rounding: keep-h1-parallel-1e-12). A level's tolerance is the attitude
+    verdict's, `verdict.conditioning_tolerances`: after a level that rounding leaves
+    ill-conditioned (a requirement flat to 1e-12, a near tangency) a later level cannot
+    separate sets that rounding there already leaves apart.
     """
     name = scenario.name
     tol = scenario.tolerances
@@ -154,8 +167,12 @@ def judge_spaces(
     above_c: metrics.Arcs = []
     above_s: metrics.Arcs = []
     above_limit = 0.0
+    # "equal at a level" as for attitudes: the violation tolerance, widened after a level
+    # that rounding leaves ill-conditioned (docs/architecture.md, "Tolerance model")
+    tie_tols = conditioning_tolerances(scenario, [tol.violation] * len(scenario.requirements))
     sinusoids: list[tuple[float, float, float]] = []
     ties: list[int] = []
+    trades: list[int] = []
     for k, (arcs_c, arcs_s) in enumerate(zip(candidate.spaces, sampled.spaces, strict=True)):
         i = k + 1
         r = scenario.requirements[i]
@@ -199,14 +216,25 @@ def judge_spaces(
             bad = d.get("extremum_error", 0.0) > tol.extremum
             amount, what = d["hausdorff_rad"], "arcs"
             if d["hausdorff_rad"] > limit and not bad:
-                d["tie_excess"] = _optimal_within(scenario, sinusoids, (arcs_c, mapped), i)
-                bad = d["tie_excess"] > tol.violation
-                if not bad:
+                excess = _optimal_within(scenario, sinusoids, (arcs_c, mapped), i)
+                d["tie_excess"] = max(excess)
+                within = [e <= t for e, t in zip(excess, tie_tols[1:], strict=False)]
+                if all(within):
                     ties.append(i)
+                elif (len(excess) > 1 and all(within[:-1]) and max(excess[:-1]) > 0.0
+                      and _guaranteed_gain(
+                        scenario, sinusoids, (arcs_c, mapped), i) >= -tie_tols[i]):
+                    # equal above within tolerance, and the candidate's set at least as good
+                    # here: it kept more of a level that is equal within tolerance (a
+                    # requirement flat to 1e-12 kept whole), which buys this level
+                    d["gained"] = _guaranteed_gain(scenario, sinusoids, (arcs_c, mapped), i)
+                    trades.append(i)
+                else:
+                    bad = True
         if bad and (worst is None or amount > worst[0]):
             worst = (amount, i, what)
     details = {"psi_offset_rad": phi, "resolution_rad": resolution, "levels": levels,
-               "ties": ties}
+               "ties": ties, "trades": trades}
     notes = [f"level {d['level']} judged by the {d['judged_by']} (boundary near tangency or "
              "minimiser)" for d in levels if d["ill_conditioned"] or "inherited_limit_rad" in d]
     if worst is not None:
@@ -214,6 +242,14 @@ def judge_spaces(
         why = f"{what} differ from the sampling oracle's"
         return Verdict("worse", name, "; ".join([why, *notes]), i, level_name(scenario, i),
                        amount, details)
+    if trades:
+        i = trades[0]
+        gained = levels[i - 1]["gained"]
+        why = (f"arcs differ at level(s) {', '.join(map(str, trades))}: the levels above are "
+               f"equal within tolerance, and here every point of the candidate's set is at "
+               f"least as good as the sampling oracle's (by {gained:.3g})")
+        return Verdict("trade", name, "; ".join([why, *notes]), i, level_name(scenario, i),
+                       gained, details)
     if ties:
         why = (f"arcs differ at level(s) {', '.join(map(str, ties))}, every point of both "
                f"equally optimal within the violation tolerance {tol.violation:g}")

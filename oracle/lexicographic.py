@@ -65,12 +65,14 @@ from oracle.attitude import (
     quaternion_from_dcm,
     super_fibonacci,
 )
+from oracle.band_align import least_alignment_error
 from oracle.bound import MOMENT_DEGREES, BoundResult, relax_level, restrict
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
-from oracle.polish import polish, row_excess
+from oracle.polish import POLISH_TOL, circle_extrema, polish, row_excess
 from oracle.problem import Problem, Requirement, rotation_matrix
 from oracle.results import Level, Solution
+from oracle.rounding import COSINE_ROUNDING, check_levels, sinusoid
 
 DEFAULT_STARTS = 8
 ZERO_TOL = 1e-11
@@ -178,6 +180,7 @@ class _Lexicographic:
         self.nlp_rows: list[Row] = []
         self.sdp_rows: list[Row] = []
         self.pin: tuple[np.ndarray, bool] | None = None
+        self.pin_level: int | None = None
 
     def polished(self, q: np.ndarray, value, current: Row | None, T: np.ndarray | None,
                  met_rows: list[Row]) -> np.ndarray:
@@ -314,14 +317,43 @@ class _Lexicographic:
             self.V = restrict(self.V, sign * req.form())
             if self.V.shape[1] == 1 and self.pin is None:
                 # Two independent alignments leave one attitude (and IPOPT no freedom).
-                self.pin = (self.q, level.certified)
+                self.pin, self.pin_level = (self.q, level.certified), level.index
             return
+        q_extremum = self.circle_minimiser(req, level) if self.pin is None else None
+        if q_extremum is not None:  # the exact minimiser: its value is the level's optimum
+            level.value = min(level.value, req.violation(dcm_from_quaternion(q_extremum)))
+            level.gap = None if level.bound is None else level.value - level.bound
         slack = level.value + self.hold_tol if level.value > 0.0 else 0.0
         self.nlp_rows.append(effective_row(req, slack))
         self.sdp_rows.append(effective_row(req, slack))
-        if (self.pin is None and level.value > 0.0 and level.certified
+        if q_extremum is not None:
+            self.q = q_extremum
+            self.pin, self.pin_level = (q_extremum, level.certified), level.index
+            if level.ambiguous:
+                level.note += "; pinned at the exact extremum of its cosine on the circle"
+        elif (self.pin is None and level.value > 0.0 and level.certified
                 and not level.ambiguous and _pins(self.relaxed, self.q)):
-            self.pin = (self.q, True)
+            self.pin, self.pin_level = (self.q, True), level.index
+
+    def circle_minimiser(self, req: Requirement, level: Level) -> np.ndarray | None:
+        """On the aligned circle, an infeasible level's exact minimiser when it is the
+        extremum of its cosine (`circle_extrema`, exact however flat the cosine, located to
+        rounding / amplitude) and meets every held row to rounding: the unique minimiser
+        over the whole circle, so over the held set too. None otherwise, and for a cosine
+        constant to rounding (amplitude at most COSINE_ROUNDING: no unique minimiser)."""
+        if level.value <= 0.0 or self.V.shape[1] != 2:
+            return None
+        F = objective_form(self.q, effective_row(req), None)
+        if F is None or np.hypot(*sinusoid(self.V, F)[1:]) <= COSINE_ROUNDING:
+            return None  # constant to rounding: every attitude of the circle is a minimiser
+        best = None
+        for x in circle_extrema(self.V, F):
+            x = x / np.linalg.norm(x)
+            v = req.violation(dcm_from_quaternion(x))
+            if (v <= level.value + POLISH_TOL and row_excess(x, self.nlp_rows) <= POLISH_TOL
+                    and (best is None or v < best[0])):
+                best = (v, x)
+        return None if best is None else best[1]
 
 
 def _pins(relaxed: BoundResult, q: np.ndarray) -> bool:
@@ -334,6 +366,31 @@ def _distinct(runs: list[_Run]) -> list[tuple[float, np.ndarray]]:
         if all(attitude_distance(r.q, q) > DISTINCT_ANGLE for _, q in kept):
             kept.append((r.value, r.q if r.q[0] >= 0 else -r.q))
     return kept
+
+
+def _closed_form(lex: _Lexicographic, level: Level, align: Requirement, band: Requirement,
+                 rho: float, RN: np.ndarray) -> bool:
+    """The alignment after a band, from its closed form (`oracle.band_align`): the level
+    takes the exact least error rho and its unique attitude, which pins every later level,
+    when that attitude meets the band and IPOPT did not beat it (else the level says it is
+    inconsistent and keeps IPOPT's answer, uncertified). True when it took the closed form."""
+    q = quaternion_from_dcm(RN)
+    reached = min((angle_between(align.u_B, dcm_from_quaternion(x) @ align.v_N)
+                   for _, x in level.optima), default=np.inf)
+    if band.violation(RN) > POLISH_TOL or reached < rho - EXACT_ANGLE:
+        level.certified = False
+        level.note = "; ".join(x for x in (level.note, (
+            f"IPOPT reached {reached:.6g} rad, the closed form {rho:.6g} rad: inconsistent"))
+            if x)
+        return False
+    value = float(2.0 * np.sin(0.5 * rho) ** 2)
+    level.value, level.bound, level.gap, level.certified = value, value, 0.0, True
+    level.status, level.optima, level.ambiguous = "closed form", [(value, q)], False
+    level.note = (f"least alignment error given the band, in closed form: {rho:.6g} rad "
+                  f"(IPOPT reached {reached:.6g} rad); its attitude is unique")
+    lex.q, lex.pin, lex.pin_level = q, (q, True), level.index
+    lex.nlp_rows += cone_rows(align.u_B, align.v_N, rho)
+    return True
 
 
 def _check_options(starts: object, hold_tol: object, cert_tol: object) -> None:
@@ -474,6 +531,12 @@ def solve(
             level = (lex.already_met(k, req.kind, warm, value, met_rows)
                      or lex.optimise(k, req.kind, warm, value, effective_row(req), None, 0.0,
                                      met_rows))
+        if (k == 1 and req.kind == "align" and reqs[0].kind != "align" and not limits
+                and levels[0].value == 0.0 and lex.pin is None):
+            exact = least_alignment_error(reqs[0], req)
+            if exact is not None and _closed_form(lex, level, req, reqs[0], *exact):
+                levels.append(level)
+                continue
         levels.append(level)
         lex.hold(req, level)
         warm = [q for v, q in level.optima if v <= level.value + cert_tol] or [lex.q]
@@ -494,8 +557,10 @@ def solve(
     if tie is not None:
         tie.violation = float(max(0.0, 1.0 - (q_final @ lex.q_BN) ** 2))
         tie.hold_excess = tie.violation - tie.value
-        if not tie.certified and not tie.note:
-            tie.note = "tie-break uncertified: the nearest attitude is not proven"
+    if problem.aligned_first and lex.V.shape[1] == 2:
+        check_levels(lex.V, q_final, reqs, levels, tie, lex.q_BN, lex.pin_level, lex.hold_tol)
+    if tie is not None and not tie.certified and not tie.note:
+        tie.note = "tie-break uncertified: the nearest attitude is not proven"
     held = [angle_between(r.u_B, RN @ r.v_N) for r, lv in zip(reqs, levels, strict=True)
             if r.kind == "align" and lv.value <= ZERO_TOL]
     last = tie if tie is not None else levels[-1]

@@ -45,8 +45,12 @@ class Level:
     [(value, q_RN), ...] best first; hold_excess: violation - value, by how much the final
     attitude exceeds this level's optimum (at most HOLD_SLACK = 1e-13 when certified);
     ambiguous: two or more minimisers within cert_tol, or a relaxation too close to rank one
-    to tell one from two (see `note`; such a level never pins); note: what is wrong or
-    ambiguous, in words ("" if nothing).
+    to tell one from two (see `note`; such a level pins only at the exact extremum of its
+    cosine on the aligned circle); rounding: by how much the value may lie below the exact
+    lexicographic optimum through freedom that rounding at an earlier level opens (cosine
+    units, `oracle.rounding`; 0 off the aligned circle); status "ill_conditioned" when that
+    exceeds ROUNDING_GAIN = 1e-10 (never certified); note: what is wrong or ambiguous, in
+    words ("" if nothing).
     """
 
     index: int | None
@@ -65,6 +69,7 @@ class Level:
     optima: list[tuple[float, np.ndarray]] = field(default_factory=list)
     hold_excess: float = float("nan")
     ambiguous: bool = False
+    rounding: float = 0.0
     note: str = ""
 
     def to_dict(self) -> dict:
@@ -72,7 +77,7 @@ class Level:
         d = {k: getattr(self, k) for k in (
             "index", "kind", "value", "violation", "status", "iterations", "solves", "residual",
             "bound", "gap", "certified", "bound_status", "rank", "hold_excess", "ambiguous",
-            "note")}
+            "rounding", "note")}
         d["optima"] = [{"value": v, "q_RN": q} for v, q in self.optima]
         return plain(d)
 

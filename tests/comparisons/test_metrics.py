@@ -209,3 +209,11 @@ def test_desired_sun_angle_below_gamma_targets_gamma() -> None:
 def test_lexicographic_compare_per_level_tolerances() -> None:
     assert metrics.lexicographic_compare([1e-5, 1.0], [0.0, 0.0], [1e-4, 1e-6]) == (1, 1, 1.0)
     assert metrics.lexicographic_compare([1e-5, 1.0], [0.0, 0.0], [1e-6, 1e-6])[:2] == (1, 0)
+
+
+def test_lexicographic_compare_fails_closed_on_nan() -> None:
+    nan = math.nan
+    assert metrics.lexicographic_compare([0.0, nan], [0.0, 0.0], 1e-8)[:2] == (1, 1)
+    assert metrics.lexicographic_compare([nan, 0.0], [nan, 0.0], 1e-8)[:2] == (1, 0)
+    assert metrics.lexicographic_compare([0.0, 0.0], [0.0, nan], 1e-8)[:2] == (-1, 1)
+    assert metrics.lexicographic_compare([0.0], [0.0], [nan])[0] != 0

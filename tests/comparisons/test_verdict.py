@@ -438,3 +438,30 @@ def test_a_candidate_that_trades_the_alignment_for_power_is_a_trade() -> None:
     assert v.details["gained"] == pytest.approx(
         m_t["violations"][1] - best[1]["violations"][1], rel=1e-6)
     assert "trade" in verdict.OUTCOMES
+
+
+# --------------------------------------------------------------------- NaN fails closed
+
+
+def test_a_nan_array_angle_is_never_agree() -> None:
+    a = np.asarray(S.requirements[1].body_B)
+    b = np.cross(a, [1.0, 0.0, 0.0])
+    s = Scenario(S.name, S.sigma_BN, S.requirements,
+                 array=ArrayGeometry(tuple(b / np.linalg.norm(b))))
+    RN = RN_OF(ROOTS[0])
+    v = verdict.judge(s, ok(RN, alpha=math.nan), ok(RN, certified=True))
+    assert v.outcome == "solver_error" and "array_error_rad" in v.reason
+
+
+def test_nan_metrics_fail_closed_on_either_side() -> None:
+    RN = RN_OF(ROOTS[0])
+    truth = ok(RN, certified=True)
+    m = verdict.solution_metrics(S, truth)
+    bad = {**m, "requirements": [{**m["requirements"][0], "angle_rad": math.nan},
+                                 *m["requirements"][1:]]}
+    assert verdict.judge_metrics(S, ok(RN), truth, bad, m).outcome == "solver_error"
+    assert verdict.judge_metrics(S, ok(RN), truth, m, bad).outcome == "truth_uncertified"
+    slewless = {**m, "slew_rad": math.nan}
+    for m_c, m_t in ((slewless, m), (m, slewless)):
+        assert verdict.judge_metrics(S, ok(RN), truth, m_c, m_t).outcome not in (
+            "agree", "tie")
