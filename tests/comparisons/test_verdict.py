@@ -465,3 +465,26 @@ def test_nan_metrics_fail_closed_on_either_side() -> None:
     for m_c, m_t in ((slewless, m), (m, slewless)):
         assert verdict.judge_metrics(S, ok(RN), truth, m_c, m_t).outcome not in (
             "agree", "tie")
+
+
+# ------------------------------------------- spaces: one tolerance model with the attitudes
+
+
+def test_spaces_after_a_requirement_flat_to_1e_12_are_a_trade_not_worse() -> None:
+    from comparisons.solvers.analytic import AnalyticSolver
+    from comparisons.solvers.sampling import SamplingSolver
+
+    # a keep-in or power requirement varying by 1.8e-13 on the aligned circle (the analytic
+    # solver keeps it whole, VIOLATION_TIE = 1e-12; the sampling oracle cuts it at its
+    # COS_EPS = 1e-13), then a keep-out that the whole circle meets better
+    sc = generators.random_scenarios(139, seed=0, family="nearly_flat")[138]
+    (cand,) = AnalyticSolver().solve([sc])
+    sampled = SamplingSolver().solve_one(sc)
+    DN = verdict_spaces.circle_frame(sc, cand)
+    h1 = np.asarray(sc.requirements[0].body_B)
+    cosines = [verdict.solution_metrics(sc, ok(frames.prv(h1, p) @ DN))["requirements"][1]
+               ["cosine"] for p in np.linspace(-math.pi, math.pi, 721)]
+    assert np.ptp(cosines) < 1e-12  # flat to the analytic tie, by an independent evaluation
+    v = verdict_spaces.judge_spaces(sc, cand, sampled)
+    assert v.outcome == "trade", v
+    assert v.level == 2 and v.amount > 1e-8 and v.details["trades"] == [2]

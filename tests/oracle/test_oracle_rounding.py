@@ -92,9 +92,9 @@ def test_a_certificate_is_never_bought_by_rounding_at_an_earlier_level(family, i
     problem = adversarial_problem(family, i)
     sol, sampled = oracle.solve(problem), oracle.sample(problem)
     for lv, best in zip(sol.levels, sampled.optimum, strict=True):
-        if lv.certified:
-            assert lv.rounding <= rounding.ROUNDING_GAIN
-            assert lv.violation >= best - 1e-10, (str(lv), best)
+        assert lv.violation >= best - 1e-10 or not lv.certified, (str(lv), best)
+    for lv, best in zip(sol.levels, sampled.optimum, strict=True):
+        assert lv.rounding <= rounding.ROUNDING_GAIN or not lv.certified
         if lv.status == "ill_conditioned":
             assert lv.violation >= best - 1e-10 - lv.rounding, (str(lv), best)
             assert "ill-conditioned" in lv.note and not lv.certified
@@ -103,3 +103,27 @@ def test_a_certificate_is_never_bought_by_rounding_at_an_earlier_level(family, i
         sampled.optimum[2] - 1e-10
     assert "rounding" in sol.levels[2].to_dict()
 
+
+
+@pytest.mark.parametrize("i", range(6))
+def test_power_first_alignment_is_certified_in_closed_form_against_brute_force(i):
+    import sys
+    from pathlib import Path
+
+    import oracle
+    from comparisons import generators
+    from comparisons.solvers.oracle import oracle_problem
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "comparisons"))
+    import brute_force
+
+    # power first, the band missing the aligned circle by 1e-15 .. 1e-6: the least
+    # alignment error is 1e-15 .. 1e-7 rad, its 1 - c below rounding for most of them
+    sc = generators.random_scenarios(i + 1, seed=0, family="power_first_miss")[i]
+    sol = oracle.solve(oracle_problem(sc))
+    assert sol.certified and sol.levels[1].status == "closed form", [str(x) for x in sol.levels]
+    rho = oracle.attitude.angle_between(np.asarray(sc.requirements[1].body_B),
+                                        sol.RN @ np.asarray(sc.requirements[1].inertial_N))
+    truth = brute_force.relaxed_alignment(sc)
+    assert abs(rho - truth) <= 1e-9 * truth + 1e-15, (rho, truth)
+    assert sol.levels[0].violation <= 1e-15  # the band held
