@@ -207,15 +207,15 @@ def judge_spaces(
         above_limit = limit
         if d["ill_conditioned"] and "extremum_error" in d:
             d["judged_by"] = "extrema"
-            bad = d["extremum_error"] > tol.extremum
+            bad = not d["extremum_error"] <= tol.extremum  # NaN fails closed
             amount, what = d["extremum_error"], "extrema"
         else:
             d["judged_by"] = ("arcs (loose, near tangency)" if d["ill_conditioned"] else
                               "arcs (loose, ends of the level above)"
                               if "inherited_limit_rad" in d else "arcs")
-            bad = d.get("extremum_error", 0.0) > tol.extremum
+            bad = not d.get("extremum_error", 0.0) <= tol.extremum
             amount, what = d["hausdorff_rad"], "arcs"
-            if d["hausdorff_rad"] > limit and not bad:
+            if not d["hausdorff_rad"] <= limit and not bad:
                 excess = _optimal_within(scenario, sinusoids, (arcs_c, mapped), i)
                 d["tie_excess"] = max(excess)
                 within = [e <= t for e, t in zip(excess, tie_tols[1:], strict=False)]

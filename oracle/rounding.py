@@ -142,10 +142,12 @@ def check_levels(V: np.ndarray, q: np.ndarray, reqs: Sequence[Requirement],
 
 
 def _judge(lv: Level, spread: float, source: int) -> None:
-    if lv.rounding <= ROUNDING_GAIN or not lv.certified:
+    """A level gaining more than ROUNDING_GAIN says so in its note; a certified one becomes
+    `ill_conditioned` (an uncertified one keeps its status: the note explains it)."""
+    if lv.rounding <= ROUNDING_GAIN:
         return
-    lv.certified = False
-    lv.status = "ill_conditioned"
+    if lv.certified:
+        lv.certified, lv.status = False, "ill_conditioned"
     lv.note = "; ".join(x for x in (lv.note, (
         f"ill-conditioned: rounding at level {source} leaves {spread:.3g} rad of freedom, "
         f"over which this level's value may lie up to {lv.rounding:.3g} below the exact "

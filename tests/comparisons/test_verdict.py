@@ -488,3 +488,11 @@ def test_spaces_after_a_requirement_flat_to_1e_12_are_a_trade_not_worse() -> Non
     v = verdict_spaces.judge_spaces(sc, cand, sampled)
     assert v.outcome == "trade", v
     assert v.level == 2 and v.amount > 1e-8 and v.details["trades"] == [2]
+
+
+def test_spaces_with_nan_extrema_are_never_agree() -> None:
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
+    assert verdict_spaces.judge_spaces(s, cand, sampled).outcome == "agree"
+    v = verdict_spaces.judge_spaces(s, cand, sampled, extrema=[None, (math.nan, math.nan)])
+    assert v.outcome != "agree"
