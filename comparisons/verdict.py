@@ -279,13 +279,14 @@ def judge_metrics(scenario: Scenario, candidate: Solution, truth: Solution,
 
 
 def _parted_before(v_c: list[float], v_t: list[float], i: int, sign: int) -> int | None:
-    """The first level before i where the two answers differ at all, the other way round from
-    level i (the candidate better there when it is worse at i, and so on); None if none."""
+    """The first level before i where the two answers differ by more than ROUNDING, if that
+    is the other way round from level i (the candidate better there when it is worse at i,
+    and so on); None otherwise. Differences within rounding (alignment angles of 1e-16 rad
+    apart) are no parting: they buy nothing."""
     for k in range(i):
-        if (v_c[k] - v_t[k]) * sign < 0:
-            return k
-        if v_c[k] != v_t[k]:
-            return None
+        if abs(v_c[k] - v_t[k]) <= ROUNDING:
+            continue
+        return k if (v_c[k] - v_t[k]) * sign < 0 else None
     return None
 
 

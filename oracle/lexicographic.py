@@ -24,7 +24,13 @@ qualifications):
   rank-one Z whose second eigenvalue exceeds PIN_SPREAD may mix two close minimisers: a
   probe (IPOPT from the mirror of the NLP's attitude through Z's top eigenvector) looks for
   the second. A level with two minimisers within cert_tol is
-  `ambiguous`, says so and never pins.
+  `ambiguous`, says so and never pins by its relaxation. On the aligned circle a level whose
+  optimum is attained at the exact extremum of its cosine pins there (`circle_minimiser`):
+  held by its value instead it would leave sqrt(2 e / r) of freedom for a hold excess e.
+- After the solve every level's rounding gain on the aligned circle is checked
+  (`oracle.rounding`): a level whose value may lie more than 1e-10 below the exact optimum
+  through freedom that rounding opens above it is `ill_conditioned`, never certified. A band
+  held first and an alignment next take the closed form of `oracle.band_align`.
 - The relaxation holds the NLP's attained values, never its own optima: they are no smaller
   than the true ones, so the relaxed set contains the true lexicographic set, each bound is a
   valid lower bound on the same held set, and a value below its bound by more than BOUND_TOL

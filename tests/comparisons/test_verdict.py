@@ -496,3 +496,20 @@ def test_spaces_with_nan_extrema_are_never_agree() -> None:
     assert verdict_spaces.judge_spaces(s, cand, sampled).outcome == "agree"
     v = verdict_spaces.judge_spaces(s, cand, sampled, extrema=[None, (math.nan, math.nan)])
     assert v.outcome != "agree"
+
+
+def test_alignment_angles_apart_by_rounding_do_not_hide_a_trade() -> None:
+    from comparisons.solvers.analytic import AnalyticSolver
+    from comparisons.solvers.oracle import OracleSolver
+
+    # the analytic solver keeps a requirement flat to 1.8e-13 whole and gives 1.6e-13 there
+    # to gain 1.36 at the keep-out; both alignments are exact to 1e-16 rad, but not equal
+    sc = generators.random_scenarios(139, seed=0, family="nearly_flat")[138]
+    (cand,) = AnalyticSolver().solve([sc])
+    truth = OracleSolver().solve_one(sc)
+    m_c, m_t = verdict.solution_metrics(sc, cand), verdict.solution_metrics(sc, truth)
+    assert max(m_c["alignment_rad"], m_t["alignment_rad"]) < 1e-15
+    assert 0 < m_c["violations"][1] - m_t["violations"][1] < 1e-12
+    v = verdict.judge(sc, cand, truth)
+    assert v.outcome == "trade" and v.level == 1, v
+    assert v.details["gained"] == pytest.approx(m_t["violations"][2] - m_c["violations"][2])
