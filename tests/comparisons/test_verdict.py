@@ -438,3 +438,78 @@ def test_a_candidate_that_trades_the_alignment_for_power_is_a_trade() -> None:
     assert v.details["gained"] == pytest.approx(
         m_t["violations"][1] - best[1]["violations"][1], rel=1e-6)
     assert "trade" in verdict.OUTCOMES
+
+
+# --------------------------------------------------------------------- NaN fails closed
+
+
+def test_a_nan_array_angle_is_never_agree() -> None:
+    a = np.asarray(S.requirements[1].body_B)
+    b = np.cross(a, [1.0, 0.0, 0.0])
+    s = Scenario(S.name, S.sigma_BN, S.requirements,
+                 array=ArrayGeometry(tuple(b / np.linalg.norm(b))))
+    RN = RN_OF(ROOTS[0])
+    v = verdict.judge(s, ok(RN, alpha=math.nan), ok(RN, certified=True))
+    assert v.outcome == "solver_error" and "array_error_rad" in v.reason
+
+
+def test_nan_metrics_fail_closed_on_either_side() -> None:
+    RN = RN_OF(ROOTS[0])
+    truth = ok(RN, certified=True)
+    m = verdict.solution_metrics(S, truth)
+    bad = {**m, "requirements": [{**m["requirements"][0], "angle_rad": math.nan},
+                                 *m["requirements"][1:]]}
+    assert verdict.judge_metrics(S, ok(RN), truth, bad, m).outcome == "solver_error"
+    assert verdict.judge_metrics(S, ok(RN), truth, m, bad).outcome == "truth_uncertified"
+    slewless = {**m, "slew_rad": math.nan}
+    for m_c, m_t in ((slewless, m), (m, slewless)):
+        assert verdict.judge_metrics(S, ok(RN), truth, m_c, m_t).outcome not in (
+            "agree", "tie")
+
+
+# ------------------------------------------- spaces: one tolerance model with the attitudes
+
+
+def test_spaces_after_a_requirement_flat_to_1e_12_are_a_trade_not_worse() -> None:
+    from comparisons.solvers.analytic import AnalyticSolver
+    from comparisons.solvers.sampling import SamplingSolver
+
+    # a keep-in or power requirement varying by 1.8e-13 on the aligned circle (the analytic
+    # solver keeps it whole, VIOLATION_TIE = 1e-12; the sampling oracle cuts it at its
+    # COS_EPS = 1e-13), then a keep-out that the whole circle meets better
+    sc = generators.random_scenarios(139, seed=0, family="nearly_flat")[138]
+    (cand,) = AnalyticSolver().solve([sc])
+    sampled = SamplingSolver().solve_one(sc)
+    DN = verdict_spaces.circle_frame(sc, cand)
+    h1 = np.asarray(sc.requirements[0].body_B)
+    cosines = [verdict.solution_metrics(sc, ok(frames.prv(h1, p) @ DN))["requirements"][1]
+               ["cosine"] for p in np.linspace(-math.pi, math.pi, 721)]
+    assert np.ptp(cosines) < 1e-12  # flat to the analytic tie, by an independent evaluation
+    v = verdict_spaces.judge_spaces(sc, cand, sampled)
+    assert v.outcome == "trade", v
+    assert v.level == 2 and v.amount > 1e-8 and v.details["trades"] == [2]
+
+
+def test_spaces_with_nan_extrema_are_never_agree() -> None:
+    s = generators.coefficients_scenario("band", M - P, 2 * Q, M + P, 0.1)
+    cand, sampled = spaces_solutions(band_arcs(0.1), phi=0.7)
+    assert verdict_spaces.judge_spaces(s, cand, sampled).outcome == "agree"
+    v = verdict_spaces.judge_spaces(s, cand, sampled, extrema=[None, (math.nan, math.nan)])
+    assert v.outcome != "agree"
+
+
+def test_alignment_angles_apart_by_rounding_do_not_hide_a_trade() -> None:
+    from comparisons.solvers.analytic import AnalyticSolver
+    from comparisons.solvers.oracle import OracleSolver
+
+    # the analytic solver keeps a requirement flat to 1.8e-13 whole and gives 1.6e-13 there
+    # to gain 1.36 at the keep-out; both alignments are exact to 1e-16 rad, but not equal
+    sc = generators.random_scenarios(139, seed=0, family="nearly_flat")[138]
+    (cand,) = AnalyticSolver().solve([sc])
+    truth = OracleSolver().solve_one(sc)
+    m_c, m_t = verdict.solution_metrics(sc, cand), verdict.solution_metrics(sc, truth)
+    assert max(m_c["alignment_rad"], m_t["alignment_rad"]) < 1e-15
+    assert 0 < m_c["violations"][1] - m_t["violations"][1] < 1e-12
+    v = verdict.judge(sc, cand, truth)
+    assert v.outcome == "trade" and v.level == 1, v
+    assert v.details["gained"] == pytest.approx(m_t["violations"][2] - m_c["violations"][2])
