@@ -41,6 +41,8 @@ KERNEL_COPY = ("analytic", "oracle", "comparisons", "tests", "scenarios", "docs"
                "pyproject.toml")
 ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 """One process, one thread: the host is shared."""
+MUTMUT = [sys.executable, "-c", "import sys; from mutmut.__main__ import cli; sys.exit(cli())"]
+"""mutmut's command line, as its console script runs it, with this interpreter."""
 GENERATE = """
 import os
 from mutmut.__main__ import create_mutants, store_lines_covered_by_tests
@@ -161,8 +163,8 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 def run_mutmut(names: list[str]) -> float:
     start = time.monotonic()
     if names:
-        subprocess.run(["nice", "-n", "15", str(BIN / "mutmut"), "run", "--max-children", "1",
-                        *names], cwd=ROOT, env=environment(), check=False)
+        subprocess.run(["nice", "-n", "15", *MUTMUT, "run", "--max-children", "1", *names],
+                       cwd=ROOT, env=environment(), check=False)
     return time.monotonic() - start
 
 
