@@ -189,3 +189,39 @@ def test_a_bad_attitude_or_cone_is_rejected_under_its_field() -> None:
                                    an.KeepIn([3.0, 0, 0], [0, 0, 1e-300], 0.5)])
     unit = an.reference(np.eye(3), reqs)
     np.testing.assert_allclose(big.RN, unit.RN, atol=1e-15)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("sun_sign", [1.0, -1.0])
+def test_power_first_tilt_holds_power_with_the_closed_form_least_error(compiled: bool,
+                                                                       sun_sign: float) -> None:
+    # h1 = x_B on hR1 = x_N, the drive axis a 0.2 rad from h1 and the Sun 0.3 rad from hR1 (or
+    # opposite: a . s < 0): on the aligned circle angle(a, s) stays within [0.1, 0.5] rad, so
+    # |a . s| >= cos(0.5) > K and the band misses. The least tilt that holds |a . s| <= K
+    # turns a until angle(a, s) = arccos(K), from at most 0.5 rad (or pi - 0.5): the
+    # alignment error is arccos(K) - 0.5 (Eq. 23's gap), and power holds exactly
+    K = 0.1
+    a = [np.cos(0.2), np.sin(0.2), 0.0]
+    s = sun_sign * np.array([np.cos(0.3), -np.sin(0.3), 0.0])
+    reqs = [an.Power(a, s, K), an.Align([1.0, 0, 0], [1.0, 0, 0])]
+    ref = _reference(np.eye(3), reqs, None, compiled=compiled)
+    assert ref.case[1] == Case.ALIGN_RELAXED
+    assert ref.violation[0] <= 1e-12
+    assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - 0.5, abs=1e-12)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_power_first_constant_level_holds_power_with_the_closed_form_least_error(
+        compiled: bool) -> None:
+    # the drive axis along h1: the incidence is the same on the whole circle (a constant
+    # level) and misses K; every attitude whose h1 is arccos(K) - delta from hR1 (delta = 0.3,
+    # the Sun's angle to hR1) holds power, and none nearer
+    K = 0.5
+    s = [np.cos(0.3), np.sin(0.3), 0.0]
+    reqs = [an.Power([1.0, 0, 0], s, K), an.Align([1.0, 0, 0], [1.0, 0, 0]),
+            an.KeepOut([0, 1.0, 0], [0, 0, 1.0], 0.1)]
+    BN = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix().T
+    ref = _reference(BN, reqs, None, compiled=compiled)
+    assert ref.case[0] == Case.CONSTANT and ref.case[1] == Case.ALIGN_RELAXED
+    assert ref.violation[0] <= 1e-12
+    assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - 0.3, abs=1e-12)

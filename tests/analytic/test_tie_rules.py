@@ -71,3 +71,29 @@ def test_eq38_point_is_in_the_first_set_and_nearest_the_second(rng) -> None:
         points = np.concatenate([grid[Psi.contains(grid)], np.ravel(Psi.to_list())])
         brute = Theta.distance(points).min()
         assert Theta.distance(psi[None])[0] <= brute + 1e-12, (Psi, Theta, psi)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_exactly_anti_parallel_turns_half_a_turn_about_the_documented_perpendicular(
+        compiled: bool) -> None:
+    # h1 on -hR1 exactly: every half turn about an axis perpendicular to h1 aligns, and all of
+    # them are equally near BN (trace -1); the one taken is about perpendicular(h1_N), the unit
+    # cross product with the coordinate axis of h1's smallest component (here z)
+    h1 = np.array([0.6, 0.64, 0.48])
+    ref = _reference(np.eye(3), [an.Align(h1, -h1)], None, compiled=compiled)
+    e = np.cross(h1, Z) / np.linalg.norm(np.cross(h1, Z))
+    np.testing.assert_allclose(ref.RN, 2.0 * np.outer(e, e) - np.eye(3), atol=1e-15)
+    assert float(ref.alignment_error) <= 1e-15
+
+
+def test_eq38_of_a_large_batch_is_each_scenario_alone(rng) -> None:
+    # more scenarios than one block of the compiled loop: each answer as if solved alone
+    n = 1100
+    Psi = ArcSet.from_arcs(rng.uniform(-np.pi, np.pi, (n, 2)), rng.uniform(0.0, 1.0, (n, 2)),
+                           np.ones((n, 2), bool))
+    Theta = ArcSet.from_arcs(rng.uniform(-np.pi, np.pi, (n, 2)), rng.uniform(0.0, 1.0, (n, 2)),
+                             np.ones((n, 2), bool))
+    batch = closest_to(Psi, Theta)
+    for i in (0, 511, 512, 1023, 1024, 1099):
+        one = closest_to(Psi.take(np.array([i])), Theta.take(np.array([i])))
+        assert batch[i] == one[0], i
