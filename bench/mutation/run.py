@@ -10,7 +10,7 @@ by mutmut ([tool.mutmut] in pyproject.toml); `kernels` (analytic/kernels.py) by 
 with the JIT off (bench/mutation/nojit.py) so that every mutant runs without a compile.
 
 --mutants FILE re-runs the named mutants (one per line, as survivors-TAG.txt lists them)
-instead of a sample. Results: mutants/ (mutmut's own store), out/mutation/kernels/
+instead of a sample. Results: mutants/ (mutmut's own store), out/mutation/kernels-TAG/
 session.sqlite (cosmic-ray's, remade by each run that includes the kernel), and this
 script's out/mutation/results-TAG.json and survivors-TAG.txt (--tag, default `sample`).
 """
@@ -31,7 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 OUT = ROOT / "out" / "mutation"
-KERNEL_TREE = OUT / "kernels"
+KERNEL_TREE = OUT / "kernels-sample"
+"""The kernel job's copy of the tree (kernels-TAG: one per run, --tag)."""
 BIN = Path(sys.executable).parent
 MUTMUT_MODULES = {"analytic": "analytic.", "lexicographic": "oracle.lexicographic.",
                   "verdict": "comparisons.verdict."}
@@ -225,6 +226,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tag", default="sample", help="name of this run's result files")
     args = parser.parse_args(argv)
     modules = [m for m in args.only.split(",") if m]
+    global KERNEL_TREE
+    KERNEL_TREE = OUT / f"kernels-{args.tag}"
     OUT.mkdir(parents=True, exist_ok=True)
     if any(m in MUTMUT_MODULES for m in modules):
         subprocess.run(["nice", "-n", "15", sys.executable, "-c", GENERATE], cwd=ROOT,

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import prv_scipy, random_dcms, random_units
+from scipy.optimize import minimize_scalar
 from scipy.spatial.transform import Rotation
 
 import analytic as an
@@ -225,3 +226,17 @@ def test_power_first_constant_level_holds_power_with_the_closed_form_least_error
     assert ref.case[0] == Case.CONSTANT and ref.case[1] == Case.ALIGN_RELAXED
     assert ref.violation[0] <= 1e-12
     assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - 0.3, abs=1e-12)
+    # and of those the nearest BN: h1 must point along d (arccos(K) from the Sun, toward hR1),
+    # which leaves a turn about h1; the nearest BN on that circle, by a scalar search
+    d = np.array([np.cos(0.3 - np.arccos(K)), np.sin(0.3 - np.arccos(K)), 0.0])
+    R0 = Rotation.align_vectors([d], [[1.0, 0.0, 0.0]])[0].as_matrix().T  # R0^T x_B = d
+
+    def slew(psi: float) -> float:
+        return -np.trace(prv_scipy(np.array([1.0, 0, 0]), np.array(psi)) @ R0 @ BN.T)
+
+    grid = np.linspace(-np.pi, np.pi, 3601)
+    start = grid[np.argmin([slew(x) for x in grid])]
+    best = minimize_scalar(slew, bounds=(start - 0.01, start + 0.01), method="bounded",
+                           options={"xatol": 1e-12}).x
+    np.testing.assert_allclose(ref.RN, prv_scipy(np.array([1.0, 0, 0]), np.array(best)) @ R0,
+                               atol=1e-6)
