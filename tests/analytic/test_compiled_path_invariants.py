@@ -19,6 +19,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial.transform import Rotation
 
 import analytic as an
+import analytic.coefficients
 from analytic.reference import Case, _reference
 
 N = 40
@@ -37,7 +38,8 @@ def _problem(rng: np.random.Generator, order: str, n: int = N) -> tuple:
     reqs = [align, power, *cones] if order == "align" else [power, align, *cones]
     b = random_units(rng, n)
     b = b - np.einsum("ni,ni->n", a, b)[:, None] * a
-    array = an.ArrayGeometry(b / np.linalg.norm(b, axis=1, keepdims=True),
+    b = b / np.linalg.norm(b, axis=1, keepdims=True) + 5e-7 * a  # |a . b| within 1e-6
+    array = an.ArrayGeometry(b,
                              rng.uniform(-3.0, 3.0, n), rng.uniform(0.0, 1.5, n))
     return random_dcms(rng, n), reqs, array
 
@@ -92,7 +94,9 @@ def test_every_output_is_what_the_attitude_makes_it(rng, order: str) -> None:
     assert np.all(ref.alignment_error[aligned] <= 1e-13)
     # the array: the Sun's angle to the array normal n(alpha) = cos(alpha) b + sin(alpha) a x b
     # is sigma where it can be (sigma >= gamma), else the least angle gamma
-    b = np.asarray(array.b_B)
+    b = np.asarray(array.b_B)  # the zero direction is used made exactly perpendicular to a
+    b = b - np.einsum("ni,ni->n", a, b)[:, None] * a
+    b = b / np.linalg.norm(b, axis=1, keepdims=True)
     n_alpha = (np.cos(ref.alpha)[:, None] * b
                + np.sin(ref.alpha)[:, None] * np.cross(a, b))
     seen = _angle(n_alpha, s_R)
@@ -186,9 +190,10 @@ def test_a_bad_attitude_or_cone_is_rejected_under_its_field() -> None:
         an.reference(np.eye(3), [reqs[0], an.KeepIn([1, 0, 0], [0, 0, 1], 3.5)])
     assert err.value.field == "requirements[1].theta"
     # and scale-free: a vector of any finite length is its direction
-    big = an.reference(np.eye(3), [an.Align([0, 0, 1e200], [1e-200, 0, 0]),
-                                   an.KeepIn([3.0, 0, 0], [0, 0, 1e-300], 0.5)])
-    unit = an.reference(np.eye(3), reqs)
+    big = an.reference(np.eye(3), [an.Align([0, 1e200, 1e200], [1e-200, 2e-200, 0]),
+                                   an.KeepIn([3.0, 0, 4.0], [0, 1e-300, 1e-300], 0.5)])
+    unit = an.reference(np.eye(3), [an.Align([0, 1, 1], [1, 2, 0]),
+                                    an.KeepIn([3.0, 0, 4.0], [0, 1, 1], 0.5)])
     np.testing.assert_allclose(big.RN, unit.RN, atol=1e-15)
 
 
@@ -240,3 +245,35 @@ def test_power_first_constant_level_holds_power_with_the_closed_form_least_error
                            options={"xatol": 1e-12}).x
     np.testing.assert_allclose(ref.RN, prv_scipy(np.array([1.0, 0, 0]), np.array(best)) @ R0,
                                atol=1e-6)
+
+
+def test_the_sinusoid_is_the_t_form_at_every_angle(rng) -> None:
+    # (A t^2 + B t + C) / (1 + t^2) = m + r cos(psi - psi0), t = tan(psi / 2), r >= 0
+    A, B, C = rng.uniform(-2, 2, (3, 50))
+    m, r, psi0 = an.coefficients.sinusoid(A, B, C)
+    psi = np.linspace(-3.0, 3.0, 61)[:, None]
+    t = np.tan(psi / 2)
+    np.testing.assert_allclose(m + r * np.cos(psi - psi0), (A * t * t + B * t + C) / (1 + t * t),
+                               atol=1e-12)
+    assert np.all(r >= 0)
+
+
+@pytest.mark.parametrize("beta,delta", [(0.0, 0.3), (0.3, 0.0)])
+def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float,
+                                                                delta: float) -> None:
+    # the drive axis on h1 (beta = 0) or the Sun on hR1 (delta = 0): the power level is
+    # constant on the circle and misses K; the least alignment error is arccos(K) - beta -
+    # delta, power holds, and both paths choose the same attitude among those of that error
+    K = 0.5
+    a = [np.cos(beta), np.sin(beta), 0.0]
+    s = [np.cos(delta), -np.sin(delta), 0.0]
+    reqs = [an.Power(a, s, K), an.Align([1.0, 0, 0], [1.0, 0, 0])]
+    BN = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix().T
+    fast = _reference(BN, reqs, None, compiled=True)
+    slow = _reference(BN, reqs, None, compiled=False)
+    for ref in (fast, slow):
+        assert ref.case[0] == Case.CONSTANT and ref.case[1] == Case.ALIGN_RELAXED
+        assert ref.violation[0] <= 1e-12
+        assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - beta - delta,
+                                                           abs=1e-12)
+    np.testing.assert_allclose(fast.RN, slow.RN, atol=1e-12)

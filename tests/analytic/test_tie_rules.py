@@ -74,6 +74,18 @@ def test_eq38_point_is_in_the_first_set_and_nearest_the_second(rng) -> None:
 
 
 @pytest.mark.parametrize("compiled", [True, False])
+def test_both_ends_of_equal_least_violation_outside_two_arcs(compiled: bool) -> None:
+    # the mirror: a keep-out cone leaves |psi| >= 1 (two arcs through pi), a keep-in cone
+    # |psi| <= 0.5 then misses them, least violated at psi = -1 and +1 alike
+    reqs = [an.Align(Z, Z), an.KeepOut(X, X, 1.0), an.KeepIn(X, X, 0.5)]
+    ref = _reference(np.eye(3), reqs, None, compiled=compiled)
+    np.testing.assert_allclose(ref.spaces[1].to_list(), [(-1.0, -1.0), (1.0, 1.0)], atol=1e-12)
+    assert ref.violation.tolist() == pytest.approx([0.0, 0.0, np.cos(0.5) - np.cos(1.0)],
+                                                   abs=1e-15)
+    assert abs(float(ref.psi)) == pytest.approx(1.0, abs=1e-12)  # ends equal to rounding
+
+
+@pytest.mark.parametrize("compiled", [True, False])
 def test_exactly_anti_parallel_turns_half_a_turn_about_the_documented_perpendicular(
         compiled: bool) -> None:
     # h1 on -hR1 exactly: every half turn about an axis perpendicular to h1 aligns, and all of
