@@ -277,3 +277,18 @@ def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float,
         assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - beta - delta,
                                                            abs=1e-12)
     np.testing.assert_allclose(fast.RN, slow.RN, atol=1e-12)
+
+
+def test_algorithm_2_space_is_where_the_sampled_t_form_meets_k(rng) -> None:
+    # power_space (the compiled solution_space from the whole circle) against |f| <= K
+    # sampled, away from the set's ends
+    A, B, C = rng.uniform(-1, 1, (3, 30))
+    K = rng.uniform(0.0, 0.8, 30)
+    Psi = an.power_space(A, B, C, K)
+    psi = np.linspace(-3.1, 3.1, 621)
+    t = np.tan(psi / 2)[None, :]
+    f = (A[:, None] * t * t + B[:, None] * t + C[:, None]) / (1 + t * t)
+    inside, clear = np.abs(f) <= K[:, None], np.abs(np.abs(f) - K[:, None]) > 1e-6
+    d = Psi.distance(np.broadcast_to(psi, (30, psi.size)))
+    met = inside.any(axis=1)
+    assert np.all(((d == 0) == inside)[met[:, None] & clear])
