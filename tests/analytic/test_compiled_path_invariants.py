@@ -164,6 +164,7 @@ def test_a_constant_power_level_keeps_the_attitude_nearest_the_current_one() -> 
 @pytest.mark.parametrize("change,field", [
     (lambda r, a: (r[1].__class__(r[1].u_B, [0.0, 0.0, 0.0], r[1].K), a), "requirements[1].v_N"),
     (lambda r, a: (r[1].__class__([np.nan, 0, 1], r[1].v_N, r[1].K), a), "requirements[1].u_B"),
+    (lambda r, a: (r[1].__class__(r[1].u_B, [0, 1, np.inf], r[1].K), a), "requirements[1].v_N"),
     (lambda r, a: (r[1].__class__(r[1].u_B, r[1].v_N, 1.5), a), "requirements[1].K"),
     (lambda r, a: (r[1].__class__(r[1].u_B, r[1].v_N, np.nan), a), "requirements[1].K"),
     (lambda r, a: (r[1], an.ArrayGeometry(a.b_B, np.inf, a.sigma)), "array.alpha_current"),

@@ -86,14 +86,17 @@ def test_both_ends_of_equal_least_violation_outside_two_arcs(compiled: bool) -> 
 
 
 @pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("h1,axis", [([0.6, 0.64, 0.48], 2), ([0.48, 0.6, 0.64], 0),
+                                     ([0.64, 0.48, 0.6], 1)])
 def test_exactly_anti_parallel_turns_half_a_turn_about_the_documented_perpendicular(
-        compiled: bool) -> None:
+        compiled: bool, h1: list, axis: int) -> None:
     # h1 on -hR1 exactly: every half turn about an axis perpendicular to h1 aligns, and all of
     # them are equally near BN (trace -1); the one taken is about perpendicular(h1_N), the unit
-    # cross product with the coordinate axis of h1's smallest component (here z)
-    h1 = np.array([0.6, 0.64, 0.48])
+    # cross product with the coordinate axis of h1's smallest component
+    h1 = np.array(h1)
     ref = _reference(np.eye(3), [an.Align(h1, -h1)], None, compiled=compiled)
-    e = np.cross(h1, Z) / np.linalg.norm(np.cross(h1, Z))
+    e = np.cross(h1, np.eye(3)[axis])
+    e /= np.linalg.norm(e)
     np.testing.assert_allclose(ref.RN, 2.0 * np.outer(e, e) - np.eye(3), atol=1e-15)
     assert float(ref.alignment_error) <= 1e-15
 
