@@ -1,6 +1,8 @@
-"""Compiled per-scenario kernels (numba), run in parallel over flat batches (prange, blocks of
-BLOCK scenarios), compiled once per machine (cache=True). Angles in rad; sets are intervals
-(start, stop) of [-pi, pi] as in ArcSet.
+"""Compiled per-scenario kernels (numba) over flat batches, on numba's threads from
+PARALLEL_MIN scenarios (prange, blocks of BLOCK scenarios) and in the calling thread below
+(the same source compiled twice: `solve_aligned_serial`, `Threaded`), each compiled when
+first called, once per machine (cache=True). Angles in rad; sets are intervals (start, stop)
+of [-pi, pi] as in ArcSet.
 
 One implementation: `sinusoid` (coefficients.sinusoid), `solution_space` (Algorithms 2 and 3
 via choice.solution_space, hence power_space and keepout_space), `intersection`
@@ -18,8 +20,9 @@ rounding: it takes a tiny alignment error or incidence as its quotient (`small_a
 checks the inputs itself (reference._solve_compiled). tests/analytic/test_kernels.py checks
 that the two agree on 1e5 random scenarios of each order and on the edge-case library, up to
 rounding-conditioned geometry. `solve_aligned_serial` is the same source compiled without
-threads, for batches of one block (tests/analytic/test_reference.py: a scenario alone and
-inside a large batch give the same bits).
+threads, for batches below PARALLEL_MIN, and `solve_one` takes one scenario to it packed in
+a few arrays (tests/analytic/test_reference.py: a scenario alone and inside a large batch
+give the same bits).
 
 Over 500 lines: numba inlines every helper into the one parallel loop, so the kernel, its
 helpers and the tolerances copied from the numpy path stay in one module.
@@ -747,7 +750,83 @@ def _serial(kernel: object, name: str) -> object:
 
 solve_aligned_serial = _serial(solve_aligned, "solve_aligned_serial")
 """solve_aligned in the calling thread: the same results bit for bit, without waking the
-thread pool (what a batch of one block, one scenario above all, pays for nothing)."""
+thread pool, for batches below PARALLEL_MIN."""
+
+PARALLEL_MIN = 1 << 17
+"""Scenarios from which a batch runs on numba's threads (solve_aligned); smaller ones run in
+the calling thread (solve_aligned_serial). numba compiles each on its first call (then loads
+it from the cache), and the parallel compile costs more CPU than anything else in a first run
+(docs/performance.md), so a run that never solves this many at once (`xcheck run`: chunks of
+8, figures of 181 x 181) never pays it; below it two threads would save under 40 ms a call."""
+
+ONE_CODES = 7
+"""solve_one's `codes` before the requirement kinds: L, ia, ip, has_array, has_sigma,
+diagnostics, k (intervals kept per solution space)."""
+ONE_FLOATS = ("RN", "DN", "q_RN", "sigma_RN", "b_R_B", "psi", "alignment_error", "gamma",
+              "alpha", "epsilon", "cosine", "violation", "margin", "sp_start", "sp_stop")
+"""solve_one's float64 outputs, in their order in its buffer `f` (`one_layout`)."""
+
+
+@njit(cache=True)
+def one_layout(L: int, k: int) -> np.ndarray:
+    """Offsets in solve_one's `f` of the ONE_FLOATS of one scenario of L requirements and
+    solution spaces of k intervals (9, 9, 4, 3, 3, five 1, three L, two (L - 1) k values),
+    then its length."""
+    sizes = np.array([9, 9, 4, 3, 3, 1, 1, 1, 1, 1, L, L, L, (L - 1) * k, (L - 1) * k])
+    at = np.zeros(sizes.size + 1, np.int64)
+    for i in range(sizes.size):
+        at[i + 1] = at[i] + sizes[i]
+    return at
+
+
+@njit(cache=True)
+def _level_rows(x: np.ndarray, at: np.ndarray, width: int) -> tuple:
+    """The MAX_LEVELS (1, width) views x[at[j]:at[j] + width] (solve_aligned's U, V or PAR)."""
+    return (x[at[0]:at[0] + width].reshape((1, width)), x[at[1]:at[1] + width].reshape((1, width)),
+            x[at[2]:at[2] + width].reshape((1, width)), x[at[3]:at[3] + width].reshape((1, width)),
+            x[at[4]:at[4] + width].reshape((1, width)), x[at[5]:at[5] + width].reshape((1, width)),
+            x[at[6]:at[6] + width].reshape((1, width)), x[at[7]:at[7] + width].reshape((1, width)))
+
+
+@njit(cache=True)
+def solve_one(x, codes, f, i8, b, n):
+    """solve_aligned_serial on one scenario, its inputs and outputs packed in six arrays.
+
+    x (float64): BN (9, row-major), then per requirement j < L its u_B, v_N (3 each) and K or
+    theta (1), then b_B (3), alpha_current, sigma and tol (2). codes (int64): the ONE_CODES
+    integers, then the L kind codes. Outputs: f (float64) the ONE_FLOATS at `one_layout(L,
+    k)`; i8 (int8): case (L), array_flag (1); b (bool): conflict (L), sp_valid ((L - 1) k);
+    n (int64): sp_count (L - 1). Each as solve_aligned writes it for a batch of one (DN,
+    gamma, the array outputs and the spaces only when it writes them). Returns the first
+    input field it rejects (solve_aligned's flag column), -1 for none.
+
+    Six arrays instead of solve_aligned's 36 parameters (tuples of MAX_LEVELS arrays, 21
+    outputs) save numba's conversion of each array at the call: most of a lone scenario's
+    kernel time (bench_analytic.py --one)."""
+    L, ia, ip, k = codes[0], codes[1], codes[2], codes[6]
+    has_array, has_sigma, diagnostics = codes[3] != 0, codes[4] != 0, codes[5] != 0
+    kind = codes[ONE_CODES:ONE_CODES + L]
+    at = np.zeros(MAX_LEVELS, np.int64)  # entries from L on are never read: row 0 serves
+    for j in range(L):
+        at[j] = 9 + 7 * j
+    tail = 9 + 7 * L
+    o = one_layout(L, k)
+    bad = np.zeros((1, 4 + 3 * L), np.int8)
+    solve_aligned_serial(
+        x[0:9].reshape((1, 3, 3)), _level_rows(x, at, 3), _level_rows(x, at + 3, 3),
+        _level_rows(x, at + 6, 1), kind, ia, ip, has_array, x[tail:tail + 3].reshape((1, 3)),
+        x[tail + 3:tail + 4], x[tail + 4:tail + 5], has_sigma, 8 + 6 * L, x[tail + 5:tail + 7],
+        diagnostics, f[o[0]:o[1]].reshape((1, 3, 3)), f[o[1]:o[2]].reshape((1, 3, 3)),
+        f[o[5]:o[6]], f[o[2]:o[3]].reshape((1, 4)), f[o[3]:o[4]].reshape((1, 3)),
+        f[o[10]:o[11]].reshape((1, L)), f[o[11]:o[12]].reshape((1, L)),
+        f[o[12]:o[13]].reshape((1, L)), i8[0:L].reshape((1, L)), b[0:L].reshape((1, L)),
+        f[o[6]:o[7]], f[o[7]:o[8]], f[o[8]:o[9]], f[o[4]:o[5]].reshape((1, 3)), f[o[9]:o[10]],
+        i8[L:L + 1], f[o[13]:o[14]].reshape((L - 1, 1, k)), f[o[14]:o[15]].reshape((L - 1, 1, k)),
+        b[L:L + (L - 1) * k].reshape((L - 1, 1, k)), n[0:L - 1].reshape((L - 1, 1)), bad)
+    for field in range(bad.shape[1]):
+        if bad[0, field]:
+            return field
+    return -1
 
 
 @njit(parallel=True, cache=True)
@@ -876,3 +955,24 @@ def unit_rows(a, out):
         if not nonzero:
             zero += 1
     return zero
+
+
+class Threaded:
+    """A kernel over a flat batch, compiled from one source twice, each when first called: on
+    numba's threads (`parallel`) for batches of PARALLEL_MIN rows or more (the first
+    argument's length), in the calling thread (`serial`, as `_serial`) below. Called as the
+    kernel is; the parallel compile of solution_space alone costs about 12 s of CPU."""
+
+    def __init__(self, kernel: object) -> None:
+        self.parallel = kernel
+        self.serial = _serial(kernel, f"{kernel.__name__}_serial")
+        self.__doc__ = kernel.__doc__
+
+    def __call__(self, *args: object) -> object:
+        """The kernel on args, on threads from PARALLEL_MIN rows."""
+        return (self.serial if len(args[0]) < PARALLEL_MIN else self.parallel)(*args)
+
+
+sinusoid, solution_space, dcm_defects, closest_to, intersection, compact, unit_rows = (
+    Threaded(k) for k in (sinusoid, solution_space, dcm_defects, closest_to, intersection,
+                          compact, unit_rows))

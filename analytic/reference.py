@@ -569,29 +569,108 @@ def _kind_codes(kinds: tuple[str, ...]) -> np.ndarray:
     return np.array([KIND_CODES[k] for k in kinds], np.int64)
 
 
-def _one_row(x: object, tail: tuple[int, ...], lift: tuple[None, ...]) -> np.ndarray | None:
-    """x as solve_aligned's one row (x[lift]) when it is already a float64 array of shape tail
-    (or a float, for tail ()) that the kernel can read in place; None otherwise."""
+def _is_float64(x: object, shape: tuple[int, ...]) -> bool:
+    """x is a float64 array of this shape (or a float, for shape ()): read as it is."""
     if type(x) is np.ndarray:
-        return x[lift] if x.dtype is FLOAT64 and x.shape == tail and x.flags.carray else None
-    return np.asarray(x)[lift] if not tail and isinstance(x, float) else None
+        return x.dtype is FLOAT64 and x.shape == shape
+    return not shape and isinstance(x, float)
 
 
-def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple | None:
-    """solve_aligned's rows (BN, u_B, v_N and K or theta of each requirement, b_B, alpha_current,
-    sigma) of one scenario whose inputs are all float64 arrays or floats already: views, no
-    conversion (the kernel checks the values); None when any input is something else."""
-    one, two = (None,), (None, None)
-    rows = [_one_row(BN, (3, 3), one)]
+_NO_ARRAY = [0.0] * 5
+"""solve_one's b_B, alpha_current and sigma without an array (never read)."""
+_TOLERANCE_LIST = _TOLERANCES.tolist()
+
+
+def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
+                   ) -> np.ndarray | None:
+    """solve_one's x (BN, then u_B, v_N and K or theta of each requirement, then b_B,
+    alpha_current, sigma and the tolerances) of one scenario whose inputs are all float64
+    arrays of their shapes or floats already: their values as they are (the kernel checks
+    them); None when any input is something else."""
+    if not _is_float64(BN, (3, 3)):
+        return None
+    x = BN.ravel().tolist()
     for r in requirements:
         kind = r.kind
-        rows += (_one_row(r.u_B, (3,), one), _one_row(r.v_N, (3,), one),
-                 _PAD[(1,)] if kind == "align" else
-                 _one_row(r.K if kind == "power" else r.theta, (), two))  # as `_parameter`
-    if array is not None:
-        rows += (_one_row(array.b_B, (3,), one), _one_row(array.alpha_current, (), one),
-                 _PAD[(1,)][0] if array.sigma is None else _one_row(array.sigma, (), one))
-    return None if any(x is None for x in rows) else rows
+        p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
+        if not (_is_float64(r.u_B, (3,)) and _is_float64(r.v_N, (3,)) and _is_float64(p, ())):
+            return None
+        x += r.u_B.tolist()
+        x += r.v_N.tolist()
+        x.append(float(p))
+    if array is None:
+        x += _NO_ARRAY
+    else:
+        sigma = 0.0 if array.sigma is None else array.sigma
+        if not (_is_float64(array.b_B, (3,)) and _is_float64(array.alpha_current, ())
+                and _is_float64(sigma, ())):
+            return None
+        x += array.b_B.tolist()
+        x += (float(array.alpha_current), float(sigma))
+    x += _TOLERANCE_LIST
+    return np.array(x)
+
+
+def _packed(rows: list[np.ndarray], array: ArrayGeometry | None) -> np.ndarray:
+    """solve_one's x from the one-row inputs of `_batch_inputs` (one scenario)."""
+    tail = [np.array(_NO_ARRAY)] if array is None else []
+    return np.concatenate([r.ravel() for r in rows] + tail + [_TOLERANCES])
+
+
+@cache
+def _one_plan(kinds: tuple[str, ...], ia: int, ip: int, has_array: bool, has_sigma: bool,
+              diagnostics: bool, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
+    """solve_one's `codes` (read only) and its output layout (kernels.one_layout)."""
+    codes = np.array([len(kinds), ia, ip, has_array, has_sigma, diagnostics, k,
+                      *_kind_codes(kinds)], np.int64)
+    return codes, tuple(kernels.one_layout(len(kinds), k).tolist())
+
+
+def _solve_one(x: np.ndarray, requirements: list, ia: int, ip: int,
+               array: ArrayGeometry | None, diagnostics: bool) -> dict:
+    """One scenario packed in x (`_single_inputs`) by kernels.solve_one: the Reference's
+    fields, each in the scenario's shape (views of solve_one's four output buffers)."""
+    kinds = tuple(r.kind for r in requirements)
+    L = len(kinds)
+    has_array = array is not None
+    k = SPACE_CAPACITY
+    while True:
+        codes, o = _one_plan(kinds, ia, ip, has_array, has_array and array.sigma is not None,
+                             diagnostics, k)
+        f, i8 = np.empty(o[-1]), np.empty(L + 1, np.int8)
+        b, n = np.empty(L + (L - 1) * k, bool), np.empty(L - 1, np.int64)
+        rejected = kernels.solve_one(x, codes, f, i8, b, n)
+        if rejected >= 0:
+            raise InputError(_kernel_field(rejected, requirements), _REJECTED)
+        if not diagnostics:
+            break
+        widths = n.tolist()
+        most = max(widths, default=1)
+        if most <= k:
+            break
+        k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
+    cosine, violation_, margin = f[o[10]:o[13]].reshape(3, L)
+    out = dict(kinds=kinds, RN=f[o[0]:o[1]].reshape(3, 3), sigma_RN=f[o[3]:o[4]],
+               q_RN=f[o[2]:o[3]], DN=None, psi=f[o[5], ...], spaces=None, cosine=cosine,
+               violation=violation_, margin=margin, holds=violation_ <= HOLD_TOL, case=i8[:L],
+               conflict=b[:L], alignment_error=f[o[6], ...], gamma=None, alpha=None,
+               b_R_B=None, epsilon=None, array_flag=None)
+    if ip >= 0:
+        out["gamma"] = f[o[7], ...]
+    if has_array:
+        out.update(alpha=f[o[8], ...], b_R_B=f[o[4]:o[5]], epsilon=f[o[9], ...],
+                   array_flag=i8[L, ...])
+    if diagnostics:
+        start, stop = f[o[13]:o[14]].reshape(L - 1, k), f[o[14]:o[15]].reshape(L - 1, k)
+        valid = b[L:].reshape(L - 1, k)
+        out.update(DN=f[o[1]:o[2]].reshape(3, 3), spaces=tuple(
+            ArcSet(start[j, :max(1, w)], stop[j, :max(1, w)], valid[j, :max(1, w)])
+            for j, w in enumerate(widths)))
+    return out
+
+
+_REJECTED = ("rejected by the compiled input check (not finite, zero, out of range, not "
+             "orthonormal or not perpendicular)")
 
 
 def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
@@ -617,20 +696,23 @@ def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -
 def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometry | None,
                     diagnostics: bool) -> tuple:
     """The problem with the alignment at index ia (0, or 1 after a first power requirement) by
-    the compiled kernel: (the same dict as `_solve`, batch).
+    the compiled kernel: (the same dict as `_solve`, batch, False), or for one scenario (the
+    Reference's fields, (), True).
 
     Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
     perpendicular) are checked by the kernel, which flags the fields it rejects: InputError
-    names the first (the caller lets `_parse` explain it). One scenario given as float64
-    arrays skips the conversions (`_single_inputs`); a batch of one block (one scenario above
-    all) runs the kernel in this thread (kernels.solve_aligned_serial)."""
+    names the first (the caller lets `_parse` explain it). One scenario (batch ()) goes to
+    kernels.solve_one packed in one array (`_single_inputs` reads float64 inputs as they are;
+    others are converted by `_batch_inputs` first); a batch below kernels.PARALLEL_MIN runs
+    the kernel in this thread (kernels.solve_aligned_serial)."""
     L = len(requirements)
     ip = _power_index(requirements, array)
-    rows = _single_inputs(BN, requirements, array)
-    if rows is None:
-        rows, batch, N = _batch_inputs(BN, requirements, array)
-    else:
-        batch, N = (), 1
+    x = _single_inputs(BN, requirements, array)
+    if x is not None:
+        return _solve_one(x, requirements, ia, ip, array, diagnostics), (), True
+    rows, batch, N = _batch_inputs(BN, requirements, array)
+    if not batch:
+        return _solve_one(_packed(rows, array), requirements, ia, ip, array, diagnostics), (), True
     pad = kernels.MAX_LEVELS - L
     U = tuple(rows[1:3 * L + 1:3]) + (_PAD[(3,)],) * pad
     V = tuple(rows[2:3 * L + 1:3]) + (_PAD[(3,)],) * pad
@@ -641,7 +723,7 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     kind = _kind_codes(tuple(r.kind for r in requirements))
     inputs = (rows[0], U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
               sigma, has_sigma, 8 + 6 * L, _TOLERANCES, diagnostics)
-    solve = kernels.solve_aligned_serial if N <= kernels.BLOCK else kernels.solve_aligned
+    solve = kernels.solve_aligned_serial if N < kernels.PARALLEL_MIN else kernels.solve_aligned
     k = SPACE_CAPACITY
     while True:
         out = _outputs(N, L, ip, has_array, diagnostics, k)
@@ -649,26 +731,22 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
         bad = out.pop("bad")
         if np.count_nonzero(bad):
             rejected = np.flatnonzero(bad.any(axis=0))
-            raise InputError(_kernel_field(int(rejected[0]), requirements),
-                             "rejected by the compiled input check (not finite, zero, out of "
-                             "range, not orthonormal or not perpendicular)")
+            raise InputError(_kernel_field(int(rejected[0]), requirements), _REJECTED)
         if not diagnostics:
             break
-        counts = out["sp_count"]
-        widths = (counts[:, 0] if N == 1 else counts.max(axis=1)).tolist()
+        widths = out["sp_count"].max(axis=1).tolist()
         most = max(widths, default=1)
         if most <= k:
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     start, stop, valid, _ = (out.pop(name) for name in kernels.OUTPUTS[-5:-1])
-    pick = slice(None) if batch else 0  # one scenario's sets built in its shape (): no reshape
-    out["spaces"] = [ArcSet(start[j, pick, :max(1, w)], stop[j, pick, :max(1, w)],
-                            valid[j, pick, :max(1, w)])
+    out["spaces"] = [ArcSet(start[j, :, :max(1, w)], stop[j, :, :max(1, w)],
+                            valid[j, :, :max(1, w)])
                      for j, w in enumerate(widths)] if diagnostics else None
     for name in ("DN", "gamma", "alpha", "b_R_B", "epsilon", "array_flag"):
         if out[name] is _NOT_WRITTEN.get(name):
             out[name] = None
-    return out, batch
+    return out, batch, False
 
 
 def reference(BN: object, requirements: list, array: ArrayGeometry | None = None, *,
@@ -733,11 +811,11 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     ia = _order(requirements)
     if compiled and len(requirements) <= kernels.MAX_LEVELS:
         try:
-            out, batch = _solve_compiled(BN, requirements, ia, array, diagnostics)
+            out, batch, shaped = _solve_compiled(BN, requirements, ia, array, diagnostics)
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise
-        return _result(requirements, [out], batch)
+        return Reference._from_fields(out) if shaped else _result(requirements, [out], batch)
     BNf, reqs, arrf, batch = _parse(BN, requirements, array)
     N = BNf.shape[0]
     parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],

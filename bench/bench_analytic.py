@@ -145,8 +145,9 @@ def one_scenario(calls: int = 2000, rounds: int = 3, seed: int = 0) -> dict[str,
 def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
     """Where one scenario's time goes (diagnostics off), medians (us) of `calls` timed calls of
     each stage of analytic.reference on the same first scenario: the order check, the inputs
-    made kernel rows, the outputs allocated, the one-thread kernel alone (and the parallel one
-    on the same arguments: what the thread pool would add), the Reference assembled."""
+    packed (kernels.solve_one's input array), the packed kernel alone, the same scenario through
+    the 36 parameters of the one-thread kernel (what the packing saves), the Reference made
+    from its fields."""
     import importlib
 
     from bench_scaling import analytic_problem, basilisk_scenarios
@@ -156,25 +157,29 @@ def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
     ref_mod = importlib.import_module("analytic.reference")
     sc = basilisk_scenarios(1, seed)
     BN, reqs = analytic_problem({k: v[0] for k, v in sc.items()})
-    out, batch = ref_mod._solve_compiled(BN, reqs, 0, None, False)
-    rows = ref_mod._single_inputs(BN, reqs, None)
+    kinds = tuple(r.kind for r in reqs)
+    out, _, _ = ref_mod._solve_compiled(BN, reqs, 0, None, False)
+    x = ref_mod._single_inputs(BN, reqs, None)
+    codes, o = ref_mod._one_plan(kinds, 0, 1, False, False, False, ref_mod.SPACE_CAPACITY)
+    buffers = (np.empty(o[-1]), np.empty(len(reqs) + 1, np.int8),
+               np.empty(len(reqs) + (len(reqs) - 1) * ref_mod.SPACE_CAPACITY, bool),
+               np.empty(len(reqs) - 1, np.int64))
     L, pad = len(reqs), kernels.MAX_LEVELS - len(reqs)
+    rows = [BN[None]] + [y for r in reqs for y in (r.u_B[None], r.v_N[None], np.zeros((1, 1)))]
     fresh = ref_mod._outputs(1, L, 1, False, False, ref_mod.SPACE_CAPACITY)
     args = (rows[0], tuple(rows[1::3]) + (ref_mod._PAD[(3,)],) * pad,
             tuple(rows[2::3]) + (ref_mod._PAD[(3,)],) * pad,
-            tuple(rows[3::3]) + (ref_mod._PAD[(1,)],) * pad, ref_mod._kind_codes(
-                tuple(r.kind for r in reqs)), 0, 1, False, ref_mod._PAD[(3,)],
-            ref_mod._PAD[(1,)][0], ref_mod._PAD[(1,)][0], False, 8 + 6 * L,
-            ref_mod._TOLERANCES, False, *(fresh[k] for k in kernels.OUTPUTS))
+            tuple(rows[3::3]) + (ref_mod._PAD[(1,)],) * pad, ref_mod._kind_codes(kinds), 0, 1,
+            False, ref_mod._PAD[(3,)], ref_mod._PAD[(1,)][0], ref_mod._PAD[(1,)][0], False,
+            8 + 6 * L, ref_mod._TOLERANCES, False, *(fresh[k] for k in kernels.OUTPUTS))
     stages = {
         "whole call": lambda: an.reference(BN, reqs, diagnostics=False),
         "order check": lambda: ref_mod._order(reqs),
-        "inputs as kernel rows": lambda: ref_mod._single_inputs(BN, reqs, None),
-        "outputs allocated": lambda: ref_mod._outputs(1, L, 1, False, False,
-                                                      ref_mod.SPACE_CAPACITY),
-        "kernel, one thread (36 arguments)": lambda: kernels.solve_aligned_serial(*args),
-        "kernel, parallel (not used for one block)": lambda: kernels.solve_aligned(*args),
-        "Reference assembled": lambda: ref_mod._result(reqs, [out], batch),
+        "inputs packed": lambda: ref_mod._single_inputs(BN, reqs, None),
+        "packed kernel (kernels.solve_one)": lambda: kernels.solve_one(x, codes, *buffers),
+        "for scale: the 36-parameter one-thread kernel": lambda: kernels.solve_aligned_serial(
+            *args),
+        "Reference made from its fields": lambda: an.Reference._from_fields(out),
     }
     clock, medians = time.perf_counter, {}
     for name, run in stages.items():

@@ -81,21 +81,21 @@ def staged_kernel() -> object:
 
 
 def kernel_arguments(n: int) -> tuple:
-    """The arguments that analytic.reference passes to solve_aligned for n target-1 scenarios
-    (diagnostics=False, as target 1 is timed)."""
+    """The arguments that analytic.reference passes to solve_aligned (or, below
+    kernels.PARALLEL_MIN, to its one-thread compile: the same parameters) for n target-1
+    scenarios (diagnostics=False, as target 1 is timed); nothing is solved."""
     captured = []
-    real = kernels.solve_aligned
+    real = kernels.solve_aligned, kernels.solve_aligned_serial
 
     def capture(*args: object) -> None:
         captured.append(args)
-        real(*args)
 
-    kernels.solve_aligned = capture
+    kernels.solve_aligned = kernels.solve_aligned_serial = capture
     try:
         an.reference(*analytic_problem(tiled(basilisk_scenarios(DISTINCT), n)),
                      diagnostics=False)
     finally:
-        kernels.solve_aligned = real
+        kernels.solve_aligned, kernels.solve_aligned_serial = real
     return captured[-1]
 
 

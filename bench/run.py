@@ -9,8 +9,9 @@ to PATH. A full run prints the profiles after the table: the analytic batch by s
 compiled kernel by stage, the solution spaces by part, one oracle verdict split into IPOPT,
 cvxpy and Python glue, and a census of the second level's bare IPOPT runs.
 
-Targets and their baselines: the analytic batch against Basilisk's oneAxisSolarArrayPoint
-per call on the same scenarios, and the kernel's CPU against a floor pass over the same
+Targets and their baselines: one scenario through `analytic.reference` against Basilisk's
+oneAxisSolarArrayPoint module cycle through Python (target 1); the analytic batch against
+Basilisk's call on the same scenarios, and the kernel's CPU against a floor pass over the same
 arrays (target 2); the first `xcheck run` on an empty kernel cache against the second on the
 same cache (target 3); 2 workers of a Dask cluster started once against 1 worker of it, and
 the runner's own work against the oracle's (target 4); one certified verdict against a bare
@@ -25,6 +26,7 @@ import sys
 import time
 from pathlib import Path
 
+import bench_analytic
 import bench_campaign
 import bench_kernel
 import bench_scaling
@@ -32,13 +34,31 @@ import numpy as np
 from bench_basilisk import time_scenarios
 from common import Row, in_child, table
 
-FULL = {"batch": 1_000_000, "rounds": 5, "reference_calls": 8, "floor_batch": 1_000_000,
-        "verdicts": 10, "repeats": 5, "campaign": 2000, "campaign_rounds": 3,
-        "profile_batch": 200_000, "census": 80}
-QUICK = {"batch": 200_000, "rounds": 2, "reference_calls": 2, "floor_batch": 200_000,
-         "verdicts": 4, "repeats": 2, "campaign": 160, "campaign_rounds": 1}
-TARGETS = {"speedup_basilisk": 50.0, "floor": 3.0, "cold_warm": 2.0, "workers": 1.8,
-           "runner": 0.05, "verdict_bare": 2.0}
+FULL = {"one_calls": 2000, "one_rounds": 3, "batch": 1_000_000, "rounds": 5,
+        "reference_calls": 8, "floor_batch": 1_000_000, "verdicts": 10, "repeats": 5,
+        "campaign": 2000, "campaign_rounds": 3, "profile_batch": 200_000, "census": 80}
+QUICK = {"one_calls": 500, "one_rounds": 2, "batch": 200_000, "rounds": 2,
+         "reference_calls": 2, "floor_batch": 200_000, "verdicts": 4, "repeats": 2,
+         "campaign": 160, "campaign_rounds": 1}
+TARGETS = {"one": bench_analytic.TARGET_ONE,
+           "one_diagnostics": bench_analytic.TARGET_ONE_DIAGNOSTICS, "speedup_basilisk": 50.0,
+           "floor": 3.0, "cold_warm": 2.0, "workers": 1.8, "runner": 0.05, "verdict_bare": 2.0}
+
+
+def one_rows(size: dict, out: dict) -> list[Row]:
+    """Target 1: one scenario at a time, against Basilisk's module cycle, in a fresh process."""
+    one = in_child("bench_analytic", "one_scenario", size["one_calls"], size["one_rounds"])
+    out["one_scenario"] = one
+    calls = f"medians of {one['calls'] * one['rounds']:,} calls in {one['rounds']} rounds"
+    return [
+        Row(f"1. one scenario through analytic.reference, diagnostics off ({calls})",
+            one["reference_us"], "us", one["basilisk_us"], "us Basilisk module cycle",
+            one["ratio"], TARGETS["one"], "<="),
+        Row("1. the same, diagnostics on (solution spaces and DN)",
+            one["reference_diagnostics_us"], "us", one["basilisk_us"],
+            "us Basilisk module cycle", one["ratio_diagnostics"], TARGETS["one_diagnostics"],
+            "<="),
+    ]
 
 
 def batch_rows(size: dict, out: dict) -> list[Row]:
@@ -185,7 +205,7 @@ def main(argv: list[str]) -> int:
             path.write_text(json.dumps(out, indent=1, default=float) + "\n")
 
     start = time.perf_counter()
-    rows = (batch_rows(size, out) + cold_rows(out) + campaign_rows(size, out)
+    rows = (one_rows(size, out) + batch_rows(size, out) + cold_rows(out) + campaign_rows(size, out)
             + oracle_rows(size, out))
     out["rows"] = [{**vars(r), "met": r.met} for r in rows]
     out["seconds"] = time.perf_counter() - start

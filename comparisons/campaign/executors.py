@@ -84,13 +84,14 @@ _kernels_warm = False
 
 
 def kernels_cached() -> bool:
-    """Whether numba's on-disk cache holds a current build of the largest analytic kernel
-    (`solve_aligned`): False on a machine's first run, after the kernels' source changed, and
-    with a fresh NUMBA_CACHE_DIR. numba has no public query for this, so its cache index is
-    read as numba reads it (empty when missing, of another numba version, or stale)."""
+    """Whether numba's on-disk cache holds a current build of the largest analytic kernel that
+    campaigns run (`solve_aligned_serial`: chunks are far below kernels.PARALLEL_MIN): False on
+    a machine's first run, after the kernels' source changed, and with a fresh
+    NUMBA_CACHE_DIR. numba has no public query for this, so its cache index is read as numba
+    reads it (empty when missing, of another numba version, or stale)."""
     from analytic import kernels
 
-    return bool(kernels.solve_aligned._cache._cache_file._load_index())
+    return bool(kernels.solve_aligned_serial._cache._cache_file._load_index())
 
 
 def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = None) -> None:

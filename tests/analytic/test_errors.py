@@ -181,7 +181,7 @@ def test_the_kernel_is_compiled_for_one_signature():
     cones = [an.KeepOut(u, [0, 1, 0], 0.1 * k) for k in range(kernels.MAX_LEVELS - 1)]
     for L in range(1, kernels.MAX_LEVELS + 1):  # any number of requirements up to the fixed one
         an.reference(np.eye(3), [an.Align([0, 0, 1], v), *cones[:L - 1]], diagnostics=L % 2 == 0)
-    assert len(kernels.solve_aligned.signatures) == 1
+    assert len(kernels.solve_aligned_serial.signatures) == 1
 
 
 def test_more_requirements_than_the_kernel_takes_go_to_numpy():

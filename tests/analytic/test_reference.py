@@ -406,7 +406,7 @@ def test_a_scenario_alone_and_inside_a_batch_give_the_same_bits(rng, power_first
     Python lists) against the same scenario inside a batch large enough for the parallel
     kernel: every output identical, bit for bit, random and degenerate geometry."""
     BN_d, (h1, hR1, a, s, K, theta) = _degenerate_scenarios(rng)
-    n_random = 2 * kernels.BLOCK
+    n_random = kernels.PARALLEL_MIN
     BN = np.concatenate([BN_d, random_dcms(rng, n_random)])
     h1, hR1, s, v = (np.concatenate([x, random_units(rng, n_random)]) for x in (h1, hR1, s, s))
     a = np.concatenate([a, random_units(rng, n_random)])
@@ -414,7 +414,7 @@ def test_a_scenario_alone_and_inside_a_batch_give_the_same_bits(rng, power_first
     theta = np.concatenate([theta, rng.uniform(0.0, np.pi, n_random)])
     b = np.cross(a, rng.normal(size=a.shape))
     N = len(BN)
-    assert N > kernels.BLOCK
+    assert N >= kernels.PARALLEL_MIN
     reqs = [an.Align(h1, hR1), an.Power(a, s, K), an.KeepOut(h1[::-1].copy(), v, theta)]
     if power_first:
         reqs = [reqs[1], reqs[0], reqs[2]]
