@@ -190,15 +190,6 @@ class Reference:
     epsilon: np.ndarray | None
     array_flag: np.ndarray | None
 
-    @classmethod
-    def _from_fields(cls, fields: dict) -> Reference:
-        """A Reference of every field, set at once: the frozen dataclass's generated __init__
-        sets them one by one through object.__setattr__, which costs about half of Basilisk's
-        whole module cycle for a single scenario (bench_analytic.py --one)."""
-        ref = object.__new__(cls)
-        ref.__dict__.update(fields)
-        return ref
-
     def __repr__(self) -> str:
         """A summary: batch shape, priority order, how many scenarios hold every requirement."""
         every = np.asarray(self.holds).all(axis=-1)
@@ -579,6 +570,7 @@ def _is_float64(x: object, shape: tuple[int, ...]) -> bool:
 _NO_ARRAY = [0.0] * 5
 """solve_one's b_B, alpha_current and sigma without an array (never read)."""
 _TOLERANCE_LIST = _TOLERANCES.tolist()
+_ND = np.ndarray
 
 
 def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
@@ -586,18 +578,24 @@ def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
     """solve_one's x (BN, then u_B, v_N and K or theta of each requirement, then b_B,
     alpha_current, sigma and the tolerances) of one scenario whose inputs are all float64
     arrays of their shapes or floats already: their values as they are (the kernel checks
-    them); None when any input is something else."""
+    them); None when any input is something else. (`_is_float64` written out for the
+    vectors: this runs on every single-scenario call.)"""
     if not _is_float64(BN, (3, 3)):
         return None
     x = BN.ravel().tolist()
     for r in requirements:
-        kind = r.kind
-        p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
-        if not (_is_float64(r.u_B, (3,)) and _is_float64(r.v_N, (3,)) and _is_float64(p, ())):
+        u, v, kind = r.u_B, r.v_N, r.kind
+        if not (type(u) is _ND and type(v) is _ND and u.dtype is FLOAT64 and v.dtype is FLOAT64
+                and u.shape == (3,) and v.shape == (3,)):
             return None
-        x += r.u_B.tolist()
-        x += r.v_N.tolist()
-        x.append(float(p))
+        p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
+        if type(p) is not float:
+            if not _is_float64(p, ()):
+                return None
+            p = float(p)
+        x += u.tolist()
+        x += v.tolist()
+        x.append(p)
     if array is None:
         x += _NO_ARRAY
     else:
@@ -626,11 +624,10 @@ def _one_plan(kinds: tuple[str, ...], ia: int, ip: int, has_array: bool, has_sig
     return codes, tuple(kernels.one_layout(len(kinds), k).tolist())
 
 
-def _solve_one(x: np.ndarray, requirements: list, ia: int, ip: int,
+def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: int, ip: int,
                array: ArrayGeometry | None, diagnostics: bool) -> dict:
     """One scenario packed in x (`_single_inputs`) by kernels.solve_one: the Reference's
     fields, each in the scenario's shape (views of solve_one's four output buffers)."""
-    kinds = tuple(r.kind for r in requirements)
     L = len(kinds)
     has_array = array is not None
     k = SPACE_CAPACITY
@@ -644,29 +641,37 @@ def _solve_one(x: np.ndarray, requirements: list, ia: int, ip: int,
             raise InputError(_kernel_field(rejected, requirements), _REJECTED)
         if not diagnostics:
             break
-        widths = n.tolist()
-        most = max(widths, default=1)
-        if most <= k:
+        widths = [max(1, w) for w in n.tolist()]
+        if max(widths, default=1) <= k:
             break
-        k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
+        k = max(widths)  # rare: a set of more than SPACE_CAPACITY intervals; solve again
     cosine, violation_, margin = f[o[10]:o[13]].reshape(3, L)
-    out = dict(kinds=kinds, RN=f[o[0]:o[1]].reshape(3, 3), sigma_RN=f[o[3]:o[4]],
-               q_RN=f[o[2]:o[3]], DN=None, psi=f[o[5], ...], spaces=None, cosine=cosine,
-               violation=violation_, margin=margin, holds=violation_ <= HOLD_TOL, case=i8[:L],
-               conflict=b[:L], alignment_error=f[o[6], ...], gamma=None, alpha=None,
-               b_R_B=None, epsilon=None, array_flag=None)
-    if ip >= 0:
-        out["gamma"] = f[o[7], ...]
+    out = {"kinds": kinds, "RN": f[o[0]:o[1]].reshape(3, 3), "sigma_RN": f[o[3]:o[4]],
+           "q_RN": f[o[2]:o[3]], "DN": None, "psi": f[o[5], ...], "spaces": None,
+           "cosine": cosine, "violation": violation_, "margin": margin,
+           "holds": violation_ <= HOLD_TOL, "case": i8[:L], "conflict": b[:L],
+           "alignment_error": f[o[6], ...], "gamma": f[o[7], ...] if ip >= 0 else None,
+           "alpha": None, "b_R_B": None, "epsilon": None, "array_flag": None}
     if has_array:
         out.update(alpha=f[o[8], ...], b_R_B=f[o[4]:o[5]], epsilon=f[o[9], ...],
                    array_flag=i8[L, ...])
     if diagnostics:
         start, stop = f[o[13]:o[14]].reshape(L - 1, k), f[o[14]:o[15]].reshape(L - 1, k)
         valid = b[L:].reshape(L - 1, k)
-        out.update(DN=f[o[1]:o[2]].reshape(3, 3), spaces=tuple(
-            ArcSet(start[j, :max(1, w)], stop[j, :max(1, w)], valid[j, :max(1, w)])
-            for j, w in enumerate(widths)))
+        out["DN"] = f[o[1]:o[2]].reshape(3, 3)
+        out["spaces"] = tuple(_fields_set(ArcSet, {"start": start[j, :w], "stop": stop[j, :w],
+                                                   "valid": valid[j, :w]})
+                              for j, w in enumerate(widths))
     return out
+
+
+def _fields_set(cls: type, fields: dict) -> object:
+    """A frozen dataclass `cls` of these fields, set at once: the generated __init__ sets them
+    one by one through object.__setattr__, a cost a single scenario's Reference and its
+    ArcSets feel (bench_analytic.py --one)."""
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
 
 
 _REJECTED = ("rejected by the compiled input check (not finite, zero, out of range, not "
@@ -706,13 +711,15 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     others are converted by `_batch_inputs` first); a batch below kernels.PARALLEL_MIN runs
     the kernel in this thread (kernels.solve_aligned_serial)."""
     L = len(requirements)
-    ip = _power_index(requirements, array)
+    kinds = tuple(r.kind for r in requirements)
+    ip = kinds.index("power") if "power" in kinds else _power_index(requirements, array)
     x = _single_inputs(BN, requirements, array)
+    if x is None:
+        rows, batch, N = _batch_inputs(BN, requirements, array)
+        if not batch:
+            x = _packed(rows, array)
     if x is not None:
-        return _solve_one(x, requirements, ia, ip, array, diagnostics), (), True
-    rows, batch, N = _batch_inputs(BN, requirements, array)
-    if not batch:
-        return _solve_one(_packed(rows, array), requirements, ia, ip, array, diagnostics), (), True
+        return _solve_one(x, kinds, requirements, ia, ip, array, diagnostics), (), True
     pad = kernels.MAX_LEVELS - L
     U = tuple(rows[1:3 * L + 1:3]) + (_PAD[(3,)],) * pad
     V = tuple(rows[2:3 * L + 1:3]) + (_PAD[(3,)],) * pad
@@ -720,7 +727,7 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     has_array, has_sigma = array is not None, array is not None and array.sigma is not None
     b, alpha_c, sigma = rows[3 * L + 1:] if has_array else (_PAD[(3,)], _PAD[(1,)][0],
                                                              _PAD[(1,)][0])
-    kind = _kind_codes(tuple(r.kind for r in requirements))
+    kind = _kind_codes(kinds)
     inputs = (rows[0], U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
               sigma, has_sigma, 8 + 6 * L, _TOLERANCES, diagnostics)
     solve = kernels.solve_aligned_serial if N < kernels.PARALLEL_MIN else kernels.solve_aligned
@@ -815,7 +822,7 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise
-        return Reference._from_fields(out) if shaped else _result(requirements, [out], batch)
+        return _fields_set(Reference, out) if shaped else _result(requirements, [out], batch)
     BNf, reqs, arrf, batch = _parse(BN, requirements, array)
     N = BNf.shape[0]
     parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
@@ -846,7 +853,7 @@ def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Re
             (parts[0]["spaces"][j] if one else concatenate([p["spaces"][j] for p in parts]))
             for j in range(n - 1)))
     violation_ = cat("violation", (n,))
-    return Reference._from_fields(dict(
+    return _fields_set(Reference, dict(
         kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
         violation=violation_, margin=cat("margin", (n,)), holds=violation_ <= HOLD_TOL,

@@ -179,7 +179,7 @@ def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
         "packed kernel (kernels.solve_one)": lambda: kernels.solve_one(x, codes, *buffers),
         "for scale: the 36-parameter one-thread kernel": lambda: kernels.solve_aligned_serial(
             *args),
-        "Reference made from its fields": lambda: an.Reference._from_fields(out),
+        "Reference made from its fields": lambda: ref_mod._fields_set(an.Reference, out),
     }
     clock, medians = time.perf_counter, {}
     for name, run in stages.items():

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import resource
 import subprocess
 import sys
@@ -42,15 +43,16 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def in_child(module: str, function: str, *args: object) -> dict:
-    """Run `module.function(*args)` (a bench/ module) in a fresh interpreter; its JSON result.
+def in_child(module: str, function: str, *args: object, env: dict | None = None) -> dict:
+    """Run `module.function(*args)` (a bench/ module) in a fresh interpreter, with `env` added
+    to its environment; its JSON result.
 
     A fresh process gives a peak RSS that belongs to that call alone and returns its memory.
     """
     code = (f"import json, sys; sys.path[:0] = [{str(BENCH)!r}, {str(ROOT)!r}]; "
             f"import {module}; print(json.dumps({module}.{function}(*{list(args)!r})))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=False, cwd=ROOT)
+                         check=False, cwd=ROOT, env={**os.environ, **(env or {})})
     if out.returncode != 0:
         raise RuntimeError(f"{module}.{function}{args} failed:\n{out.stderr[-2000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])

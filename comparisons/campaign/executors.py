@@ -76,9 +76,10 @@ def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
                 os.environ[key] = value
 
 
-COMPILE_SECONDS = 90
-"""About how long the analytic kernels take to compile on one core of the reference machine
-(docs/performance.md); printed in the first run's notice, not used for timing."""
+COMPILE_SECONDS = 40
+"""About how long the one-thread analytic kernels a campaign runs take to compile on one core
+of the reference machine (docs/performance.md); printed in the first run's notice, not used
+for timing."""
 
 _kernels_warm = False
 
