@@ -256,17 +256,24 @@ def supports(kinds: object) -> bool:
 def _order(requirements: list) -> int:
     """Index of the alignment; InputError for what is not a requirement, UnsupportedOrder for
     an order without a closed form."""
-    for i, r in enumerate(requirements):
-        if not isinstance(r, _REQUIREMENT_TYPES):
+    return _order_of(tuple(map(type, requirements)))[1]
+
+
+@cache
+def _order_of(types: tuple[type, ...]) -> tuple[tuple[str, ...], int]:
+    """(kinds, index of the alignment) of requirements of these types (`_order`; a kind is a
+    class attribute, so the types decide it)."""
+    for i, t in enumerate(types):
+        if not issubclass(t, _REQUIREMENT_TYPES):
             raise InputError(f"requirements[{i}]", "not an analytic requirement (Align, Power, "
-                             f"KeepIn, KeepOut): {type(r).__name__}")
-    kinds = tuple(r.kind for r in requirements)
+                             f"KeepIn, KeepOut): {t.__name__}")
+    kinds = tuple(t.kind for t in types)
     ia = _alignment_index(kinds)
     if ia < 0:
         raise UnsupportedOrder(kinds, f"order {list(kinds)} not supported analytically: "
                                "supported are align first (then power/keep_in/keep_out in any "
                                "order) and power, align, ...; use the oracle")
-    return ia
+    return kinds, ia
 
 
 def _bounds(req: object, field: str) -> tuple[np.ndarray, np.ndarray]:
@@ -711,7 +718,7 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     others are converted by `_batch_inputs` first); a batch below kernels.PARALLEL_MIN runs
     the kernel in this thread (kernels.solve_aligned_serial)."""
     L = len(requirements)
-    kinds = tuple(r.kind for r in requirements)
+    kinds = _order_of(tuple(map(type, requirements)))[0]
     ip = kinds.index("power") if "power" in kinds else _power_index(requirements, array)
     x = _single_inputs(BN, requirements, array)
     if x is None:
@@ -804,7 +811,7 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     ...     print(err.field, "|", err.problem)
     requirements[0].u_B | zero vector has no direction
     """
-    if not isinstance(diagnostics, bool | np.bool_):
+    if type(diagnostics) is not bool and not isinstance(diagnostics, np.bool_):
         raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")
     return _reference(BN, requirements, array, compiled=True, diagnostics=bool(diagnostics))
 
