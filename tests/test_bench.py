@@ -58,3 +58,18 @@ def test_floor_pass_reads_every_requirement_and_writes_every_output_the_kernel_w
     # every requirement's inputs reach the result: change one K/theta, the checksum moves
     PAR[-1][0, 0] += 0.25
     assert bench_scaling.floor_pass(named["BN"], U, V, PAR, *written.values()) != total
+
+
+def test_compile_variants_keep_inline_exactly_the_helpers_they_name() -> None:
+    import bench_compile
+
+    def inlined(src: str) -> set[str]:
+        return set(re.findall(r'@njit\(cache=False, inline="always"\)\ndef (\w+)\(', src))
+
+    every = inlined(bench_compile.variant_source(None))
+    named = set(bench_compile.ARRAY_HELPERS + bench_compile.SCALAR_HELPERS)
+    assert named <= every, named - every  # a renamed helper would leave a variant unchanged
+    for label, keep in bench_compile.INLINE_VARIANTS.items():
+        src = bench_compile.variant_source(keep)
+        assert inlined(src) == (every if keep is None else set(keep)), label
+        assert "cache=True" not in src
