@@ -191,15 +191,6 @@ class Reference:
     epsilon: np.ndarray | None
     array_flag: np.ndarray | None
 
-    @classmethod
-    def _from_fields(cls, fields: dict) -> Reference:
-        """A Reference of every field, set at once: the frozen dataclass's generated __init__
-        sets them one by one through object.__setattr__, which costs about half of Basilisk's
-        whole module cycle for a single scenario (bench_analytic.py --one)."""
-        ref = object.__new__(cls)
-        ref.__dict__.update(fields)
-        return ref
-
     def __repr__(self) -> str:
         """A summary: batch shape, priority order, how many scenarios hold every requirement."""
         every = np.asarray(self.holds).all(axis=-1)
@@ -266,17 +257,24 @@ def supports(kinds: object) -> bool:
 def _order(requirements: list) -> int:
     """Index of the alignment; InputError for what is not a requirement, UnsupportedOrder for
     an order without a closed form."""
-    for i, r in enumerate(requirements):
-        if not isinstance(r, _REQUIREMENT_TYPES):
+    return _order_of(tuple(map(type, requirements)))[1]
+
+
+@cache
+def _order_of(types: tuple[type, ...]) -> tuple[tuple[str, ...], int]:
+    """(kinds, index of the alignment) of requirements of these types (`_order`; a kind is a
+    class attribute, so the types decide it)."""
+    for i, t in enumerate(types):
+        if not issubclass(t, _REQUIREMENT_TYPES):
             raise InputError(f"requirements[{i}]", "not an analytic requirement (Align, Power, "
-                             f"KeepIn, KeepOut): {type(r).__name__}")
-    kinds = tuple(r.kind for r in requirements)
+                             f"KeepIn, KeepOut): {t.__name__}")
+    kinds = tuple(t.kind for t in types)
     ia = _alignment_index(kinds)
     if ia < 0:
         raise UnsupportedOrder(kinds, f"order {list(kinds)} not supported analytically: "
                                "supported are align first (then power/keep_in/keep_out in any "
                                "order) and power, align, ...; use the oracle")
-    return ia
+    return kinds, ia
 
 
 def _bounds(req: object, field: str) -> tuple[np.ndarray, np.ndarray]:
@@ -597,29 +595,122 @@ def _kind_codes(kinds: tuple[str, ...]) -> np.ndarray:
     return np.array([KIND_CODES[k] for k in kinds], np.int64)
 
 
-def _one_row(x: object, tail: tuple[int, ...], lift: tuple[None, ...]) -> np.ndarray | None:
-    """x as solve_aligned's one row (x[lift]) when it is already a float64 array of shape tail
-    (or a float, for tail ()) that the kernel can read in place; None otherwise."""
+def _is_float64(x: object, shape: tuple[int, ...]) -> bool:
+    """x is a float64 array of this shape (or a float, for shape ()): read as it is."""
     if type(x) is np.ndarray:
-        return x[lift] if x.dtype is FLOAT64 and x.shape == tail and x.flags.carray else None
-    return np.asarray(x)[lift] if not tail and isinstance(x, float) else None
+        return x.dtype is FLOAT64 and x.shape == shape
+    return not shape and isinstance(x, float)
 
 
-def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple | None:
-    """solve_aligned's rows (BN, u_B, v_N and K or theta of each requirement, b_B, alpha_current,
-    sigma) of one scenario whose inputs are all float64 arrays or floats already: views, no
-    conversion (the kernel checks the values); None when any input is something else."""
-    one, two = (None,), (None, None)
-    rows = [_one_row(BN, (3, 3), one)]
+_NO_ARRAY = [0.0] * 5
+"""solve_one's b_B, alpha_current and sigma without an array (never read)."""
+_TOLERANCE_LIST = _TOLERANCES.tolist()
+_ND = np.ndarray
+
+
+def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
+                   ) -> np.ndarray | None:
+    """solve_one's x (BN, then u_B, v_N and K or theta of each requirement, then b_B,
+    alpha_current, sigma and the tolerances) of one scenario whose inputs are all float64
+    arrays of their shapes or floats already: their values as they are (the kernel checks
+    them); None when any input is something else. (`_is_float64` written out for the
+    vectors: this runs on every single-scenario call.)"""
+    if not _is_float64(BN, (3, 3)):
+        return None
+    x = BN.ravel().tolist()
     for r in requirements:
-        kind = r.kind
-        rows += (_one_row(r.u_B, (3,), one), _one_row(r.v_N, (3,), one),
-                 _PAD[(1,)] if kind == "align" else
-                 _one_row(r.K if kind == "power" else r.theta, (), two))  # as `_parameter`
-    if array is not None:
-        rows += (_one_row(array.b_B, (3,), one), _one_row(array.alpha_current, (), one),
-                 _PAD[(1,)][0] if array.sigma is None else _one_row(array.sigma, (), one))
-    return None if any(x is None for x in rows) else rows
+        u, v, kind = r.u_B, r.v_N, r.kind
+        if not (type(u) is _ND and type(v) is _ND and u.dtype is FLOAT64 and v.dtype is FLOAT64
+                and u.shape == (3,) and v.shape == (3,)):
+            return None
+        p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
+        if type(p) is not float:
+            if not _is_float64(p, ()):
+                return None
+            p = float(p)
+        x += u.tolist()
+        x += v.tolist()
+        x.append(p)
+    if array is None:
+        x += _NO_ARRAY
+    else:
+        sigma = 0.0 if array.sigma is None else array.sigma
+        if not (_is_float64(array.b_B, (3,)) and _is_float64(array.alpha_current, ())
+                and _is_float64(sigma, ())):
+            return None
+        x += array.b_B.tolist()
+        x += (float(array.alpha_current), float(sigma))
+    x += _TOLERANCE_LIST
+    return np.array(x)
+
+
+def _packed(rows: list[np.ndarray], array: ArrayGeometry | None) -> np.ndarray:
+    """solve_one's x from the one-row inputs of `_batch_inputs` (one scenario)."""
+    tail = [np.array(_NO_ARRAY)] if array is None else []
+    return np.concatenate([r.ravel() for r in rows] + tail + [_TOLERANCES])
+
+
+@cache
+def _one_plan(kinds: tuple[str, ...], ia: int, ip: int, has_array: bool, has_sigma: bool,
+              diagnostics: bool, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
+    """solve_one's `codes` (read only) and its output layout (kernels.one_layout)."""
+    codes = np.array([len(kinds), ia, ip, has_array, has_sigma, diagnostics, k,
+                      *_kind_codes(kinds)], np.int64)
+    return codes, tuple(kernels.one_layout(len(kinds), k).tolist())
+
+
+def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: int, ip: int,
+               array: ArrayGeometry | None, diagnostics: bool) -> dict:
+    """One scenario packed in x (`_single_inputs`) by kernels.solve_one: the Reference's
+    fields, each in the scenario's shape (views of solve_one's four output buffers)."""
+    L = len(kinds)
+    has_array = array is not None
+    k = SPACE_CAPACITY
+    while True:
+        codes, o = _one_plan(kinds, ia, ip, has_array, has_array and array.sigma is not None,
+                             diagnostics, k)
+        f, i8 = np.empty(o[-1]), np.empty(L + 1, np.int8)
+        b, n = np.empty(L + (L - 1) * k, bool), np.empty(L - 1, np.int64)
+        rejected = kernels.solve_one(x, codes, f, i8, b, n)
+        if rejected >= 0:
+            raise InputError(_kernel_field(rejected, requirements), _REJECTED)
+        if not diagnostics:
+            break
+        widths = [max(1, w) for w in n.tolist()]
+        if max(widths, default=1) <= k:
+            break
+        k = max(widths)  # rare: a set of more than SPACE_CAPACITY intervals; solve again
+    cosine, violation_, margin = f[o[10]:o[13]].reshape(3, L)
+    out = {"kinds": kinds, "RN": f[o[0]:o[1]].reshape(3, 3), "sigma_RN": f[o[3]:o[4]],
+           "q_RN": f[o[2]:o[3]], "DN": None, "psi": f[o[5], ...], "spaces": None,
+           "cosine": cosine, "violation": violation_, "margin": margin,
+           "holds": violation_ <= HOLD_TOL, "case": i8[:L], "conflict": b[:L],
+           "alignment_error": f[o[6], ...], "gamma": f[o[7], ...] if ip >= 0 else None,
+           "alpha": None, "b_R_B": None, "epsilon": None, "array_flag": None}
+    if has_array:
+        out.update(alpha=f[o[8], ...], b_R_B=f[o[4]:o[5]], epsilon=f[o[9], ...],
+                   array_flag=i8[L, ...])
+    if diagnostics:
+        start, stop = f[o[13]:o[14]].reshape(L - 1, k), f[o[14]:o[15]].reshape(L - 1, k)
+        valid = b[L:].reshape(L - 1, k)
+        out["DN"] = f[o[1]:o[2]].reshape(3, 3)
+        out["spaces"] = tuple(_fields_set(ArcSet, {"start": start[j, :w], "stop": stop[j, :w],
+                                                   "valid": valid[j, :w]})
+                              for j, w in enumerate(widths))
+    return out
+
+
+def _fields_set(cls: type, fields: dict) -> object:
+    """A frozen dataclass `cls` of these fields, set at once: the generated __init__ sets them
+    one by one through object.__setattr__, a cost a single scenario's Reference and its
+    ArcSets feel (bench_analytic.py --one)."""
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
+
+
+_REJECTED = ("rejected by the compiled input check (not finite, zero, out of range, not "
+             "orthonormal or not perpendicular)")
 
 
 def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -> tuple:
@@ -645,20 +736,25 @@ def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -
 def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometry | None,
                     diagnostics: bool) -> tuple:
     """The problem with the alignment at index ia (0, or 1 after a first power requirement) by
-    the compiled kernel: (the same dict as `_solve`, batch).
+    the compiled kernel: (the same dict as `_solve`, batch, False), or for one scenario (the
+    Reference's fields, (), True).
 
     Here only types and shapes are checked; values (finite, non-zero, in range, orthonormal,
     perpendicular) are checked by the kernel, which flags the fields it rejects: InputError
-    names the first (the caller lets `_parse` explain it). One scenario given as float64
-    arrays skips the conversions (`_single_inputs`); a batch of one block (one scenario above
-    all) runs the kernel in this thread (kernels.solve_aligned_serial)."""
+    names the first (the caller lets `_parse` explain it). One scenario (batch ()) goes to
+    kernels.solve_one packed in one array (`_single_inputs` reads float64 inputs as they are;
+    others are converted by `_batch_inputs` first); a batch below kernels.PARALLEL_MIN runs
+    the kernel in this thread (kernels.solve_aligned_serial)."""
     L = len(requirements)
-    ip = _power_index(requirements, array)
-    rows = _single_inputs(BN, requirements, array)
-    if rows is None:
+    kinds = _order_of(tuple(map(type, requirements)))[0]
+    ip = kinds.index("power") if "power" in kinds else _power_index(requirements, array)
+    x = _single_inputs(BN, requirements, array)
+    if x is None:
         rows, batch, N = _batch_inputs(BN, requirements, array)
-    else:
-        batch, N = (), 1
+        if not batch:
+            x = _packed(rows, array)
+    if x is not None:
+        return _solve_one(x, kinds, requirements, ia, ip, array, diagnostics), (), True
     pad = kernels.MAX_LEVELS - L
     U = tuple(rows[1:3 * L + 1:3]) + (_PAD[(3,)],) * pad
     V = tuple(rows[2:3 * L + 1:3]) + (_PAD[(3,)],) * pad
@@ -666,10 +762,10 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     has_array, has_sigma = array is not None, array is not None and array.sigma is not None
     b, alpha_c, sigma = rows[3 * L + 1:] if has_array else (_PAD[(3,)], _PAD[(1,)][0],
                                                              _PAD[(1,)][0])
-    kind = _kind_codes(tuple(r.kind for r in requirements))
+    kind = _kind_codes(kinds)
     inputs = (rows[0], U, V, PAR, kind, ia, ip, has_array, b, alpha_c,
               sigma, has_sigma, 8 + 6 * L, _TOLERANCES, diagnostics)
-    solve = kernels.solve_aligned_serial if N <= kernels.BLOCK else kernels.solve_aligned
+    solve = kernels.solve_aligned_serial if N < kernels.PARALLEL_MIN else kernels.solve_aligned
     k = SPACE_CAPACITY
     while True:
         out = _outputs(N, L, ip, has_array, diagnostics, k)
@@ -677,26 +773,22 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
         bad = out.pop("bad")
         if np.count_nonzero(bad):
             rejected = np.flatnonzero(bad.any(axis=0))
-            raise InputError(_kernel_field(int(rejected[0]), requirements),
-                             "rejected by the compiled input check (not finite, zero, out of "
-                             "range, not orthonormal or not perpendicular)")
+            raise InputError(_kernel_field(int(rejected[0]), requirements), _REJECTED)
         if not diagnostics:
             break
-        counts = out["sp_count"]
-        widths = (counts[:, 0] if N == 1 else counts.max(axis=1)).tolist()
+        widths = out["sp_count"].max(axis=1).tolist()
         most = max(widths, default=1)
         if most <= k:
             break
         k = most  # rare: a set of more than SPACE_CAPACITY intervals; solve again with room
     start, stop, valid, _ = (out.pop(name) for name in kernels.OUTPUTS[-5:-1])
-    pick = slice(None) if batch else 0  # one scenario's sets built in its shape (): no reshape
-    out["spaces"] = [ArcSet(start[j, pick, :max(1, w)], stop[j, pick, :max(1, w)],
-                            valid[j, pick, :max(1, w)])
+    out["spaces"] = [ArcSet(start[j, :, :max(1, w)], stop[j, :, :max(1, w)],
+                            valid[j, :, :max(1, w)])
                      for j, w in enumerate(widths)] if diagnostics else None
     for name in ("DN", "gamma", "alpha", "b_R_B", "epsilon", "array_flag"):
         if out[name] is _NOT_WRITTEN.get(name):
             out[name] = None
-    return out, batch
+    return out, batch, False
 
 
 def reference(BN: object, requirements: list, array: ArrayGeometry | None = None, *,
@@ -747,7 +839,7 @@ def reference(BN: object, requirements: list, array: ArrayGeometry | None = None
     ...     print(err.field, "|", err.problem)
     requirements[0].u_B | zero vector has no direction
     """
-    if not isinstance(diagnostics, bool | np.bool_):
+    if type(diagnostics) is not bool and not isinstance(diagnostics, np.bool_):
         raise InputError("diagnostics", f"expected True or False, got {diagnostics!r}")
     return _reference(BN, requirements, array, compiled=True, diagnostics=bool(diagnostics))
 
@@ -761,11 +853,11 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     ia = _order(requirements)
     if compiled and len(requirements) <= kernels.MAX_LEVELS:
         try:
-            out, batch = _solve_compiled(BN, requirements, ia, array, diagnostics)
+            out, batch, shaped = _solve_compiled(BN, requirements, ia, array, diagnostics)
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise
-        return _result(requirements, [out], batch)
+        return _fields_set(Reference, out) if shaped else _result(requirements, [out], batch)
     BNf, reqs, arrf, batch = _parse(BN, requirements, array)
     N = BNf.shape[0]
     parts = [_solve(BNf[sl], [(r, u[sl], v[sl], lo[sl], hi[sl]) for r, u, v, lo, hi in reqs],
@@ -796,7 +888,7 @@ def _result(requirements: list, parts: list[dict], batch: tuple[int, ...]) -> Re
             (parts[0]["spaces"][j] if one else concatenate([p["spaces"][j] for p in parts]))
             for j in range(n - 1)))
     violation_ = cat("violation", (n,))
-    return Reference._from_fields(dict(
+    return _fields_set(Reference, dict(
         kinds=tuple(r.kind for r in requirements), RN=RN, sigma_RN=sigma_RN,
         q_RN=q, DN=cat("DN", (3, 3)), psi=cat("psi"), spaces=spaces, cosine=cat("cosine", (n,)),
         violation=violation_, margin=cat("margin", (n,)), holds=violation_ <= HOLD_TOL,

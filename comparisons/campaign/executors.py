@@ -76,21 +76,23 @@ def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
                 os.environ[key] = value
 
 
-COMPILE_SECONDS = 90
-"""About how long the analytic kernels take to compile on one core of the reference machine
-(docs/performance.md); printed in the first run's notice, not used for timing."""
+COMPILE_SECONDS = 40
+"""About how long the one-thread analytic kernels a campaign runs take to compile on one core
+of the reference machine (docs/performance.md); printed in the first run's notice, not used
+for timing."""
 
 _kernels_warm = False
 
 
 def kernels_cached() -> bool:
-    """Whether numba's on-disk cache holds a current build of the largest analytic kernel
-    (`solve_aligned`): False on a machine's first run, after the kernels' source changed, and
-    with a fresh NUMBA_CACHE_DIR. numba has no public query for this, so its cache index is
-    read as numba reads it (empty when missing, of another numba version, or stale)."""
+    """Whether numba's on-disk cache holds a current build of the largest analytic kernel that
+    campaigns run (`solve_aligned_serial`: chunks are far below kernels.PARALLEL_MIN): False on
+    a machine's first run, after the kernels' source changed, and with a fresh
+    NUMBA_CACHE_DIR. numba has no public query for this, so its cache index is read as numba
+    reads it (empty when missing, of another numba version, or stale)."""
     from analytic import kernels
 
-    return bool(kernels.solve_aligned._cache._cache_file._load_index())
+    return bool(kernels.solve_aligned_serial._cache._cache_file._load_index())
 
 
 def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = None) -> None:
