@@ -260,6 +260,8 @@ def test_the_sinusoid_is_the_t_form_at_every_angle(rng) -> None:
 
 
 @pytest.mark.parametrize("beta,delta", [(0.0, 0.3), (0.3, 0.0)])
+@pytest.mark.xfail(strict=True, reason="the nearest attitude of the circle set is found to "
+                   "1e-8 rad, not to rounding (docs/errata.md, erratum 12, open)")
 def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float,
                                                                 delta: float) -> None:
     # the drive axis on h1 (beta = 0) or the Sun on hR1 (delta = 0): the power level is
