@@ -14,7 +14,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
 from typing import Any, TextIO
 
-from comparisons.campaign.worker import pool_setup
+from comparisons.campaign.worker import load_kernels, pool_setup
 from comparisons.errors import InputError
 
 WORKER_ENV = {
@@ -106,10 +106,7 @@ def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = 
     if notice is not None and not kernels_cached():
         print(f"compiling kernels (first run only, about {COMPILE_SECONDS} s)", file=notice,
               flush=True)
-    from comparisons import edge_cases
-    from comparisons.solvers import registry
-
-    registry.get("analytic").solve(edge_cases.library())
+    load_kernels()
     _kernels_warm = True
 
 

@@ -1,6 +1,8 @@
 """Set-up run in the local worker processes of a campaign: the process pool's initializer
 (`pool_setup`) and the preload of a `local:N` Dask cluster (`dask_setup`, `dask_teardown`;
-executors.DASK_CONFIG preloads this module, also into workers that the nanny restarts)."""
+executors.DASK_CONFIG preloads this module, also into workers that the nanny restarts); the
+analytic kernels' load (`load_kernels`), so that no row's `seconds` holds it; the candidates
+solved one scenario per call (`SOLVED_ALONE`), so that a row's `seconds` is its own."""
 
 from __future__ import annotations
 
@@ -17,13 +19,33 @@ Interleaved campaign rounds: 0.8 to 9 % less task-thread CPU per scenario in fiv
 pairs (docs/performance.md)."""
 
 
+SOLVED_ALONE = frozenset({"analytic"})
+"""Candidates a campaign calls once per scenario. The analytic solver answers a batch in one
+vectorised call and reports the batch's mean time per scenario; alone, a row's `seconds` is
+the time of that scenario's own call (a scenario alone gives the bits it gives inside a
+batch: tests/analytic/test_reference.py). The other built-in solvers time each scenario
+themselves."""
+
+
+def load_kernels() -> None:
+    """Compile (first run) or load from numba's cache every analytic kernel a campaign calls,
+    with the signatures it calls them with: the analytic solver on the built-in edge cases."""
+    from comparisons import edge_cases
+    from comparisons.solvers import registry
+
+    registry.get("analytic").solve(edge_cases.library())
+
+
 def pool_setup() -> None:
-    """The pool's initializer: freeze the garbage collector when the worker exits.
+    """The pool's initializer: load the analytic kernels before the worker's first chunk
+    (a worker loading them from the cache inside its first timed call made that scenario's
+    `seconds` about 0.5 s), and freeze the garbage collector when the worker exits.
 
     A worker that has run the oracle holds CasADi, cvxpy and IPOPT objects; collecting them
     one last time at interpreter exit took 0.7 s per pool (measured: shutdown of 2 workers
     0.75 s, frozen 0.07 s), which the campaign's wall time pays. Frozen objects are still
     freed by reference counting; the process is exiting either way."""
+    load_kernels()
     atexit.register(gc.freeze)
 
 

@@ -9,9 +9,11 @@ in [0, 1] at fixed A, B, C (paper Eqs. 24-36), the oracle's arc boundaries as po
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import matplotlib
 import numpy as np
@@ -313,20 +315,34 @@ def make_figures(
     oracle_k: int = ORACLE_K,
     truth: str = "sampling",
     workers: int | None = None,
+    log: TextIO | None = None,
 ) -> list[Path]:
     """Draw the chosen figures into `directory` as PNG, with figures.json holding the
     agreement numbers (max differences in rad, Hausdorff distances of the arcs in rad).
 
     truth: the oracle of Figure 2, `sampling` (oracle.sample) or `oracle` (IPOPT); Figures 4
-    and 5 always overlay the sampling oracle's arcs.
+    and 5 always overlay the sampling oracle's arcs. log: where to say what is being drawn,
+    one line per figure with its wall time (None: silent).
     """
     import json
+
+    def begin(text: str) -> float:
+        if log is not None:
+            print(f"{text} ...", end=" ", file=log, flush=True)
+        return time.perf_counter()
+
+    def done(start: float, path: Path) -> None:
+        if log is not None:
+            print(f"{time.perf_counter() - start:.1f} s, {path}", file=log, flush=True)
 
     directory.mkdir(parents=True, exist_ok=True)
     paths, numbers = [], {}
     if "2" in which:
+        start = begin(f"figure 2: best incidence, analytic and Eq. (23) on {grid} x {grid}, "
+                      f"the {truth} oracle on {oracle_grid} x {oracle_grid}")
         d = figure2_data(grid, oracle_grid, oracle=truth, workers=workers)
         paths.append(save_png(draw_figure2(d), directory / "figure2.png", dpi=100))
+        done(start, paths[-1])
         numbers["figure2"] = {
             "max_abs_analytic_minus_eq23_rad": float(np.nanmax(np.abs(d.gamma_analytic
                                                                        - d.gamma_eq23))),
@@ -338,11 +354,14 @@ def make_figures(
     for number, abc in (("4", FIGURE4_ABC), ("5", FIGURE5_ABC)):
         if number not in which:
             continue
+        start = begin(f"figure {number}: Psi against K, analytic at 401 K, the sampling "
+                      f"oracle at {oracle_k}")
         d = psi_k_data(abc, 401, oracle_k, workers=workers)
         crit = critical_K(*abc)
         fig_psi = draw_psi_against_K(d.K, d.arcs, d.K_oracle, d.boundaries_oracle, abc, crit,
                                      f"Figure {number}: solution space Psi")
         paths.append(save_png(fig_psi, directory / f"figure{number}.png", dpi=110))
+        done(start, paths[-1])
         numbers[f"figure{number}"] = {
             "critical_K": crit,
             "max_hausdorff_rad": float(np.nanmax(d.hausdorff_rad)),

@@ -90,8 +90,10 @@ def peers_section(rows: Sequence[dict[str, Any]], solvers: Sequence[str]) -> str
             + markdown_table(header, body))
 
 
-def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
-    """The worst disagreements of each solver, with their reproducer files."""
+def worst_section(summary: dict[str, Any], reproducers: dict[str, str],
+                  scatter: str | None = SCATTER) -> str:
+    """The worst disagreements of each solver, with their reproducer files (and the scatter
+    image `scatter` below them, unless None)."""
     rows = [
         [name, w["scenario"], w["verdict"], w["level"], w["severity"], w["reason"],
          reproducers.get(f"{w['scenario']}|{name}", "")]
@@ -102,7 +104,8 @@ def worst_section(summary: dict[str, Any], reproducers: dict[str, str]) -> str:
         return "## Worst disagreements\n\nNone: every verdict agrees."
     table = markdown_table(["solver", "scenario", "verdict", "level", "severity", "reason",
                             "reproducer"], rows)
-    return f"## Worst disagreements\n\n{table}\n\n![worst disagreements]({SCATTER})"
+    image = f"\n\n![worst disagreements]({scatter})" if scatter else ""
+    return f"## Worst disagreements\n\n{table}{image}"
 
 
 def _level_kind(row: dict[str, Any]) -> str:
@@ -173,38 +176,3 @@ def figure_section(directory: Path, figures: Sequence[Path]) -> str:
             rows = [[k, json.dumps(v) if isinstance(v, dict) else v] for k, v in scalars.items()]
             parts.append(markdown_table(["measured", "value"], rows))
     return "\n\n".join(parts)
-
-
-def write_report(
-    directory: Path,
-    summary: dict[str, Any],
-    rows: Sequence[dict[str, Any]],
-    spec: dict[str, Any],
-    reproducers: dict[str, str] | None = None,
-    figures: Sequence[Path] = (),
-) -> Path:
-    """Write report.md (and the scatter PNG) into `directory`; return the report's path.
-
-    reproducers: "scenario|solver" -> reproducer file path relative to `directory`.
-    figures: further PNG files to embed, relative to `directory`.
-    """
-    reproducers = reproducers or {}
-    scatter_worst(rows, directory / SCATTER)
-    sources = ", ".join(
-        s["kind"] + (f" {s['options']}" if s["options"] else "") for s in spec["sources"]
-    )
-    head = (
-        f"# Campaign `{summary['campaign']}`\n\n"
-        f"- scenarios: {summary['scenarios']} ({sources})\n"
-        f"- candidates: {', '.join(spec['solvers'])}; truth: {spec['truth']}\n"
-        f"- complete: {'yes' if summary['complete'] else 'no (resume with the same command)'}"
-    )
-    parts = [head, verdict_section(summary), peers_section(rows, spec["solvers"]),
-             worst_section(summary, reproducers),
-             covariance_section(summary), percentile_section(summary)]
-    parts = [p for p in parts if p]
-    if figures:
-        parts.append(figure_section(directory, figures))
-    path = directory / REPORT
-    path.write_text("\n\n".join(parts) + "\n")
-    return path

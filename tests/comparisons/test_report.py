@@ -163,7 +163,9 @@ def test_figures_and_run_draw_one_oracle_grid():
     assert defaults["oracle_grid"] == figures.FIGURE2_ORACLE_GRID
     assert defaults["grid"] == figures.FIGURE2_GRID
     run_source = Path(inspect.getsourcefile(command)).with_name("run.py").read_text()
-    assert "figures.make_figures(directory / \"figures\", workers=args.workers)" in run_source
+    call = run_source[run_source.index("figures.make_figures("):]
+    call = call[:call.index(")\n")]
+    assert "grid" not in call and "oracle_k" not in call  # the defaults, as `xcheck figures`
 
 
 def psi_figure(abc):
@@ -330,3 +332,135 @@ def test_the_side_by_side_section_counts_only_scenarios_every_candidate_expresse
     lines = {line.split(" | ")[0].strip("| "): line for line in text.splitlines()}
     assert lines["q"].startswith("| q | 1 | 1 |") and "0:align 0.25" in lines["q"]
     assert peers_section(rows, ["p"]) == ""
+
+
+# --- the report's explanations (comparisons.report.explain) --------------------------------------
+
+
+def explained_row(sid: str, solver: str, outcome: str, message: str = "",
+                  details: dict | None = None, seconds: float = 1e-4, level_name: str = "",
+                  amount: float | None = None, metrics: dict | None = None) -> dict:
+    return {"scenario": sid, "solver": solver, "message": message, "seconds": seconds,
+            "truth_seconds": 0.05, "disagreement": outcome == "worse",
+            "severity": abs(amount or 0.0), "metrics": metrics or {},
+            "verdict": {"outcome": outcome, "reason": "", "level": None,
+                        "level_name": level_name, "amount": amount, "details": details or {}}}
+
+
+def test_unsupported_reasons_are_counted_per_solver_with_their_values_folded():
+    from comparisons.report import explain
+
+    k = "power K = {} > 0: the module only maximises power (K = 0)"
+    rows = [explained_row("a", "bsk", "unsupported", k.format(0.951)),
+            explained_row("b", "bsk", "unsupported", k.format(1)),
+            explained_row("c", "bsk", "unsupported", k.format("2.5e-3")),
+            explained_row("d", "bsk", "unsupported", "priority order ('align',): no"),
+            explained_row("e", "ana", "unsupported", "no closed form for ('keep_out', 'align')"),
+            explained_row("f", "ana", "agree")]
+    text = explain.unsupported_section(rows)
+    lines = [line for line in text.splitlines() if line.startswith("| bsk") or
+             line.startswith("| ana")]
+    assert lines[0].startswith("| ana | 1 | no closed form")
+    assert lines[1].startswith("| bsk | 3 | power K = x > x: the module only maximises power "
+                               "(K = x) | power K = 0.951")
+    assert lines[2].startswith("| bsk | 1 | priority order")
+    assert len(lines) == 3
+    assert explain.unsupported_section([explained_row("f", "ana", "agree")]) == ""
+
+
+def test_ties_report_the_extra_slew_distribution_and_write_the_worst_as_scenario_files(tmp_path):
+    from comparisons import generators
+    from comparisons.campaign import scenario_ids
+    from comparisons.report import explain
+    from comparisons.scenario import Scenario
+
+    scenarios = generators.random_scenarios(8, seed=3)
+    ids = scenario_ids(scenarios)
+    excess = [0.0, 2e-7, 3e-4, 0.01, 0.02, 0.3, 0.5, -0.1]  # rad
+    spread = [0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.0]
+    rows = [explained_row(sid, "bsk", "tie", details={"slew_excess_rad": x,
+                                                      "rounding_spread_rad": s},
+                          metrics={"distance_to_truth_rad": abs(x) + 0.1})
+            for sid, x, s in zip(ids, excess, spread, strict=True)]
+    rows.append(explained_row(ids[0], "bsk/spaces", "tie"))  # arcs rows have no slew
+    text = explain.ties_section(rows, tmp_path, dict(zip(ids, scenarios, strict=True)))
+    line = next(x for x in text.splitlines() if x.startswith("| bsk | 8 |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    median, p90, top = (float(c) for c in cells[2:5])
+    assert median == pytest.approx(math.degrees(np.percentile(excess, 50)), rel=1e-2)
+    assert p90 == pytest.approx(math.degrees(np.percentile(excess, 90)), rel=1e-2)
+    assert top == pytest.approx(math.degrees(0.5), rel=1e-2)
+    # equally near: |x| <= 1e-6 (2); within rounding: 3e-4 <= 1e-6 + 1e-3 (1); beyond: 5
+    assert cells[5:] == ["2", "1", "5"]
+    worst = [x for x in text.splitlines() if x.startswith("| bsk | 0")]
+    assert len(worst) == explain.TIES_SHOWN
+    assert worst[0].split(" | ")[1] == ids[6]  # 0.5 rad, the largest extra slew
+    path = tmp_path / worst[0].rstrip(" |").rsplit(" | ", 1)[1]
+    assert path.parent == tmp_path / "reproducers" / "bsk" / "ties"
+    back = Scenario.load(path)
+    assert back.name == ids[6] and back.requirements == scenarios[6].requirements
+    assert explain.ties_section([explained_row("a", "bsk", "agree")]) == ""
+
+
+def test_trades_name_the_level_given_at_and_the_level_gained_at():
+    from comparisons.report import explain
+
+    rows = [explained_row("a", "peer", "trade", level_name="1:power", amount=5e-13,
+                          details={"gained": 2e-6, "gainedlevel_name": "tie-break"})]
+    text = explain.trades_section(rows)
+    assert "| peer | a | 1:power | 5e-13 | tie-break | 2e-06 |" in text
+    assert explain.trades_section([explained_row("a", "peer", "tie")]) == ""
+
+
+def test_seconds_per_scenario_leave_out_arcs_and_unsupported_rows():
+    from comparisons.report import explain
+
+    rows = [explained_row(f"{i}", "ana", "agree", seconds=s) for i, s in
+            enumerate([1.0, 2.0, 3.0, 4.0, 5.0])]
+    rows += [explained_row("9", "ana/spaces", "agree", seconds=100.0),
+             explained_row("8", "ana", "unsupported", seconds=100.0)]
+    text = explain.seconds_section(rows, "oracle")
+    assert "| ana | 5 | 3 | 4.6 | 5 |" in text
+    assert "| oracle (truth) | 5 | 0.05 | 0.05 | 0.05 |" in text
+
+
+def test_sources_are_described_in_words_with_their_scenario_counts():
+    from comparisons import edge_cases
+    from comparisons.campaign import default_spec
+    from comparisons.report import explain
+
+    lines = explain.source_lines(default_spec(3, 1, 2).to_dict())
+    n_edge = len(edge_cases.library())
+    assert lines == [
+        "  - 3 random scenarios of the general family (seed 1): 3 scenarios",
+        "  - 2 random scenarios of the paper's Section 3 problem (K = 0, cones about the Sun; "
+        "seed 1): 2 scenarios",
+        f"  - the edge-case library, each also in 4 generic frames: {n_edge * 5} scenarios",
+    ]
+    assert explain.describe_source("k_sweep", {"A": 1, "B": 2, "C": 3, "n": 5}) == (
+        "5 values of K over [0, 1] at A = 1, B = 2, C = 3")
+    assert explain.describe_source("edge_cases", {"stride": 6, "ulps": [1, -1]}) == (
+        "the edge-case library (every 6th case), with each scenario's neighbours at +1, -1 ulp")
+
+
+def test_a_campaign_row_times_its_own_scenario_and_workers_load_the_kernels_first(tmp_path):
+    # the analytic solver solves a batch in one call; its rows carried the batch's mean, the
+    # same number for every scenario of a chunk (and the kernels' load in a worker's first one)
+    import subprocess
+    import sys
+
+    from comparisons.campaign import CampaignSpec, Source, run_campaign
+
+    spec = CampaignSpec("t", (Source("random", {"n": 8, "seed": 5}),), ("analytic",),
+                        truth="sampling", chunk_size=8)
+    result = run_campaign(spec, tmp_path, workers=0)
+    seconds = [r["seconds"] for r in result.records if r["solver"] == "analytic"]
+    assert len(seconds) == 8 and all(s > 0 for s in seconds)
+    assert len(set(seconds)) == 8
+    probe = ("from comparisons.campaign import worker; from analytic import kernels; "
+             "k = kernels.solve_aligned_serial; before = len(k.signatures); "
+             "worker.pool_setup(); print(before, len(k.signatures))")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          timeout=600)
+    before, after = map(int, done.stdout.split())
+    assert before == 0 and after > 0, done.stderr
