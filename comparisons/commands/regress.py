@@ -18,12 +18,16 @@ from comparisons.commands.options import (
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add `regress` to the sub-commands of `xcheck`; returns its parser."""
     p = subparsers.add_parser(
-        "regress", help="compare a fixed campaign's verdicts with the committed baseline",
-        description="Run the fixed regression campaign and compare every verdict with "
-        "tests/comparisons/baseline/; exit 1 with a diff when any changed.",
+        "regress", help="compare a fixed campaign's verdicts and metrics with the committed "
+        "baseline",
+        description="Run the fixed regression campaign and compare every verdict and every "
+        "row metric with tests/comparisons/baseline/ (verdicts.json, metrics.json; each "
+        "metric's threshold in comparisons.regress.THRESHOLDS); exit 1 with one line per "
+        "change or drift.",
     )
     p.add_argument("--update", action="store_true",
-                   help="rewrite the baseline with the current verdicts (deliberately)")
+                   help="rewrite the baseline with the current verdicts and metrics "
+                   "(deliberately)")
     p.add_argument("--baseline", type=Path, default=None, help="baseline folder")
     add_execution(p, resumable=False)
     return p
@@ -39,11 +43,13 @@ def run(args: argparse.Namespace) -> int:
     result = regress.run(directory, workers=args.workers, dask=args.dask,
                          progress=not args.quiet)
     if args.update:
-        path = regress.save_baseline(regress.verdict_table(result.records), spec, baseline)
-        print(f"baseline rewritten: {path}")
+        path = regress.save_baseline(regress.verdict_table(result.records), spec, baseline,
+                                     regress.metric_table(result.records))
+        print(f"baseline rewritten: {path} and {path.with_name(regress.METRICS_FILE)}")
         return EXIT_OK
-    changes = regress.compare(result.records, spec, baseline)
-    for line in changes:
+    changes, drifts = regress.compare_all(result.records, spec, baseline)
+    for line in changes + drifts:
         print(line)
-    print(f"{len(changes)} verdicts changed against {baseline}")
-    return EXIT_DISAGREE if changes else EXIT_OK
+    print(f"{len(changes)} verdicts changed, {len(drifts)} metrics drifted beyond their "
+          f"thresholds against {baseline}")
+    return EXIT_DISAGREE if changes or drifts else EXIT_OK

@@ -56,6 +56,47 @@ def test_missing_or_broken_baseline_is_an_input_error(tmp_path):
         regress.load_baseline(tmp_path)
 
 
+def metric_rows(alignment: float, slew: float) -> list[dict]:
+    return [{"scenario": "s0", "solver": "analytic", "verdict": {"outcome": "agree"},
+             "metrics": {"alignment_rad": alignment, "slew_rad": slew}}]
+
+
+@pytest.mark.parametrize("metric", ["alignment_rad", "slew_rad"])
+def test_a_metric_drift_above_its_threshold_fails_and_one_below_passes(tmp_path, metric):
+    rows = metric_rows(2e-16, 1.25)
+    regress.save_baseline(regress.verdict_table(rows), SPEC, tmp_path, regress.metric_table(rows))
+    atol, rtol = regress.THRESHOLDS[metric]
+    old = rows[0]["metrics"][metric]
+    limit = atol + rtol * abs(old)
+    for factor, drifts in ((0.5, False), (2.0, True)):
+        moved = metric_rows(2e-16, 1.25)
+        moved[0]["metrics"][metric] = old + factor * limit
+        changes, drift = regress.compare_all(moved, SPEC, tmp_path)
+        assert changes == []
+        if drifts:
+            assert len(drift) == 1 and drift[0].startswith(f"s0 [analytic] {metric}: ")
+            assert f"threshold {atol:g} + {rtol:g} x |old|" in drift[0]
+        else:
+            assert drift == []
+
+
+def test_a_metric_that_appears_or_disappears_is_a_drift(tmp_path):
+    rows = metric_rows(2e-16, 1.25)
+    regress.save_baseline(regress.verdict_table(rows), SPEC, tmp_path, regress.metric_table(rows))
+    del rows[0]["metrics"]["slew_rad"]
+    rows[0]["metrics"]["keep_margin_rad"] = 0.5
+    _, drift = regress.compare_all(rows, SPEC, tmp_path)
+    assert drift == ["s0 [analytic] keep_margin_rad: (absent) -> 0.5",
+                     "s0 [analytic] slew_rad: 1.25 -> (absent)"]
+
+
+def test_every_metric_of_a_campaign_row_has_a_stated_threshold(regression):
+    _, out = regression
+    rows = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
+    names = {m for per in regress.metric_table(rows).values() for v in per.values() for m in v}
+    assert names and names <= set(regress.THRESHOLDS)
+
+
 @pytest.fixture(scope="module")
 def regression(tmp_path_factory):
     """`xcheck regress` against the committed baseline, run once for this module."""
@@ -72,7 +113,7 @@ def test_solver_verdicts_match_the_committed_baseline(regression):
     assert done.returncode == 0, (
         "verdicts changed; if deliberate, run `xcheck regress --update`:\n" + done.stdout
     )
-    assert "0 verdicts changed" in done.stdout
+    assert "0 verdicts changed, 0 metrics drifted" in done.stdout
 
 
 def test_a_changed_verdict_shows_as_one_readable_line(regression, tmp_path):
