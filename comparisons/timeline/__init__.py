@@ -58,7 +58,7 @@ from comparisons.timeline.model import (
     step_requirements,
     sun_signs,
 )
-from comparisons.timeline.output import markdown_section, rows, write_csv, write_jsonl
+from comparisons.timeline.output import RULES, markdown_section, rows, write_csv, write_jsonl
 from comparisons.timeline.rates import (
     ACTIVE,
     ACTIVE_END_TOL,
@@ -69,6 +69,8 @@ from comparisons.timeline.rates import (
     fd_omega,
     locked_reference,
     rate_convergence,
+    sample_rate,
+    sample_rate_gap,
 )
 from comparisons.timeline.reference import (
     END_TOL,
@@ -87,12 +89,13 @@ from comparisons.timeline.runner import (
 
 __all__ = [
     "ACTIVE", "ACTIVE_END_TOL", "CSV_COLUMNS", "END_TOL", "GENERATORS", "MAX_SAMPLE_STEP",
-    "SINGULAR_TOL", "SLEW_THRESHOLD", "STENCILS", "SUN_ALONG_AXIS_FLAG", "SUN_AXIS_TOL",
+    "RULES", "SINGULAR_TOL", "SLEW_THRESHOLD", "STENCILS", "SUN_ALONG_AXIS_FLAG", "SUN_AXIS_TOL",
     "TIE_TOL", "BasiliskRun", "Event", "Gimbal", "Headings", "Profile", "StepCheck", "Timeline",
     "TimelineReference", "TimelineResult", "active", "add_parser", "analytic_timeline",
     "basilisk_timeline", "builtin_names", "circle_angle", "complex_step_profile", "exact_rate",
     "fd_omega", "from_dict", "gimbal_sweep", "load", "loads_toml", "locked_reference",
     "markdown_section", "oracle_timeline", "psyche_spiral", "rate_convergence", "read_csv",
-    "rotate", "rows", "run", "run_timeline", "sampled_profile", "sampled_timeline",
+    "rotate", "rows", "run", "run_timeline", "sample_rate", "sample_rate_gap",
+    "sampled_profile", "sampled_timeline",
     "solve_steps", "step_array", "step_requirements", "sun_signs", "write_csv", "write_jsonl",
 ]

@@ -1,5 +1,6 @@
 """`xcheck timeline FILE`: a timeline run written to runs/timeline-NAME/ (CSV, JSON Lines,
-plots, Markdown); exit 1 when the oracle finds the analytic reference worse at some step.
+plots, Markdown); exit 1 when a step is a disagreement: the oracle finds the analytic reference
+worse, or Basilisk is worse than it.
 """
 
 from __future__ import annotations
@@ -8,11 +9,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from comparisons.commands.options import EXIT_DISAGREE, EXIT_OK
 from comparisons.errors import InputError
 from comparisons.timeline.files import builtin_names
 from comparisons.timeline.files import load as load_timeline
 from comparisons.timeline.output import markdown_section, write_csv, write_jsonl
-from comparisons.timeline.runner import run_timeline
+from comparisons.timeline.runner import TimelineResult, run_timeline
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -33,9 +35,22 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
+def disagreements(result: TimelineResult) -> dict[str, int]:
+    """Steps whose verdict is a disagreement (campaign.DISAGREEMENTS: `worse`,
+    `solver_error`), per peer: the oracle judging the analytic reference, and Basilisk judged
+    against that reference. An uncertified oracle step is reported, not counted."""
+    from comparisons.campaign import DISAGREEMENTS
+
+    checks = {"oracle": result.oracle or [],
+              "basilisk": result.basilisk.checks if result.basilisk else []}
+    return {name: sum(c.outcome in DISAGREEMENTS for c in steps)
+            for name, steps in checks.items()}
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run `xcheck timeline`: 1 if the oracle finds the analytic reference worse (or failing)
-    at some step, else 0 (an uncertified oracle step is reported, not counted)."""
+    """Run `xcheck timeline`: 1 when a step is a disagreement (`disagreements`: the oracle
+    finds the analytic reference worse or failing, or Basilisk worse than it or failing),
+    as `xcheck campaign` exits on its rows; else 0."""
     if args.oracle_stride < 0:
         raise InputError("--oracle-stride", f"must be >= 0, got {args.oracle_stride}")
     tl = load_timeline(args.file)
@@ -48,5 +63,7 @@ def run(args: argparse.Namespace) -> int:
     md = markdown_section(result, out)
     (out / "timeline.md").write_text(md, encoding="utf-8")
     print(md)
-    bad = [c for c in result.oracle or [] if c.outcome in ("worse", "solver_error")]
-    return 1 if bad else 0
+    bad = disagreements(result)
+    print(f"{sum(bad.values())} disagreements (" + ", ".join(f"{k} {v}" for k, v in bad.items())
+          + f"); results in {out}/")
+    return EXIT_DISAGREE if any(bad.values()) else EXIT_OK

@@ -15,12 +15,27 @@ from typing import Any
 import numpy as np
 
 from comparisons.report import markdown_table
-from comparisons.timeline.rates import ACTIVE
+from comparisons.timeline.rates import ACTIVE, sample_rate, sample_rate_gap
 from comparisons.timeline.runner import TimelineResult
+
+RULES = (
+    "Two rules. The attitudes (`sigma_RN`, psi, alpha, margins) are samples of the branch "
+    "policy: at each step the optimum nearest the previous sample. `omega_RN_N` and "
+    "`domega_RN_N` are the continuous rule at each sampled attitude: the rate of the reference "
+    "that keeps the step's active condition (free: the smallest rotation keeping the "
+    "alignment, omega . h1 = 0). `omega_samples_RN_N` is the rate the samples themselves "
+    "follow (three-point difference across samples); in the free regime it differs from "
+    "`omega_RN_N` at first order in the sample step, about the thrust axis."
+)
+"""What each column of a timeline's rows follows (in the Markdown section and docs/timeline.md)."""
 
 
 def rows(result: TimelineResult) -> list[dict[str, Any]]:
-    """One JSON-serialisable dict per step: time, attitude, angles, margins, rates, checks."""
+    """One JSON-serialisable dict per step: time, attitude, angles, margins, rates, checks.
+
+    Two rules (see RULES): `sigma_RN` (and psi, alpha, margins) are the sampled attitudes of
+    the branch policy; `omega_RN_N`, `domega_RN_N` the continuous rule's rates at them;
+    `omega_samples_RN_N` the rate the samples follow (rates.sample_rate; nulls at the ends)."""
     ref = result.reference
     tl = ref.timeline
     oracle = {c.step: c for c in result.oracle or []}
@@ -30,6 +45,7 @@ def rows(result: TimelineResult) -> list[dict[str, Any]]:
     events: dict[int, list[str]] = {}
     for e in ref.events:
         events.setdefault(e.step, []).append(e.kind)
+    sampled = sample_rate(ref.t, ref.RN)
     out = []
     for k in range(len(tl.t)):
         d: dict[str, Any] = {
@@ -39,6 +55,8 @@ def rows(result: TimelineResult) -> list[dict[str, Any]]:
             "slew": float(ref.slew[k]), "components": int(ref.components[k]),
             "active": ACTIVE[int(ref.active[k])],
             "omega_RN_N": ref.omega_RN_N[k].tolist(), "rate_exact": bool(ref.rate_exact[k]),
+            "omega_samples_RN_N": ([None] * 3 if np.isnan(sampled[k]).any()
+                                   else sampled[k].tolist()),
             "domega_RN_N": ref.domega_RN_N[k].tolist(),
             "margin": dict(zip(names, map(float, ref.margin[k]), strict=True)),
             "violation": dict(zip(names, map(float, ref.violation[k]), strict=True)),
@@ -119,7 +137,12 @@ def markdown_section(result: TimelineResult, folder: str | Path) -> str:
               f"(implicit differentiation) at {int(ref.rate_exact.sum())} of {len(w)} steps"
               + ("." if ref.rate_exact.all() else
                  "; the others are tangencies, where it is the order-4 difference."),
-              "", "Finite differences against the exact rate, the step halved each time:", ""]
+              "", RULES, ""]
+    gap, relative = sample_rate_gap(ref)
+    if gap > 0.0:
+        lines += [f"Largest |omega_samples_RN_N - omega_RN_N| on free steps: {gap:.3g} rad/s "
+                  f"({100 * relative:.3g} % of |omega_RN| there).", ""]
+    lines += ["Finite differences against the exact rate, the step halved each time:", ""]
     rows = []
     for order in sorted(result.convergence):
         e = result.convergence[order]

@@ -11,6 +11,12 @@ Finite differences (`fd_omega`) re-solve the analytic reference at t + j h with 
 and the same active condition (`locked_reference`: same branch, same arc end) and use the
 central stencils of order 2 (j = +-1) or 4 (j = +-1, +-2) on the DCM. The acceleration
 `domega_RN_N` is the order-4 central difference of the exact rate.
+
+Two rules, named in the timeline's outputs: the sampled attitudes follow the branch policy
+(each the optimum nearest the previous sample, a finite step), `omega_RN_N` and `domega_RN_N`
+the continuous rule at each sampled attitude. In the free regime they differ at first order
+in the sample step, by a rotation about h1 (both keep the alignment): `sample_rate` is the
+rate the samples follow, `sample_rate_gap` the largest difference.
 """
 
 from __future__ import annotations
@@ -155,6 +161,38 @@ def acceleration(tl: Timeline, RN: np.ndarray, code: np.ndarray, level: np.ndarr
         Rj, Hj = locked_reference(tl, RN, tl.t + j * h, code, level)
         total += w * exact_rate(Rj, Hj, tl, code, level)[0]
     return total / h
+
+
+def sample_rate(t: np.ndarray, RN: np.ndarray) -> np.ndarray:
+    """omega_RN_N (n, 3) rad/s that the sampled attitudes RN (n, 3, 3) follow: the three-point
+    derivative of the DCM over neighbouring samples (exact for quadratics, uneven steps
+    allowed), NaN at the first and last sample. The samples follow the branch policy, each
+    the optimum nearest the previous sample; `exact_rate` is the continuous rule at each of
+    them (the smallest rotation when free), so the two differ at first order in the step."""
+    out = np.full((len(t), 3), np.nan)
+    if len(t) < 3:
+        return out
+    h1, h2 = np.diff(t)[:-1, None, None], np.diff(t)[1:, None, None]
+    Rdot = (-h2 / (h1 * (h1 + h2)) * RN[:-2] + (h2 - h1) / (h1 * h2) * RN[1:-1]
+            + h1 / (h2 * (h1 + h2)) * RN[2:])
+    out[1:-1] = _vee_rate(Rdot, RN[1:-1])
+    return out
+
+
+def sample_rate_gap(ref: TimelineReference) -> tuple[float, float]:
+    """(largest |sample_rate - omega_RN_N| in rad/s, that over |omega_RN_N| there) over the
+    free steps with an exact rate, not next to an event nor at the ends; (0, 0) without
+    such steps. The gap between the rule the samples follow and the rate reported."""
+    near = {e.step + d for e in ref.events for d in (-1, 0, 1)}
+    n = len(ref.t)
+    steps = [k for k in range(1, n - 1) if ref.active[k] == 0 and ref.rate_exact[k]
+             and k not in near]
+    if not steps:
+        return 0.0, 0.0
+    gap = np.linalg.norm(sample_rate(ref.t, ref.RN)[steps] - ref.omega_RN_N[steps], axis=-1)
+    k = int(np.argmax(gap))
+    size = float(np.linalg.norm(ref.omega_RN_N[steps[k]]))
+    return float(gap[k]), float(gap[k] / size) if size > 0 else math.inf
 
 
 def default_fd_step(tl: Timeline) -> float:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import json
 import math
 import warnings
@@ -369,6 +370,20 @@ def test_basilisk_keeps_the_nearest_branch_at_the_keep_out_switch():
     assert all(c.outcome == "agree" for c in run.checks if c.t not in (0.0, 65.0))
 
 
+@pytest.mark.basilisk
+def test_timeline_exits_one_when_basilisk_is_worse_as_a_campaign_does(tmp_path, capsys):
+    # keep-out-flip: Basilisk keeps the nearer attitude against the keep-out, worse at two
+    # steps; the command exited 0 on them
+    pytest.importorskip("Basilisk")
+    root = argparse.ArgumentParser()
+    T.add_parser(root.add_subparsers(dest="command"))
+    args = ["timeline", "keep-out-flip", "--oracle-stride", "0", "--out", str(tmp_path)]
+    assert T.run(root.parse_args(args)) == 1
+    assert "2 disagreements (oracle 0, basilisk 2)" in capsys.readouterr().out
+    assert T.run(root.parse_args([*args, "--no-basilisk"])) == 0
+    assert "0 disagreements (oracle 0, basilisk 0)" in capsys.readouterr().out
+
+
 def test_basilisk_reports_orders_it_cannot_express():
     pytest.importorskip("Basilisk")
     tl = T.gimbal_sweep(n=5, K=0.1)
@@ -652,3 +667,30 @@ def test_the_verdict_panel_has_a_row_for_every_outcome():
     from comparisons.timeline import plots
 
     assert sorted(plots.OUTCOME_ROWS) == sorted(verdict.OUTCOMES)
+
+
+def test_sampled_attitudes_and_the_reported_rate_each_follow_their_stated_rule():
+    # The samples follow the branch policy (the optimum nearest the previous sample), the
+    # reported rate the continuous rule at each sample (free: omega . h1 = 0). The rate the
+    # samples follow, a three-point difference across them, differs from the reported one at
+    # first order in the sample step, and only about the thrust axis (both keep the alignment),
+    # whose perpendicular part falls at second order, as any three-point difference does.
+    gaps, across = [], []
+    for n in (41, 81, 161):
+        ref = T.analytic_timeline(T.psyche_spiral(n=n, days=40.0))
+        gap, relative = T.sample_rate_gap(ref)
+        assert 0.0 < relative < 0.1
+        gaps.append(gap)
+        near = {e.step + d for e in ref.events for d in (-1, 0, 1)}
+        free = [k for k in range(1, n - 1) if ref.active[k] == 0 and k not in near]
+        diff = T.sample_rate(ref.t, ref.RN)[free] - ref.omega_RN_N[free]
+        h1_N = np.einsum("nji,nj->ni", ref.RN[free], ref.headings.h1_B[free])
+        perpendicular = diff - np.sum(diff * h1_N, -1, keepdims=True) * h1_N
+        across.append(float(np.max(np.linalg.norm(perpendicular, axis=-1))))
+    for a, b in itertools.pairwise(gaps):
+        assert 1.6 < a / b < 2.5, gaps
+    for a, b in itertools.pairwise(across):
+        assert a / b > 3.2, across
+    # That the reported rate is the continuous rule's (finite differences of the locked
+    # reference converge to it at their stencils' orders): test_rates_converge_at_the_stencil_
+    # orders and test_psyche_spiral_rates_converge_and_oracle_agrees.
