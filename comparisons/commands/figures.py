@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +49,6 @@ def run(args: argparse.Namespace) -> int:
     directory = args.out if args.out is not None else RUNS / "figures"
     sizes = {name: value for name in ("grid", "oracle_grid", "oracle_k")
              if (value := getattr(args, name)) is not None}
-    for path in figures.make_figures(directory, args.which, truth=args.truth,
-                                     workers=args.workers, **sizes):
-        print(path)
+    figures.make_figures(directory, args.which, truth=args.truth, workers=args.workers,
+                         log=sys.stdout, **sizes)
     return EXIT_OK

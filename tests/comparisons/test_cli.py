@@ -374,7 +374,8 @@ def test_run_writes_its_report_and_exits_by_its_verdicts(tmp_path, monkeypatch, 
     small = campaign.CampaignSpec("default", (campaign.Source("random", {"n": 4, "seed": 9}),),
                                   ("analytic",), "sampling", 2, ("analytic",))
     monkeypatch.setattr(campaign, "default_spec", lambda *args, **kwargs: small)
-    code = cli.main(["run", "--out", str(tmp_path), "--workers", "0", "--quiet", "--no-figures"])
+    code = cli.main(["run", "--out", str(tmp_path), "--workers", "0", "--quiet", "--no-figures",
+                     "--no-peers"])
     summary = json.loads((tmp_path / "summary.json").read_text())
     bad = sum(s["disagreements"] for s in summary["solvers"].values())
     assert code == (1 if bad else 0)

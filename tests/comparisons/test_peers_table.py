@@ -4,6 +4,7 @@ campaign and the Wahba weight-ratio study."""
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
 from dataclasses import replace
 
@@ -143,3 +144,32 @@ def test_the_weight_option_reaches_the_solver_from_its_name():
     assert registry.get("wahba-baseline:weight=inf").weight == math.inf
     sc = replace(peers.random_two_vector(1)[0])
     assert registry.get("wahba-baseline:weight=10").solve([sc])[0].extra["weight"] == 10.0
+
+
+def test_xcheck_run_puts_the_installed_peers_side_by_side(tmp_path, monkeypatch, capsys):
+    from comparisons import cli
+    from comparisons.commands import run as run_command
+
+    small = campaign.CampaignSpec("default", (campaign.Source("random", {"n": 2, "seed": 9}),),
+                                  ("analytic",), "sampling", 2)
+    monkeypatch.setattr(campaign, "default_spec", lambda *args, **kwargs: small)
+    code = cli.main(["run", "--out", str(tmp_path), "--workers", "0", "--quiet", "--no-figures",
+                     "--two-vector", "1"])
+    installed = ["orekit"] * HAVE_OREKIT + ["basilisk-twobody"] * HAVE_BASILISK
+    assert run_command.installed_peers() == [*installed, "wahba-baseline"]
+    summary = json.loads((tmp_path / "peers" / "summary.json").read_text())
+    assert list(summary["solvers"]) == ["analytic", *installed, "wahba-baseline"]
+    assert summary["scenarios"] == len(peers.library(1))
+    bad = sum(s["disagreements"] for s in summary["solvers"].values())
+    main = json.loads((tmp_path / "summary.json").read_text())
+    assert code == (1 if bad + sum(s["disagreements"] for s in main["solvers"].values()) else 0)
+    text = (tmp_path / "report.md").read_text()
+    section = text[text.index("## Peers on two-vector problems"):]
+    table = section[section.index("### Side by side"):]
+    expressed = peers.peer_table(
+        [json.loads(x) for x in (tmp_path / "peers" / "results.jsonl").read_text().splitlines()],
+        summary["solvers"])["scenarios"]
+    assert f"The {expressed} scenarios every candidate expresses" in table
+    for name in summary["solvers"]:
+        assert f"\n| {name} | " in table
+    assert "peers: " in capsys.readouterr().out
