@@ -223,23 +223,60 @@ def incidence(scenarios: Sequence, solutions: Sequence) -> np.ndarray:
     return out
 
 
-def analytic_incidence(scenarios: Sequence) -> np.ndarray:
-    """Incidence (rad) of analytic.reference on align + power scenarios, in one batch:
-    gamma = atan2(|a . w|, |a x w|) with w = RN s (Eq. 22c measured from the array normal)."""
-    import analytic
+@dataclass
+class AlignPowerInputs:
+    """Align + power problems as arrays (n scenarios): BN (n, 3, 3), the alignment h1_B on
+    hR1_N, the array normal a_B and the Sun sun_N (n, 3), the power bound K (n,)."""
 
+    BN: np.ndarray
+    h1_B: np.ndarray
+    hR1_N: np.ndarray
+    a_B: np.ndarray
+    sun_N: np.ndarray
+    K: np.ndarray
+
+
+def scenario_inputs(scenarios: Sequence) -> AlignPowerInputs:
+    """The arrays of align + power scenarios."""
     def stack(get):
         return np.array([get(s) for s in scenarios], dtype=float)
 
-    a = stack(lambda s: s.power.body_B)
-    sun = stack(lambda s: s.power.inertial_N)
-    ref = analytic.reference(
-        stack(lambda s: s.BN),
-        [analytic.Align(stack(lambda s: s.requirements[0].body_B),
-                        stack(lambda s: s.requirements[0].inertial_N)),
-         analytic.Power(a, sun, stack(lambda s: s.power.K))],
-    )
-    w = np.einsum("nij,nj->ni", np.asarray(ref.RN), sun)
+    return AlignPowerInputs(stack(lambda s: s.BN), stack(lambda s: s.requirements[0].body_B),
+                            stack(lambda s: s.requirements[0].inertial_N),
+                            stack(lambda s: s.power.body_B), stack(lambda s: s.power.inertial_N),
+                            stack(lambda s: s.power.K))
+
+
+def figure2_inputs(n_beta: int, n_delta: int) -> AlignPowerInputs:
+    """The arrays of generators.figure2_grid(n_beta, n_delta), beta-major, the same numbers
+    built without a Scenario per point (the 181 x 181 grid's 32761 Scenario objects took 35 s
+    on a loaded host, the analytic solve of all of them a fraction of it)."""
+    from comparisons import frames, generators
+
+    betas, deltas = generators.figure2_angles(n_beta, n_delta)
+    BN = frames.mrp_to_dcm(np.array(generators.SIGMA_BN))
+    DN = generators.smallest_rotation_DN(BN, generators.H1_B, generators.HR1_N)
+    n = n_beta * n_delta
+    B, D = (x.ravel() for x in np.meshgrid(betas, deltas, indexing="ij"))
+    a_B = np.stack([np.sin(B), np.zeros(n), np.cos(B)], -1)
+    s_D = np.stack([np.sin(D) * math.cos(0.7), np.sin(D) * math.sin(0.7), np.cos(D)], -1)
+    return AlignPowerInputs(np.broadcast_to(BN, (n, 3, 3)),
+                            np.broadcast_to(np.array(generators.H1_B), (n, 3)),
+                            np.broadcast_to(np.array(generators.HR1_N), (n, 3)), a_B,
+                            s_D @ DN, np.zeros(n))
+
+
+def analytic_incidence(problems: Sequence | AlignPowerInputs) -> np.ndarray:
+    """Incidence (rad) of analytic.reference on align + power problems (scenarios, or their
+    arrays), in one batch: gamma = atan2(|a . w|, |a x w|) with w = RN s (Eq. 22c measured from
+    the array normal)."""
+    import analytic
+
+    p = problems if isinstance(problems, AlignPowerInputs) else scenario_inputs(problems)
+    ref = analytic.reference(p.BN, [analytic.Align(p.h1_B, p.hR1_N),
+                                    analytic.Power(p.a_B, p.sun_N, p.K)])
+    w = np.einsum("nij,nj->ni", np.asarray(ref.RN), p.sun_N)
+    a = p.a_B
     return np.arctan2(np.abs(np.sum(a * w, axis=-1)), np.linalg.norm(np.cross(a, w), axis=-1))
 
 
@@ -251,7 +288,7 @@ def figure2_data(grid: int, oracle_grid: int, *, oracle: str = "sampling",
     from comparisons import campaign, generators
 
     beta, delta = generators.figure2_angles(grid, grid)
-    g_analytic = analytic_incidence(generators.figure2_grid(grid, grid)).reshape(grid, grid)
+    g_analytic = analytic_incidence(figure2_inputs(grid, grid)).reshape(grid, grid)
     B, D = np.meshgrid(beta, delta, indexing="ij")
     g_eq23 = np.asarray(analytic.best_incidence(B, D), dtype=float)
     beta_o, delta_o = generators.figure2_angles(oracle_grid, oracle_grid)

@@ -140,8 +140,9 @@ def markdown_section(result: TimelineResult, folder: str | Path) -> str:
               "", RULES, ""]
     gap, relative = sample_rate_gap(ref)
     if gap > 0.0:
-        lines += [f"Largest |omega_samples_RN_N - omega_RN_N| on free steps: {gap:.3g} rad/s "
-                  f"({100 * relative:.3g} % of |omega_RN| there).", ""]
+        lines += ["Largest difference of the two about the thrust axis, on free steps between "
+                  f"free neighbours: {gap:.3g} rad/s ({100 * relative:.2g} % of |omega_RN| "
+                  "there); halving the sample step halves it.", ""]
     lines += ["Finite differences against the exact rate, the step halved each time:", ""]
     rows = []
     for order in sorted(result.convergence):

@@ -179,20 +179,29 @@ def sample_rate(t: np.ndarray, RN: np.ndarray) -> np.ndarray:
     return out
 
 
-def sample_rate_gap(ref: TimelineReference) -> tuple[float, float]:
-    """(largest |sample_rate - omega_RN_N| in rad/s, that over |omega_RN_N| there) over the
-    free steps with an exact rate, not next to an event nor at the ends; (0, 0) without
-    such steps. The gap between the rule the samples follow and the rate reported."""
+def free_steps(ref: TimelineReference) -> list[int]:
+    """Steps that are free (ACTIVE code 0) with both neighbours free, an exact rate, and no
+    event at or next to them."""
     near = {e.step + d for e in ref.events for d in (-1, 0, 1)}
-    n = len(ref.t)
-    steps = [k for k in range(1, n - 1) if ref.active[k] == 0 and ref.rate_exact[k]
-             and k not in near]
+    free = ref.active == 0
+    return [k for k in range(1, len(ref.t) - 1) if free[k - 1] and free[k] and free[k + 1]
+            and ref.rate_exact[k] and k not in near]
+
+
+def sample_rate_gap(ref: TimelineReference) -> tuple[float, float]:
+    """(largest |(sample_rate - omega_RN_N) . h1_N| in rad/s, that over |omega_RN_N| there)
+    over `free_steps`; (0, 0) without such steps. The component about the thrust axis is where
+    the two rules differ (both keep the alignment; first order in the sample step); the
+    perpendicular rest is the three-point difference's own error (second order)."""
+    steps = free_steps(ref)
     if not steps:
         return 0.0, 0.0
-    gap = np.linalg.norm(sample_rate(ref.t, ref.RN)[steps] - ref.omega_RN_N[steps], axis=-1)
-    k = int(np.argmax(gap))
+    diff = sample_rate(ref.t, ref.RN)[steps] - ref.omega_RN_N[steps]
+    h1_N = np.einsum("nji,nj->ni", ref.RN[steps], ref.headings.h1_B[steps])
+    about = np.abs(np.sum(diff * h1_N, -1))
+    k = int(np.argmax(about))
     size = float(np.linalg.norm(ref.omega_RN_N[steps[k]]))
-    return float(gap[k]), float(gap[k] / size) if size > 0 else math.inf
+    return float(about[k]), float(about[k] / size) if size > 0 else math.inf
 
 
 def default_fd_step(tl: Timeline) -> float:

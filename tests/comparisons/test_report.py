@@ -464,3 +464,15 @@ def test_a_campaign_row_times_its_own_scenario_and_workers_load_the_kernels_firs
                           timeout=600)
     before, after = map(int, done.stdout.split())
     assert before == 0 and after > 0, done.stderr
+
+
+def test_figure2_arrays_are_the_figure2_grid_without_its_scenario_objects():
+    from comparisons import generators
+
+    fast = figures.figure2_inputs(7, 5)
+    slow = figures.scenario_inputs(generators.figure2_grid(7, 5))
+    for name in ("BN", "h1_B", "hR1_N", "a_B", "sun_N", "K"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=0, atol=4e-16)
+    np.testing.assert_allclose(figures.analytic_incidence(fast),
+                               figures.analytic_incidence(generators.figure2_grid(7, 5)),
+                               rtol=0, atol=1e-14)

@@ -672,25 +672,24 @@ def test_the_verdict_panel_has_a_row_for_every_outcome():
 def test_sampled_attitudes_and_the_reported_rate_each_follow_their_stated_rule():
     # The samples follow the branch policy (the optimum nearest the previous sample), the
     # reported rate the continuous rule at each sample (free: omega . h1 = 0). The rate the
-    # samples follow, a three-point difference across them, differs from the reported one at
-    # first order in the sample step, and only about the thrust axis (both keep the alignment),
-    # whose perpendicular part falls at second order, as any three-point difference does.
-    gaps, across = [], []
-    for n in (41, 81, 161):
+    # samples follow, a three-point difference across them, differs from the reported one
+    # about the thrust axis at first order in the sample step (both rules keep the alignment);
+    # across it only by the difference's own error, second order.
+    about, across = [], []
+    for n in (81, 161, 321):
         ref = T.analytic_timeline(T.psyche_spiral(n=n, days=40.0))
-        gap, relative = T.sample_rate_gap(ref)
-        assert 0.0 < relative < 0.1
-        gaps.append(gap)
-        near = {e.step + d for e in ref.events for d in (-1, 0, 1)}
-        free = [k for k in range(1, n - 1) if ref.active[k] == 0 and k not in near]
-        diff = T.sample_rate(ref.t, ref.RN)[free] - ref.omega_RN_N[free]
-        h1_N = np.einsum("nji,nj->ni", ref.RN[free], ref.headings.h1_B[free])
-        perpendicular = diff - np.sum(diff * h1_N, -1, keepdims=True) * h1_N
-        across.append(float(np.max(np.linalg.norm(perpendicular, axis=-1))))
-    for a, b in itertools.pairwise(gaps):
-        assert 1.6 < a / b < 2.5, gaps
+        steps = T.free_steps(ref)
+        assert len(steps) > n // 2
+        diff = T.sample_rate(ref.t, ref.RN)[steps] - ref.omega_RN_N[steps]
+        h1_N = np.einsum("nji,nj->ni", ref.RN[steps], ref.headings.h1_B[steps])
+        along = np.sum(diff * h1_N, -1)
+        about.append(float(np.max(np.abs(along))))
+        across.append(float(np.max(np.linalg.norm(diff - along[:, None] * h1_N, axis=-1))))
+        assert T.sample_rate_gap(ref)[0] == pytest.approx(about[-1], rel=1e-12)
+    for a, b in itertools.pairwise(about):
+        assert 1.7 < a / b < 2.3, about
     for a, b in itertools.pairwise(across):
-        assert a / b > 3.2, across
+        assert 3.5 < a / b < 4.5, across
     # That the reported rate is the continuous rule's (finite differences of the locked
     # reference converge to it at their stencils' orders): test_rates_converge_at_the_stencil_
     # orders and test_psyche_spiral_rates_converge_and_oracle_agrees.
