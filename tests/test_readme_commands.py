@@ -159,12 +159,11 @@ CASES: dict[str, Case] = {
     f"{XCHECK} solve earth-antenna --json": Case(["solve", "earth-antenna", "--json"],
                                                   solved_json),
     f"{XCHECK} run": Case(
-        ["run", *W0, "--two-vector", "1", "--no-figures"],
-        report_of(Path("runs/default"), "## Verdicts", "## Peers on two-vector problems",
-                  "## Seconds per scenario"),
+        ["run", *W0, "--no-peers", "--no-figures"],
+        report_of(Path("runs/default"), "## Verdicts", "## Seconds per scenario"),
         "the default campaign's spec cut to 2 random, 2 Section 3 and every 25th edge "
-        "case (small_specs), the peer campaign to 1 random two-vector problem and its "
-        "degenerate cases, no figures (the `xcheck figures` entry draws them)"),
+        "case (small_specs); no peer campaign (tests/comparisons/test_peers_table.py runs "
+        "`xcheck run` with it) and no figures (the `xcheck figures` entry draws them)"),
     f"{XCHECK} run --acceptance": Case(
         ["run", "--acceptance", *W0, "--no-peers", "--no-figures"],
         report_of(Path("runs/acceptance"), "## Verdicts"),

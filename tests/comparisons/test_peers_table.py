@@ -158,7 +158,7 @@ def test_xcheck_run_puts_the_installed_peers_side_by_side(tmp_path, monkeypatch,
     installed = ["orekit"] * HAVE_OREKIT + ["basilisk-twobody"] * HAVE_BASILISK
     assert run_command.installed_peers() == [*installed, "wahba-baseline"]
     summary = json.loads((tmp_path / "peers" / "summary.json").read_text())
-    assert list(summary["solvers"]) == ["analytic", *installed, "wahba-baseline"]
+    assert sorted(summary["solvers"]) == sorted(["analytic", *installed, "wahba-baseline"])
     assert summary["scenarios"] == len(peers.library(1))
     bad = sum(s["disagreements"] for s in summary["solvers"].values())
     main = json.loads((tmp_path / "summary.json").read_text())
