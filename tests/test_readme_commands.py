@@ -195,8 +195,9 @@ CASES: dict[str, Case] = {
         ["campaign", "--name", "adv", "--adversarial", "1", "--solver", "analytic", *W0],
         summary_of("adv", {"analytic"}), "100 of each of 5 families: 1 of each"),
     f"{XCHECK} search --solver basilisk --budget-seconds 600 --seed 1": Case(
-        ["search", "--solver", "basilisk", "--budget-evals", "4", "--population", "4",
-         "--seed", "1", *W0], searched, "600 s of search: 4 evaluations"),
+        ["search", "--solver", "basilisk", "--budget-evals", "5", "--population", "5",
+         "--seed", "1", *W0], searched, "600 s of search: 5 evaluations of a population of 5 "
+        "(its least)"),
     f"{XCHECK} campaign --name peers --two-vector 200 --solver orekit --solver "
     "basilisk-twobody --solver wahba-baseline --solver analytic --report": Case(
         ["campaign", "--name", "peers", "--two-vector", "1", "--solver", "orekit", "--solver",

@@ -254,17 +254,20 @@ def seconds_section(rows: Sequence[dict[str, Any]], truth: str) -> str:
         if r["solver"].endswith(SPACES_SUFFIX) or r["verdict"]["outcome"] == "unsupported":
             continue
         per[r["solver"]].append(float(r.get("seconds", 0.0)))
-        if r["scenario"] not in seen:
+        if r["scenario"] not in seen and float(r.get("truth_seconds", 0.0)) > 0.0:
             seen.add(r["scenario"])
-            truth_s.append(float(r.get("truth_seconds", 0.0)))
+            truth_s.append(float(r["truth_seconds"]))
     if not per:
         return ""
     body = [[name, len(v), *(percentile(v, p) for p in (50, 90, 100))]
             for name, v in sorted(per.items())]
-    body.append([f"{truth} (truth)", len(truth_s), *(percentile(truth_s, p)
-                                                     for p in (50, 90, 100))])
+    if truth_s:
+        body.append([f"{truth} (truth)", len(truth_s), *(percentile(truth_s, p)
+                                                         for p in (50, 90, 100))])
     return ("## Seconds per scenario\n\nWall time of each scenario's own solve, unsupported "
             "rows left out: the analytic solver is called once per scenario, the others time "
             "each call themselves (a `module:function` solver that reports no time: its "
-            "batch's mean); the kernels are compiled or loaded before the first timed call.\n\n"
+            "batch's mean); the kernels are compiled or loaded before the first timed call. The "
+            "truth on the scenarios it solved (a frame variant's truth is its base's, "
+            "rotated).\n\n"
             + markdown_table(["solver", "scenarios", "median (s)", "p90 (s)", "max (s)"], body))

@@ -421,7 +421,7 @@ def test_seconds_per_scenario_leave_out_arcs_and_unsupported_rows():
              explained_row("8", "ana", "unsupported", seconds=100.0)]
     text = explain.seconds_section(rows, "oracle")
     assert "| ana | 5 | 3 | 4.6 | 5 |" in text
-    assert "| oracle (truth) | 5 | 0.05 | 0.05 | 0.05 |" in text
+    assert "| oracle (truth) | 5 | 0.05 | 0.05 | 0.05 |" in text  # one per scenario
 
 
 def test_sources_are_described_in_words_with_their_scenario_counts():
