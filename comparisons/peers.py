@@ -163,9 +163,11 @@ def _unit_quat(rng: np.random.Generator) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-def library(n_random: int = 200, seed: int = 0) -> list[Scenario]:
-    """random_two_vector(n_random, seed) followed by degenerate_two_vector(seed)."""
-    return random_two_vector(n_random, seed) + degenerate_two_vector(seed)
+def library(n_random: int = 200, seed: int = 0, degenerate: bool = True) -> list[Scenario]:
+    """random_two_vector(n_random, seed) followed (unless `degenerate` is False) by
+    degenerate_two_vector(seed)."""
+    return random_two_vector(n_random, seed) + (degenerate_two_vector(seed) if degenerate
+                                                else [])
 
 
 # --------------------------------------------------------------------------------- table

@@ -48,9 +48,9 @@ class Source:
     generators.ADVERSARIAL_FAMILIES, see generators.random_scenarios), `edge_cases` (option
     stride: every stride-th case of the library, default 1), `degenerate` (options n, seed:
     n scenarios of the singular-geometry library, comparisons.degenerate; n = 0: all of it),
-    `bsk_grid` (Basilisk's unit-test grid), `two_vector` (options n, seed: the two-vector
-    problems of comparisons.peers.library), `figure2` (options n_beta, n_delta), `k_sweep`
-    (options A, B, C, n: K evenly over [0, 1]) or `files` (option paths).
+    `bsk_grid` (Basilisk's unit-test grid), `two_vector` (options n, seed, degenerate: the
+    two-vector problems of comparisons.peers.library), `figure2` (options n_beta, n_delta),
+    `k_sweep` (options A, B, C, n: K evenly over [0, 1]) or `files` (option paths).
 
     Every source takes the option `frames` (with `frames_seed`): that many seeded random
     body and inertial frame variants of each of its scenarios (comparisons.variants), run
@@ -266,7 +266,8 @@ def _source_scenarios(i: int, src: Source) -> list[Any]:
         elif src.kind == "two_vector":
             from comparisons import peers
 
-            out += peers.library(int(o["n"]), seed=int(o.get("seed", 0)))
+            out += peers.library(int(o["n"]), seed=int(o.get("seed", 0)),
+                                 degenerate=bool(o.get("degenerate", True)))
         elif src.kind == "figure2":
             out += generators.figure2_grid(int(o["n_beta"]), int(o.get("n_delta",
                                                                       o["n_beta"])))

@@ -30,8 +30,9 @@ from comparisons.errors import InputError
 PEERS = ("orekit", "basilisk-twobody", "wahba-baseline")
 """The two-vector peers (comparisons.peers) `xcheck run` compares when they are installed."""
 RUN_TWO_VECTOR = 12
-"""Random two-vector problems of `xcheck run`'s peer campaign (with the degenerate two-vector
-cases of comparisons.peers.library: 37 scenarios)."""
+"""Random two-vector problems of `xcheck run`'s peer campaign. The degenerate two-vector cases
+(`xcheck campaign --two-vector N`) are left out: the oracle took 93 % of that campaign's time
+on them (620 of 668 s of truth on a host at load 22, 25 scenarios against 12 random)."""
 PEERS_FOLDER = "peers"
 """The peer campaign's folder inside the run's."""
 
@@ -53,8 +54,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--section3", type=count, default=None, metavar="N",
                    help=f"{SECTION3_HELP} (default: {DEFAULT_SECTION3})")
     p.add_argument("--two-vector", type=count, default=RUN_TWO_VECTOR, metavar="N",
-                   help="random two-vector problems of the peer campaign, besides its "
-                   f"degenerate cases (default: {RUN_TWO_VECTOR})")
+                   help="random two-vector problems of the peer campaign (default: "
+                   f"{RUN_TWO_VECTOR})")
     p.add_argument("--seed", type=int, default=0, help="seed of the random scenarios (0)")
     p.add_argument("--acceptance", action="store_true",
                    help=f"the acceptance campaign instead: {ACCEPTANCE_RANDOM} random, "
@@ -76,12 +77,12 @@ def installed_peers() -> list[str]:
 
 
 def peers_spec(n_random: int, seed: int) -> Any:
-    """The peer campaign: two-vector problems (comparisons.peers.library), the analytic solver
-    and the installed peers against the oracle."""
+    """The peer campaign: random two-vector problems (comparisons.peers.library without its
+    degenerate cases), the analytic solver and the installed peers against the oracle."""
     from comparisons.campaign import CampaignSpec, Source
 
-    return CampaignSpec("default-peers", (Source("two_vector", {"n": n_random, "seed": seed}),),
-                        ("analytic", *installed_peers()))
+    source = Source("two_vector", {"n": n_random, "seed": seed, "degenerate": False})
+    return CampaignSpec("default-peers", (source,), ("analytic", *installed_peers()))
 
 
 def run(args: argparse.Namespace) -> int:

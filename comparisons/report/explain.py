@@ -65,8 +65,8 @@ def describe_source(kind: str, options: dict[str, Any]) -> str:
     elif kind == "bsk_grid":
         text = "Basilisk's unit-test grid"
     elif kind == "two_vector":
-        text = (f"{o['n']} random two-vector problems and the degenerate two-vector cases "
-                f"({seed})")
+        text = f"{o['n']} random two-vector problems ({seed})" + (
+            ", and the degenerate two-vector cases" if o.get("degenerate", True) else "")
     elif kind == "figure2":
         text = f"the Figure 2 grid of {o['n_beta']} x {o.get('n_delta', o['n_beta'])} (beta, delta)"
     elif kind == "k_sweep":

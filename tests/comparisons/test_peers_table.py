@@ -159,7 +159,7 @@ def test_xcheck_run_puts_the_installed_peers_side_by_side(tmp_path, monkeypatch,
     assert run_command.installed_peers() == [*installed, "wahba-baseline"]
     summary = json.loads((tmp_path / "peers" / "summary.json").read_text())
     assert sorted(summary["solvers"]) == sorted(["analytic", *installed, "wahba-baseline"])
-    assert summary["scenarios"] == len(peers.library(1))
+    assert summary["scenarios"] == 1  # random only: the degenerate cases are the campaign's
     bad = sum(s["disagreements"] for s in summary["solvers"].values())
     main = json.loads((tmp_path / "summary.json").read_text())
     assert code == (1 if bad + sum(s["disagreements"] for s in main["solvers"].values()) else 0)
