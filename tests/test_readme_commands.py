@@ -202,9 +202,10 @@ CASES: dict[str, Case] = {
     "basilisk-twobody --solver wahba-baseline --solver analytic --report": Case(
         ["campaign", "--name", "peers", "--two-vector", "1", "--solver", "orekit", "--solver",
          "basilisk-twobody", "--solver", "wahba-baseline", "--solver", "analytic",
-         "--report", *W0],
+         "--report", "--truth", "sampling", *W0],
         report_of(Path("runs/peers"), "## Side by side"),
-        "200 random two-vector problems: 1, with the 25 degenerate ones"),
+        "200 random two-vector problems: 1, with the 25 degenerate ones, judged by the "
+        "sampling oracle (the IPOPT oracle takes minutes on the degenerate ones)"),
     f"{XCHECK} experiment --wahba --random 40": Case(
         ["experiment", "--wahba", "--random", "2"], written,
         "40 scenarios per weight ratio: 2"),

@@ -21,7 +21,7 @@ import numpy as np
 
 from comparisons.campaign.executors import map_chunks
 from comparisons.campaign.spec import SPACES_SUFFIX, CampaignSpec, Frame, row_solvers
-from comparisons.campaign.worker import SOLVED_ALONE
+from comparisons.campaign.worker import SOLVED_ALONE, load_kernels
 from comparisons.schemas import SCHEMA_VERSION
 
 
@@ -250,8 +250,11 @@ def evaluate_chunk(task: ChunkTask) -> list[dict[str, Any]]:
     sampled = solve_safely("sampling", scenarios) if task.spaces else []
     rows = []
     for name in task.solvers:
-        solutions = ([solve_safely(name, [s])[0] for s in scenarios] if name in SOLVED_ALONE
-                     else solve_safely(name, scenarios))
+        if name in SOLVED_ALONE:
+            load_kernels()
+            solutions = [solve_safely(name, [s])[0] for s in scenarios]
+        else:
+            solutions = solve_safely(name, scenarios)
         spread = covariance_metrics(scenarios, solutions, task.frames)
         for i, (sid, sc, cand) in enumerate(zip(task.scenario_ids, scenarios, solutions,
                                                  strict=True)):

@@ -10,6 +10,7 @@ import atexit
 import gc
 import signal
 import sys
+from functools import cache
 
 SWITCH_INTERVAL = 0.05
 """Seconds (CPython's default is 0.005) a thread may hold the GIL while another waits for it.
@@ -27,9 +28,13 @@ batch: tests/analytic/test_reference.py). The other built-in solvers time each s
 themselves."""
 
 
+@cache
 def load_kernels() -> None:
     """Compile (first run) or load from numba's cache every analytic kernel a campaign calls,
-    with the signatures it calls them with: the analytic solver on the built-in edge cases."""
+    with the signatures it calls them with: the analytic solver on the built-in edge cases.
+    Once per process; a chunk calls it before it times a SOLVED_ALONE candidate (a worker
+    loading the kernels inside its first timed call made that scenario's `seconds` about
+    0.5 s)."""
     from comparisons import edge_cases
     from comparisons.solvers import registry
 
@@ -37,15 +42,12 @@ def load_kernels() -> None:
 
 
 def pool_setup() -> None:
-    """The pool's initializer: load the analytic kernels before the worker's first chunk
-    (a worker loading them from the cache inside its first timed call made that scenario's
-    `seconds` about 0.5 s), and freeze the garbage collector when the worker exits.
+    """The pool's initializer: freeze the garbage collector when the worker exits.
 
     A worker that has run the oracle holds CasADi, cvxpy and IPOPT objects; collecting them
     one last time at interpreter exit took 0.7 s per pool (measured: shutdown of 2 workers
     0.75 s, frozen 0.07 s), which the campaign's wall time pays. Frozen objects are still
     freed by reference counting; the process is exiting either way."""
-    load_kernels()
     atexit.register(gc.freeze)
 
 

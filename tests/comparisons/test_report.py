@@ -443,9 +443,10 @@ def test_sources_are_described_in_words_with_their_scenario_counts():
         "the edge-case library (every 6th case), with each scenario's neighbours at +1, -1 ulp")
 
 
-def test_a_campaign_row_times_its_own_scenario_and_workers_load_the_kernels_first(tmp_path):
+def test_a_campaign_row_times_its_own_scenario_and_the_kernels_load_before_the_timing(tmp_path):
     # the analytic solver solves a batch in one call; its rows carried the batch's mean, the
-    # same number for every scenario of a chunk (and the kernels' load in a worker's first one)
+    # same number for every scenario of a chunk (and the kernels' load in a worker's first
+    # one: a chunk now loads them, worker.load_kernels, before its timed calls)
     import subprocess
     import sys
 
@@ -459,7 +460,7 @@ def test_a_campaign_row_times_its_own_scenario_and_workers_load_the_kernels_firs
     assert len(set(seconds)) == 8
     probe = ("from comparisons.campaign import worker; from analytic import kernels; "
              "k = kernels.solve_aligned_serial; before = len(k.signatures); "
-             "worker.pool_setup(); print(before, len(k.signatures))")
+             "worker.load_kernels(); print(before, len(k.signatures))")
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                           timeout=600)
     before, after = map(int, done.stdout.split())
