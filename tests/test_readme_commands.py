@@ -167,8 +167,9 @@ CASES: dict[str, Case] = {
     f"{XCHECK} run --acceptance": Case(
         ["run", "--acceptance", *W0, "--no-peers", "--no-figures"],
         report_of(Path("runs/acceptance"), "## Verdicts"),
-        "an hour or more: its spec cut to 2 random, 2 Section 3 and every 25th edge case "
-        "(small_specs); peers and figures as in the `xcheck run` entry"),
+        "an hour or more: its spec cut to 2 random, 2 Section 3, every 25th edge case, 2 "
+        "singular geometries and 2 of each adversarial family (small_specs); no peers, no "
+        "figures, as in the `xcheck run` entry"),
     f"{XCHECK} campaign --name big --random 2000 --edge-cases --solver analytic --solver "
     "basilisk --spaces analytic --report": Case(
         ["campaign", "--name", "big", "--random", "4", "--solver", "analytic", "--solver",
@@ -276,8 +277,8 @@ def small_specs(monkeypatch: pytest.MonkeyPatch) -> None:
         sources = []
         for s in spec.sources:
             o = dict(s.options)
-            if "n" in o:
-                o["n"] = min(int(o["n"]), 2)
+            if "n" in o:  # a degenerate source's n = 0 is the whole library
+                o["n"] = min(int(o["n"]), 2) or 2
             if s.kind == "edge_cases":
                 o["stride"] = 25
             o.pop("frames", None)
