@@ -1,6 +1,8 @@
 """Set-up run in the local worker processes of a campaign: the process pool's initializer
 (`pool_setup`) and the preload of a `local:N` Dask cluster (`dask_setup`, `dask_teardown`;
-executors.DASK_CONFIG preloads this module, also into workers that the nanny restarts)."""
+executors.DASK_CONFIG preloads this module, also into workers that the nanny restarts); the
+analytic kernels' load (`load_kernels`), so that no row's `seconds` holds it; the candidates
+solved one scenario per call (`SOLVED_ALONE`), so that a row's `seconds` is its own."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import atexit
 import gc
 import signal
 import sys
+from functools import cache
 
 SWITCH_INTERVAL = 0.05
 """Seconds (CPython's default is 0.005) a thread may hold the GIL while another waits for it.
@@ -15,6 +18,27 @@ A Dask worker runs its task in one thread while its event loop wakes in another 
 heartbeats, monitors); a longer interval means fewer forced switches away from the oracle.
 Interleaved campaign rounds: 0.8 to 9 % less task-thread CPU per scenario in five of six
 pairs (docs/performance.md)."""
+
+
+SOLVED_ALONE = frozenset({"analytic"})
+"""Candidates a campaign calls once per scenario. The analytic solver answers a batch in one
+vectorised call and reports the batch's mean time per scenario; alone, a row's `seconds` is
+the time of that scenario's own call (a scenario alone gives the bits it gives inside a
+batch: tests/analytic/test_reference.py). The other built-in solvers time each scenario
+themselves."""
+
+
+@cache
+def load_kernels() -> None:
+    """Compile (first run) or load from numba's cache every analytic kernel a campaign calls,
+    with the signatures it calls them with: the analytic solver on the built-in edge cases.
+    Once per process; a chunk calls it before it times a SOLVED_ALONE candidate (a worker
+    loading the kernels inside its first timed call made that scenario's `seconds` about
+    0.5 s)."""
+    from comparisons import edge_cases
+    from comparisons.solvers import registry
+
+    registry.get("analytic").solve(edge_cases.library())
 
 
 def pool_setup() -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import json
 import math
 import warnings
@@ -369,6 +370,20 @@ def test_basilisk_keeps_the_nearest_branch_at_the_keep_out_switch():
     assert all(c.outcome == "agree" for c in run.checks if c.t not in (0.0, 65.0))
 
 
+@pytest.mark.basilisk
+def test_timeline_exits_one_when_basilisk_is_worse_as_a_campaign_does(tmp_path, capsys):
+    # keep-out-flip: Basilisk keeps the nearer attitude against the keep-out, worse at two
+    # steps; the command exited 0 on them
+    pytest.importorskip("Basilisk")
+    root = argparse.ArgumentParser()
+    T.add_parser(root.add_subparsers(dest="command"))
+    args = ["timeline", "keep-out-flip", "--oracle-stride", "0", "--out", str(tmp_path)]
+    assert T.run(root.parse_args(args)) == 1
+    assert "2 disagreements (oracle 0, basilisk 2)" in capsys.readouterr().out
+    assert T.run(root.parse_args([*args, "--no-basilisk"])) == 0
+    assert "0 disagreements (oracle 0, basilisk 0)" in capsys.readouterr().out
+
+
 def test_basilisk_reports_orders_it_cannot_express():
     pytest.importorskip("Basilisk")
     tl = T.gimbal_sweep(n=5, K=0.1)
@@ -652,3 +667,29 @@ def test_the_verdict_panel_has_a_row_for_every_outcome():
     from comparisons.timeline import plots
 
     assert sorted(plots.OUTCOME_ROWS) == sorted(verdict.OUTCOMES)
+
+
+def test_sampled_attitudes_and_the_reported_rate_each_follow_their_stated_rule():
+    # The samples follow the branch policy (the optimum nearest the previous sample), the
+    # reported rate the continuous rule at each sample (free: omega . h1 = 0). The rate the
+    # samples follow, a three-point difference across them, differs from the reported one
+    # about the thrust axis at first order in the sample step (both rules keep the alignment);
+    # across it only by the difference's own error, second order.
+    about, across = [], []
+    for n in (81, 161, 321):
+        ref = T.analytic_timeline(T.psyche_spiral(n=n, days=40.0))
+        steps = T.free_steps(ref)
+        assert len(steps) > n // 2
+        diff = T.sample_rate(ref.t, ref.RN)[steps] - ref.omega_RN_N[steps]
+        h1_N = np.einsum("nji,nj->ni", ref.RN[steps], ref.headings.h1_B[steps])
+        along = np.sum(diff * h1_N, -1)
+        about.append(float(np.max(np.abs(along))))
+        across.append(float(np.max(np.linalg.norm(diff - along[:, None] * h1_N, axis=-1))))
+        assert T.sample_rate_gap(ref)[0] == pytest.approx(about[-1], rel=1e-12)
+    for a, b in itertools.pairwise(about):
+        assert 1.7 < a / b < 2.3, about
+    for a, b in itertools.pairwise(across):
+        assert 3.5 < a / b < 4.5, across
+    # That the reported rate is the continuous rule's (finite differences of the locked
+    # reference converge to it at their stencils' orders): test_rates_converge_at_the_stencil_
+    # orders and test_psyche_spiral_rates_converge_and_oracle_agrees.
