@@ -145,8 +145,22 @@ def map_chunks(
                 futures = {pool.submit(fn, task): task for task in tasks}
             for future in as_completed(futures):
                 yield futures[future], future.result()
-        finally:  # on an error or an interrupt, do not run the chunks still queued
+        except BaseException:  # an interrupt, an error, the caller gone: nothing more is used
+            kill_workers(pool)
+            raise
+        finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def kill_workers(pool: ProcessPoolExecutor) -> None:
+    """SIGKILL the pool's worker processes at once. Shutting the pool down cancels only the
+    chunks not yet handed to a worker: each worker would first finish its chunk and the one
+    queued for it, however long a user's solver hangs in them (Ctrl-C reaches the workers too,
+    and an interrupted worker goes on to its queued chunk). A user solver's process ends with
+    its worker (solvers.isolated_child). Python 3.11 has no public call for this
+    (`ProcessPoolExecutor.kill_workers` comes in 3.14), hence the pool's process table."""
+    for process in list((pool._processes or {}).values()):
+        process.kill()
 
 
 def parse_dask(address: str) -> tuple[str, int | None]:

@@ -6,7 +6,9 @@ as long as its parent's solver and is started again after it dies.
 
 Messages between the two are length-prefixed pickles over the child's stdin and a spare pipe
 (the child's own stdout and stderr go to /dev/null); the child is trusted as much as the user's
-code it imports: it is the user's.
+code it imports: it is the user's. Ctrl-C is the parent's to handle: the child ignores it,
+and an interrupt of the parent mid-batch stops the child; a child whose parent has gone ends
+by itself (solvers.isolated_child).
 """
 
 from __future__ import annotations
@@ -100,6 +102,9 @@ class IsolatedSolver:
             kind, payload = receive(self._from_child, time.monotonic() + START_TIMEOUT)
         except (EOFError, OSError, TimeoutError, pickle.UnpicklingError):
             kind, payload = "error", f"the solver's process {self._stop()}"
+        except BaseException:  # Ctrl-C while it starts: the child goes with this process
+            self._stop()
+            raise
         if kind != "ready":
             self._stop()
             raise InputError("solver", payload)
@@ -136,6 +141,9 @@ class IsolatedSolver:
             why = f"{self.name} exceeded the time limit of {self.timeout:g} s per scenario"
         except (EOFError, OSError, pickle.UnpicklingError, AttributeError, ImportError):
             why = f"{self.name}'s process {self._stop()} while solving"
+        except BaseException:  # Ctrl-C mid-batch: stop the child now (its answer would be
+            self._stop()       # read as the next batch's), and let the interrupt through
+            raise
         return [Solution("failed", message=why) for _ in scenarios]
 
     def __del__(self) -> None:

@@ -1,22 +1,53 @@
 """The child process of solvers.isolated.IsolatedSolver: it imports the user's solver named in
 the first message (solvers.registry.load_user) and answers each batch it is sent, checked
 (solvers.registry.solve_checked), over the pipes of solvers.isolated.
+
+The child's life is its parent's business: it ignores Ctrl-C (SIGINT reaches the whole process
+group; the parent stops the child), and it ends as soon as its parent is gone, even inside the
+user's code: a thread reads the parent's messages and exits the process when the pipe from the
+parent reaches its end (the parent killed, a pool or a Dask worker stopped). The user's code
+sees /dev/null as its stdin, so it cannot read the parent's messages.
 """
 
 from __future__ import annotations
 
 import os
+import queue
+import signal
 import sys
-from typing import BinaryIO
+import threading
+from typing import Any, BinaryIO
 
 from comparisons.errors import InputError
 from comparisons.solvers import registry
 from comparisons.solvers.isolated import receive, send
 
 
+def _read(from_parent: BinaryIO, inbox: queue.SimpleQueue) -> None:
+    """Put each message of the parent into `inbox`; end the process when the parent is gone."""
+    while True:
+        try:
+            message: Any = receive(from_parent)
+        except (EOFError, OSError):
+            os._exit(0)
+        inbox.put(message)
+
+
+def _private_stdin() -> BinaryIO:
+    """The pipe from the parent on a descriptor of its own; stdin becomes /dev/null."""
+    from_parent = os.fdopen(os.dup(0), "rb")
+    devnull = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(devnull, 0)
+    os.close(devnull)
+    return from_parent
+
+
 def serve(to_parent: BinaryIO) -> None:
     """The child: load the solver named in the first message, then answer each batch."""
-    spec, path = receive(sys.stdin.buffer)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    inbox: queue.SimpleQueue = queue.SimpleQueue()
+    threading.Thread(target=_read, args=(_private_stdin(), inbox), daemon=True).start()
+    spec, path = inbox.get()
     sys.path[:] = path
     try:
         solver = registry.load_user(spec)
@@ -29,11 +60,7 @@ def serve(to_parent: BinaryIO) -> None:
     send(to_parent, ("ready", (name if isinstance(name, str) else spec,
                                getattr(module, "__file__", None))))
     while True:
-        try:
-            scenarios = receive(sys.stdin.buffer)
-        except EOFError:
-            return
-        send(to_parent, registry.solve_checked(solver, spec, scenarios))
+        send(to_parent, registry.solve_checked(solver, spec, inbox.get()))
 
 
 if __name__ == "__main__":

@@ -201,7 +201,6 @@ def test_finished_file_cut_anywhere_resumes_to_the_same_rows(tmp_path, reference
         assert rows_of(results) == uninterrupted
 
 
-@pytest.mark.dask
 def parent_of(pid: int) -> int:
     """The parent process id of `pid` (0 once it has gone)."""
     try:
@@ -211,6 +210,7 @@ def parent_of(pid: int) -> int:
     return int(stat.rsplit(")", 1)[1].split()[1])
 
 
+@pytest.mark.dask
 def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeypatch,
                                                          uninterrupted):
     """The Dask worker killed is one whose chunk waits at the gate (its task is lost for
@@ -248,35 +248,58 @@ def test_dask_worker_killed_mid_campaign_still_completes(tmp_path, gate, monkeyp
     assert rows_of(results) == uninterrupted
 
 
+def gate_users(psutil, gate: Gate) -> list:
+    """The processes whose environment names this gate (a campaign's, and all it started)."""
+    found = []
+    for process in psutil.process_iter():
+        try:
+            if process.environ().get(GATE_ENV) == str(gate.folder):
+                found.append(process)
+        except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
+            continue
+    return found
+
+
 @pytest.mark.parametrize("execution", [["--workers", "2"], ["--workers", "0", "--dask", "local:2"]],
                          ids=["pool", "dask-local"])
-def test_ctrl_c_stops_a_campaign_and_it_resumes(execution, tmp_path, gate, monkeypatch,
-                                                uninterrupted):
-    """SIGINT to the campaign's whole process group (what Ctrl-C in a terminal sends) once
-    a chunk is written and a worker waits at the gate: exit 130 with the resume hint last,
-    no process left; the same command then finishes with the uninterrupted rows. (What a
-    worker prints as it stops depends on where the signal finds it: IPOPT's warning, numba
-    compiling, a Dask heartbeat meeting the closed scheduler; so stderr is printed, not
-    asserted.)"""
+def test_ctrl_c_stops_a_campaign_whose_solver_hangs_and_it_resumes(execution, tmp_path, gate,
+                                                                   monkeypatch, uninterrupted):
+    """SIGINT to the campaign's whole process group (what Ctrl-C in a terminal sends) once a
+    chunk is written and both workers' solvers wait at the gate: exit 130 with the resume hint
+    last, no process left; the same command then finishes with the uninterrupted rows.
+
+    The gate stays closed until the campaign has exited, and the time limit per scenario is
+    longer than the wait for the exit: every chunk running or queued hangs in the user's
+    solver, so the campaign can only exit by stopping them (the pool's workers killed, the
+    Dask workers closed, and the solvers' own processes with them), never by finishing them.
+    (What a worker prints as it stops depends on where the signal finds it: numba compiling,
+    a Dask heartbeat meeting the closed scheduler; so stderr is printed, not asserted.)"""
     psutil = pytest.importorskip("psutil")
     if "--dask" in execution:
         pytest.importorskip("distributed")
     out = tmp_path / "out"
     results = out / campaign.RESULTS
-    proc = start(out, gate, *execution)
-    gate.allow(1)
-    wait_until(lambda: done_chunks(results) >= 1 and bool(gate.waiting()), proc,
-               "a chunk written and a worker waiting")
-    assert proc.poll() is None, "the campaign ended before the interrupt"
-    processes = psutil.Process(proc.pid).children(recursive=True)
-    os.killpg(proc.pid, signal.SIGINT)
-    gate.open()  # a pool worker interrupted mid-chunk takes the next chunk already queued
-    err = proc.communicate(timeout=HANG_GUARD)[1]
+    proc = start(out, gate, *execution, "--solver-timeout", str(10 * HANG_GUARD))
+    try:
+        gate.allow(1)
+        wait_until(lambda: done_chunks(results) >= 1 and len(gate.waiting()) == 2, proc,
+                   "a chunk written and both workers' solvers waiting")
+        processes = psutil.Process(proc.pid).children(recursive=True)
+        assert gate.waiting() <= {p.pid for p in processes}  # the solvers' own processes
+        os.killpg(proc.pid, signal.SIGINT)
+        err = proc.communicate(timeout=HANG_GUARD)[1]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
     print(f"rows before the interrupt: {done_chunks(results)} of {N_CHUNKS} chunks; "
           f"stderr:\n{err}")
     assert proc.returncode == 130, err
     assert "interrupted" in err.splitlines()[-1]
-    assert not psutil.wait_procs(processes, timeout=30)[1]  # none left alive
+    # none left alive: neither those of the interrupt nor any started after it (a solver's
+    # process for a queued chunk), found by the gate in their environment
+    assert not psutil.wait_procs([*processes, *gate_users(psutil, gate)], timeout=30)[1]
+    assert gate.claimed() == 1  # no chunk ran past the gate
+    gate.open()
     monkeypatch.setenv(GATE_ENV, str(gate.folder))
     assert cli.main([*CAMPAIGN, "--workers", "0", "--out", str(out)]) in FINISHED
     assert rows_of(results) == uninterrupted
