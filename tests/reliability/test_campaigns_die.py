@@ -307,10 +307,15 @@ def test_ctrl_c_stops_a_campaign_whose_solver_hangs_and_it_resumes(execution, tm
 
 @pytest.fixture
 def capped_oracle(monkeypatch):
-    """The oracle with an IPOPT CPU cap of 1 microsecond per run (solvers rebuilt)."""
+    """The oracle with IPOPT allowed no iteration (`max_iter` 0, the solvers rebuilt): every
+    run stops at its start with Maximum_Iterations_Exceeded, as no start is a level's optimum
+    (the slack starts 1e-3 above the start's violation, oracle.nlp.solve_level). IPOPT's CPU
+    cap cannot be made to bite as surely: the CPU time IPOPT reads advances in scheduler
+    ticks, so a run shorter than a tick can read 0 s and finish under a cap of 1 us (on a
+    loaded host a whole scenario once did, and was judged `agree`)."""
     from oracle import nlp
 
-    monkeypatch.setattr(nlp, "MAX_CPU_SECONDS", 1e-6)
+    monkeypatch.setattr(nlp, "MAX_ITER", 0)
     monkeypatch.setattr(nlp, "_SOLVERS", {})
     return nlp
 
@@ -321,25 +326,29 @@ def pathological_rows() -> tuple[list, list[dict]]:
     return scenarios, campaign.evaluate_chunk(task)
 
 
-def test_ipopt_at_its_time_cap_becomes_an_uncertified_verdict(capped_oracle):
+def test_ipopt_at_its_iteration_cap_becomes_an_uncertified_verdict(capped_oracle):
+    """Every level that needed IPOPT reports its cap and is not certified, and its scenario
+    is `truth_uncertified`; a scenario whose levels the warm starts meet (only its tie-break
+    needs IPOPT) may still be judged by the tie-break's convex bound; nothing is called a
+    disagreement; each level's cost stays within its budget of runs."""
     from comparisons.solvers.oracle import OracleSolver
     from oracle.lexicographic import DEFAULT_STARTS
 
     scenarios, rows = pathological_rows()
-    # IPOPT's CPU clock is coarse: a run that starts at its optimum may finish inside 1 us,
-    # so the cap is asserted on some level of every scenario, not on each level.
-    assert [r["verdict"]["outcome"] for r in rows] == ["truth_uncertified"] * 3
-    # a scenario whose levels its warm starts already meet needs IPOPT only for the tie-break
-    assert all("not certified" in r["verdict"]["reason"]
-               or "the truth's tie-break failed" in r["verdict"]["reason"] for r in rows)
-    assert any("Maximum_CpuTime_Exceeded" in r["verdict"]["reason"] for r in rows)
-    truth = OracleSolver().solve_one(scenarios[1])
-    assert truth.status == "ok" and truth.certified is False
-    statuses = [level["status"] for level in truth.extra["levels"][1:]]
-    assert "Maximum_CpuTime_Exceeded" in statuses
-    for level in truth.extra["levels"][1:]:
-        # the cost is bounded by its cap: at most the budget (starts + 2) of capped IPOPT runs
-        assert level["solves"] <= DEFAULT_STARTS + 2
+    capped_levels = 0
+    for scenario, row in zip(scenarios, rows, strict=True):
+        truth = OracleSolver().solve_one(scenario)
+        assert truth.status == "ok" and not row["disagreement"]
+        assert truth.extra["tie_break"]["status"] == "Maximum_Iterations_Exceeded"
+        ran = [level for level in truth.extra["levels"] if level["solves"]]
+        for level in ran:
+            assert level["status"] == "Maximum_Iterations_Exceeded" and not level["certified"]
+            assert level["solves"] <= DEFAULT_STARTS + 2
+        if ran:
+            assert row["verdict"]["outcome"] == "truth_uncertified"
+            assert "Maximum_Iterations_Exceeded" in row["verdict"]["reason"]
+        capped_levels += len(ran)
+    assert capped_levels  # the chunk's scenarios include one whose levels needed IPOPT
 
 
 def test_convex_bound_failing_becomes_an_uncertified_verdict(monkeypatch):
