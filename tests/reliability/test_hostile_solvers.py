@@ -94,17 +94,36 @@ POOL_SUBSET = ("exits_0", "hard_exit", "segfault", "rn_string")
 user solver: the whole set costs minutes there)."""
 
 
+DASK_SET = ("raises", "nan_alpha", "hang", "hard_exit")
+"""The hostile solvers also run on a `local:2` Dask cluster: an exception, a NaN answer, a hang
+past `--solver-timeout` and `os._exit` (the Dask worker's own process must survive it)."""
+
+
+def campaign_argv(out, workers: int, solvers: list[str], *execution: str) -> list[str]:
+    argv = ["campaign", "--k-sweep", "0.2", "0.1", "-0.3", "2", "--truth", "sampling",
+            "--quiet", "--workers", str(workers), "--out", str(out), "--solver-timeout", "10",
+            *execution]
+    for s in solvers:
+        argv += ["--solver", s]
+    return argv
+
+
+def stored_rows(out) -> dict[tuple[str, str], dict]:
+    """The rows by (scenario, solver), timings (and the checksum covering them) left out."""
+    rows, clean = campaign.read_results(out / campaign.RESULTS)
+    assert clean
+    drop = ("seconds", "truth_seconds", "checksum")
+    return {(r["scenario"], r["solver"]): {k: v for k, v in r.items() if k not in drop}
+            for r in rows}
+
+
 @pytest.mark.parametrize(("workers", "names"), [(0, tuple(CAUSES)), (2, POOL_SUBSET)])
 def test_hostile_solvers_cost_their_rows_never_the_campaign(tmp_path, hostile_module, capsys,
                                                             workers, names):
     assert len(CAUSES) == 25
     solvers = [f"{hostile_module}:good", *(f"{hostile_module}:{n}" for n in names)]
     out = tmp_path / "out"
-    argv = ["campaign", "--k-sweep", "0.2", "0.1", "-0.3", "2", "--truth", "sampling",
-            "--quiet", "--workers", str(workers), "--out", str(out), "--solver-timeout", "10"]
-    for s in solvers:
-        argv += ["--solver", s]
-    assert cli.main(argv) == cli.EXIT_DISAGREE
+    assert cli.main(campaign_argv(out, workers, solvers)) == cli.EXIT_DISAGREE
     assert "campaign complete" in capsys.readouterr().out
     rows, clean = campaign.read_results(out / campaign.RESULTS)
     assert clean and len(rows) == 2 * len(solvers)
@@ -123,6 +142,31 @@ def test_hostile_solvers_cost_their_rows_never_the_campaign(tmp_path, hostile_mo
     assert paths and not any(":" in str(p) or ".." in p.parts for p in paths)
 
 
+@pytest.mark.dask
+def test_hostile_solvers_on_dask_give_the_rows_of_the_pool(tmp_path, hostile_module, capsys):
+    """The same campaign on the process pool and on `--dask local:2`: it completes on both,
+    every hostile scenario a `solver_error` row naming its cause, the good rows `agree`, and
+    the two runs' rows equal. (Had `os._exit` ended a Dask worker, the scheduler would have
+    given its task to the other worker until `KilledWorker` ended the campaign.)"""
+    pytest.importorskip("distributed")
+    solvers = [f"{hostile_module}:good", *(f"{hostile_module}:{n}" for n in DASK_SET)]
+    for execution in ("pool", "dask"):
+        argv = campaign_argv(tmp_path / execution, 2 if execution == "pool" else 0, solvers,
+                             *(("--dask", "local:2") if execution == "dask" else ()))
+        assert cli.main(argv) == cli.EXIT_DISAGREE
+        assert "campaign complete" in capsys.readouterr().out
+    pool, dask = stored_rows(tmp_path / "pool"), stored_rows(tmp_path / "dask")
+    assert len(pool) == 2 * len(solvers)
+    for (_, solver), row in dask.items():
+        name = solver.split(":")[1]
+        if name == "good":
+            assert row["verdict"]["outcome"] == "agree", row
+        else:
+            assert row["verdict"]["outcome"] == "solver_error", (name, row)
+            assert CAUSES[name] in row["message"], (name, row["message"][:200])
+    assert dask == pool
+
+
 HOSTILE_NAMES = ["..", ".", "", "../../../../x", "oracle:x=../../../../x", "a:b", "a_b",
                  "a/b", "a\\b", "x" * 300, "nul\0", "é", "mypkg.mod:solve", "analytic/spaces"]
 
@@ -135,15 +179,15 @@ def test_folder_names_made_from_solver_names_are_safe_and_distinct():
         assert not set(name) & set("/\\:\0") and name.isascii() and name.isprintable()
 
 
+@pytest.mark.parametrize("execution", [(), ("--dask", "local:2")], ids=["in-process", "dask"])
 @pytest.mark.parametrize("spec", ["no_such_module_xyz:solve", "json:no_such_function",
                                   "failing_import_mod:solve"])
 def test_a_solver_that_does_not_import_is_refused_before_any_chunk(tmp_path, monkeypatch,
-                                                                  capsys, spec):
+                                                                  capsys, spec, execution):
     (tmp_path / "failing_import_mod.py").write_text("import sys\nsys.exit(3)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     out = tmp_path / "out"
-    argv = ["campaign", "--k-sweep", "0.2", "0.1", "-0.3", "2", "--truth", "sampling",
-            "--quiet", "--workers", "0", "--out", str(out), "--solver", spec]
+    argv = campaign_argv(out, 0, [spec], *execution)
     assert cli.main(argv) == cli.EXIT_INPUT
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "solver" in err
