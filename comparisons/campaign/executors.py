@@ -119,11 +119,15 @@ def map_chunks(
     *,
     workers: int | None = None,
     dask: str | None = None,
+    check: Callable[[], str | None] | None = None,
 ) -> Iterator[tuple[Any, Any]]:
     """Yield (task, fn(task)) as each task finishes, in completion order.
 
     workers: processes of the local pool (None: one per core; 0: run in this process).
     dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
+    check: run on every worker of a remote Dask cluster before the first task; a problem it
+    returns there is raised here as an InputError naming the worker (local workers share this
+    process's packages and path, so the caller's own check holds for them).
     `fn` and the tasks must be picklable (module-level function, plain data). Local worker
     processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each; the
     analytic kernels are compiled or loaded here before they start (warm_kernels).
@@ -132,7 +136,7 @@ def map_chunks(
         return
     warm_kernels(workers, dask)
     if dask is not None:
-        yield from _map_dask(fn, tasks, dask)
+        yield from _map_dask(fn, tasks, dask, check)
     elif workers == 0:
         for task in tasks:
             yield task, fn(task)
@@ -287,7 +291,19 @@ def _check_port_free(port: int) -> None:
             raise InputError("port", f"cannot listen on 127.0.0.1:{port}: {exc.strerror}") from None
 
 
-def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
+def _check_workers(client: Any, check: Callable[[], str | None]) -> None:
+    """Run `check` on every worker (as a task, not in its event loop); InputError for the first
+    problem it returns."""
+    workers = sorted(client.scheduler_info()["workers"])
+    futures = [client.submit(check, workers=[w], allow_other_workers=False, pure=False)
+               for w in workers]
+    for worker, problem in zip(workers, client.gather(futures), strict=True):
+        if problem:
+            raise InputError("solver", f"on the Dask worker {worker}: {problem}")
+
+
+def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str,
+              check: Callable[[], str | None] | None):
     distributed = _distributed()
     kind, n = parse_dask(address)
     with ExitStack() as stack:
@@ -300,6 +316,8 @@ def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str):
             except OSError as exc:
                 raise InputError("dask", f"cannot reach scheduler {address!r}: {exc}") from None
         stack.callback(client.close)  # before the cluster's close (last in, first out)
+        if check is not None and kind != "local":
+            _check_workers(client, check)
         slots = sum(client.nthreads().values()) or 1
         batches = dask_batches(tasks, slots)
         futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)

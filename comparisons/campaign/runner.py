@@ -7,6 +7,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +34,7 @@ from comparisons.campaign.store import (
     sort_rows,
 )
 from comparisons.campaign.summary import summarise, write_summary
+from comparisons.solvers import registry
 
 
 @dataclass
@@ -94,7 +96,8 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
     total = sum(len(t.scenarios) for t in tasks)
     initial = sum(len(t.scenarios) for t in tasks if t.index in done)
     with Progress(total, initial, progress) as bar:
-        for task, rows in map_chunks(fn, pending, workers=workers, dask=dask):
+        for task, rows in map_chunks(fn, pending, workers=workers, dask=dask, check=partial(
+                registry.unavailable, (spec.truth, *spec.solvers))):
             append_rows(path, [{**r, "chunk": task.index} for r in rows])
             done.add(task.index)
             bar.update(len(task.scenarios))

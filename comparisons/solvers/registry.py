@@ -18,7 +18,7 @@ import importlib
 import json
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -228,6 +228,18 @@ def get(name: str, **options: Any) -> Solver:
         return IsolatedSolver(name)
     raise InputError("solver", f"unknown solver {name!r}; built-ins: {', '.join(BUILTIN)}, "
                      "or module:function")
+
+
+def unavailable(names: Sequence[str]) -> str | None:
+    """Why one of the named solvers cannot be built in this process (a module:function that
+    does not import here, Basilisk or Orekit not installed), or None: what a campaign checks on
+    each worker of a remote Dask cluster before its first chunk (executors.map_chunks)."""
+    for name in names:
+        try:
+            get(name)
+        except InputError as exc:
+            return exc.problem
+    return None
 
 
 SOLVER_LOOKUP["get"] = get

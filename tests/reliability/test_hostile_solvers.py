@@ -194,6 +194,29 @@ def test_a_solver_that_does_not_import_is_refused_before_any_chunk(tmp_path, mon
     assert not (out / campaign.RESULTS).exists()
 
 
+@pytest.mark.dask
+def test_a_solver_the_dask_workers_cannot_import_is_refused_before_any_chunk(
+        tmp_path, monkeypatch, capsys):
+    """A cluster given by its address (as a remote one is) whose workers started before the
+    solver's folder joined this process's path: the campaign's process can import the solver,
+    the workers cannot. Refused in one line naming the worker, exit 2, before any row (it
+    used to complete with a `solver_error` row per scenario, which a resume kept)."""
+    pytest.importorskip("distributed")
+    from comparisons.campaign import executors
+
+    out = tmp_path / "out"
+    with executors.local_cluster(1) as cluster:
+        (tmp_path / "only_here.py").write_text(HOSTILE)
+        monkeypatch.syspath_prepend(str(tmp_path))
+        argv = campaign_argv(out, 0, ["only_here:good"], "--dask", cluster.scheduler_address)
+        assert cli.main(argv) == cli.EXIT_INPUT
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "on the Dask worker tcp://127.0.0.1:" in err and "'only_here'" in err, err
+    rows, _ = campaign.read_results(out / campaign.RESULTS)
+    assert rows == []
+
+
 def test_a_user_solver_cannot_change_the_callers_scenarios(tmp_path, hostile_module):
     from comparisons import generators
     from comparisons.solvers import registry
