@@ -56,8 +56,8 @@ MAX_COUNT = 1_000_000
 
 DISTRIBUTIONS = ("uniform", "normal")
 
-_FIELD = re.compile(r"^(attitude|array\.angle|array\.sigma|"
-                    r"requirements\[(\d+)\]\.(body_B|inertial_N|K|theta))$")
+_FIELD = (r"(attitude|array\.angle|array\.sigma|"
+          r"requirements\[(\d+)\]\.(body_B|inertial_N|K|theta))")
 _SCALAR_RANGE = {"K": (0.0, 1.0), "theta": (0.0, math.pi), "array.sigma": (0.0, math.pi / 2),
                  "array.angle": (-math.inf, math.inf)}
 _FILE_KEYS = {"scenario", "count", "seed", "dispersion"}
@@ -182,7 +182,7 @@ def parse_dispersion(d: Any, where: str, base: Scenario) -> Dispersion:
     if not isinstance(d, dict):
         raise InputError(where, f"expected a table, got {excerpt(d)}")
     field = d.get("field")
-    m = _FIELD.match(field) if isinstance(field, str) else None
+    m = re.fullmatch(_FIELD, field) if isinstance(field, str) else None
     if m is None:
         raise InputError(f"{where}.field", f"expected attitude, array.angle, array.sigma or "
                          f"requirements[i].body_B|inertial_N|K|theta, got {excerpt(field)}")

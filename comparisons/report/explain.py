@@ -119,13 +119,13 @@ def meanings_section(summary: dict[str, Any]) -> str:
                                                                        rows))
 
 
-_NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![\w.])")
+_NUMBER = r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![\w.])"
 
 
 def reason_pattern(message: str) -> str:
     """An unsupported reason with its numbers replaced by `x`, so that reasons differing only
     in a value (`power K = 0.951 > 0: ...`) count together."""
-    return _NUMBER.sub("x", message.strip()) or "(no reason given)"
+    return re.sub(_NUMBER, "x", message.strip()) or "(no reason given)"
 
 
 def unsupported_section(rows: Sequence[dict[str, Any]]) -> str:

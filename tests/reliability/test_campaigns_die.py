@@ -339,7 +339,8 @@ def test_ipopt_at_its_iteration_cap_becomes_an_uncertified_verdict(capped_oracle
     for scenario, row in zip(scenarios, rows, strict=True):
         truth = OracleSolver().solve_one(scenario)
         assert truth.status == "ok" and not row["disagreement"]
-        assert truth.extra["tie_break"]["status"] == "Maximum_Iterations_Exceeded"
+        # the tie-break runs IPOPT unless an earlier level pinned the attitude (no freedom left)
+        assert truth.extra["tie_break"]["status"] in {"Maximum_Iterations_Exceeded", "pinned"}
         ran = [level for level in truth.extra["levels"] if level["solves"]]
         for level in ran:
             assert level["status"] == "Maximum_Iterations_Exceeded" and not level["certified"]

@@ -49,8 +49,15 @@ REAL_PROCESSES = ["fifo-toml", "dev-zero-link", "symlink-loop", "txt-link-to-tom
 Outcome = tuple[int, str, str]
 
 
-def limit_memory() -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+def limit_memory(above_current: bool = False) -> None:
+    """Cap the address space at MEMORY_LIMIT, or (in a forked child, which inherits whatever
+    the test process has mapped: a JVM of an earlier Orekit test reserves gigabytes) at
+    MEMORY_LIMIT above what is mapped now, so that growth is bounded either way."""
+    limit = MEMORY_LIMIT
+    if above_current:
+        pages = int(Path("/proc/self/statm").read_text().split()[0])
+        limit += pages * resource.getpagesize()
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
 
 def decode(data: bytes) -> str:
@@ -60,7 +67,7 @@ def decode(data: bytes) -> str:
 def _forked_main(argv: list[str], out: int, err: int) -> None:
     """In the forked child: the streams and warning filters of a new interpreter, the memory
     limit, then the CLI; its exit code is the process's, an escaping exception a traceback."""
-    limit_memory()
+    limit_memory(above_current=True)
     os.dup2(out, 1)
     os.dup2(err, 2)
     sys.stdout = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), encoding="utf-8")
