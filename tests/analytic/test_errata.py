@@ -285,6 +285,18 @@ def _relaxed_circle_cases(rng):
     return out, brute_force
 
 
+def _analytic_requirements(s) -> list:
+    """A comparisons Scenario's requirements as analytic.reference takes them."""
+    return [KINDS[r.kind](np.array(r.body_B), np.array(r.inertial_N), *(
+        [r.K] if r.kind == "power" else [] if r.kind == "align" else [r.theta]))
+        for r in s.requirements]
+
+
+def _slew(RN: np.ndarray, BN: np.ndarray) -> float:
+    """The principal angle from BN to RN, rad."""
+    return float(np.arccos(np.clip((np.trace(RN @ BN.T) - 1) / 2, -1, 1)))
+
+
 @pytest.mark.parametrize("compiled", [True, False])
 def test_power_first_constant_power_refines_the_cones_on_the_least_error_circle(rng, compiled):
     # A constant power level that misses the aligned circle leaves a circle of attitudes of
@@ -294,16 +306,13 @@ def test_power_first_constant_power_refines_the_cones_on_the_least_error_circle(
     assert len(scenarios) == 56
     for s in scenarios:
         truth = brute_force.relaxed_truth(s)
-        reqs = [KINDS[r.kind](np.array(r.body_B), np.array(r.inertial_N), *(
-            [r.K] if r.kind == "power" else [] if r.kind == "align" else [r.theta]))
-            for r in s.requirements]
+        reqs = _analytic_requirements(s)
         ref = _reference(s.BN[None], reqs, None, compiled=compiled)
         cone = reqs[2]
         c_t = unit(cone.u_B) @ truth @ unit(cone.v_N)
         v_t = max(0.0, c_t - np.cos(cone.theta)) if cone.kind == "keep_out" else max(
             0.0, np.cos(cone.theta) - c_t)
-        slew_t = np.arccos(np.clip((np.trace(truth @ s.BN.T) - 1) / 2, -1, 1))
-        slew = np.arccos(np.clip((np.trace(ref.RN[0] @ s.BN.T) - 1) / 2, -1, 1))
+        slew_t, slew = _slew(truth, s.BN), _slew(ref.RN[0], s.BN)
         assert ref.violation[0, 0] <= 1e-12, s.name
         assert ref.alignment_error[0] == pytest.approx(
             alignment_error(truth, unit(reqs[1].u_B), unit(reqs[1].v_N)), abs=1e-9), s.name
@@ -361,16 +370,13 @@ def test_power_first_two_parallel_pairs_refines_cones_of_hR1_or_h1_on_the_surfac
     assert len(scenarios) == 14
     for s in scenarios:
         truth = brute_force.relaxed_truth(s, n_surface=361)
-        reqs = [KINDS[r.kind](np.array(r.body_B), np.array(r.inertial_N), *(
-            [r.K] if r.kind == "power" else [] if r.kind == "align" else [r.theta]))
-            for r in s.requirements]
+        reqs = _analytic_requirements(s)
         ref = _reference(s.BN[None], reqs, None, compiled=compiled)
         cone = s.requirements[2]
         c_t = np.array(cone.body_B) @ truth @ np.array(cone.inertial_N)
         lo, hi = cone.bounds
         v_t = max(0.0, lo - c_t, c_t - hi)
-        slew_t = np.arccos(np.clip((np.trace(truth @ s.BN.T) - 1) / 2, -1, 1))
-        slew = np.arccos(np.clip((np.trace(ref.RN[0] @ s.BN.T) - 1) / 2, -1, 1))
+        slew_t, slew = _slew(truth, s.BN), _slew(ref.RN[0], s.BN)
         assert ref.violation[0, 0] <= 1e-12, s.name
         assert ref.alignment_error[0] == pytest.approx(np.pi / 2, abs=1e-9), s.name
         assert v_t == 0.0, s.name  # the cone holds somewhere on the surface: the test bites
