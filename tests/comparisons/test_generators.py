@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -135,9 +135,13 @@ def test_smallest_rotation_aligns_and_is_smallest() -> None:
 
 @settings(max_examples=60, deadline=None)
 @given(st.floats(-1, 1), st.floats(-2, 2), st.floats(-1, 1))
+@example(0.0, 1.192092896e-07, 1.0)  # |m| + r = 1 + 3.6e-15: on the boundary, accepted
 def test_coefficients_scenario_produces_eq13(A: float, B: float, C: float) -> None:
+    # pair_from_sinusoid accepts |m| + r up to 1 + 1e-12 (round-off of coefficients on the
+    # boundary) and realises the clamped geometry, off by at most that excess
     m, r = 0.5 * (A + C), 0.5 * math.hypot(A - C, B)
-    if abs(m) + r > 1.0:
+    excess = abs(m) + r - 1.0
+    if excess > 1e-12:
         with pytest.raises(InputError):
             generators.coefficients_scenario("x", A, B, C, 0.0)
         return
@@ -145,7 +149,7 @@ def test_coefficients_scenario_produces_eq13(A: float, B: float, C: float) -> No
     for psi in (-2.5, -0.7, 0.0, 0.4, 1.9, 3.0):
         t = math.tan(psi / 2)
         assert cosine_on_circle(s, 1, psi) == pytest.approx(
-            (A * t * t + B * t + C) / (1 + t * t), abs=1e-12)
+            (A * t * t + B * t + C) / (1 + t * t), abs=1e-12 + 2 * max(excess, 0.0))
 
 
 @pytest.mark.parametrize("ABC", [(0.777, -1.112, -0.826), (-0.863, -0.216, -0.483)])
