@@ -35,6 +35,7 @@ import types
 
 import numpy as np
 from numba import njit, prange
+from numba.core.dispatcher import Dispatcher
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -786,19 +787,50 @@ OUTPUTS = ("RN", "DN", "psi", "q_RN", "sigma_RN", "cosine", "violation", "margin
 first sixteen are reference.Reference fields)."""
 
 
-def _serial(kernel: object, name: str) -> object:
+def _takes_arrays(f: types.FunctionType) -> bool:
+    """Whether a helper has an array parameter (its annotations are strings here)."""
+    return any(a == "np.ndarray" for a in f.__annotations__.values())
+
+
+def _copy(f: types.FunctionType, name: str, namespace: dict) -> types.FunctionType:
+    """The function f with the globals `namespace`, named `name` (numba names its cache files
+    after the function and keys them by bytecode, not by the options it compiles with, so one
+    name for two compiles would let each load the other's code)."""
+    g = types.FunctionType(f.__code__, namespace, name, f.__defaults__, f.__closure__)
+    g.__qualname__, g.__doc__ = name, f.__doc__
+    return g
+
+
+def _one_thread_namespace() -> dict:
+    """The module's globals with every helper compiled again from its source under the name
+    `<helper>_serial`: those taking arrays (a call would pass and reference-count each) still
+    inlined at the IR level, the scalar and tuple ones as calls, which LLVM inlines where it
+    chooses. The one-thread `solve_aligned` compiled there is what a first run waits for: 40 %
+    less compile for 18 % more kernel time (docs/performance.md, Start-up); the threaded
+    kernel keeps every helper inlined."""
+    namespace: dict = {}
+    for key, value in globals().items():
+        if isinstance(value, Dispatcher) and not value.targetoptions.get("parallel"):
+            f = value.py_func
+            inline = value.targetoptions.get("inline") == "always" and _takes_arrays(f)
+            value = njit(cache=True, inline="always" if inline else "never")(
+                _copy(f, f"{f.__name__}_serial", namespace))
+        namespace[key] = value
+    return namespace
+
+
+def _serial(kernel: object, name: str, namespace: dict | None = None) -> object:
     """The Python source of `kernel` compiled again without threads (prange runs as range), under
-    its own name: numba names its cache files after the function and keys them by bytecode,
-    not by the parallel option, so one name for both would let each load the other's code."""
+    its own name, with the globals `namespace` (None: the module's)."""
     f = kernel.py_func
-    g = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
-    g.__qualname__, g.__doc__ = name, f"{kernel.__name__} in one thread (same source)."
+    g = _copy(f, name, f.__globals__ if namespace is None else namespace)
+    g.__doc__ = f"{kernel.__name__} in one thread (same source)."
     return njit(cache=True)(g)
 
 
-solve_aligned_serial = _serial(solve_aligned, "solve_aligned_serial")
-"""solve_aligned in the calling thread: the same results bit for bit, without waking the
-thread pool, for batches below PARALLEL_MIN."""
+solve_aligned_serial = _serial(solve_aligned, "solve_aligned_serial", _one_thread_namespace())
+"""solve_aligned in the calling thread, its helpers from `_one_thread_namespace`: the same
+results bit for bit, without waking the thread pool, for batches below PARALLEL_MIN."""
 
 PARALLEL_MIN = 1 << 17
 """Scenarios from which a batch runs on numba's threads (solve_aligned); smaller ones run in
@@ -841,12 +873,14 @@ def solve_one(x, codes, f, i8, b, n):
     """solve_aligned_serial on one scenario, its inputs and outputs packed in six arrays.
 
     x (float64): BN (9, row-major), then per requirement j < L its u_B, v_N (3 each) and K or
-    theta (1), then b_B (3), alpha_current, sigma and tol (2). codes (int64): the ONE_CODES
-    integers, then the L kind codes. Outputs: f (float64) the ONE_FLOATS at `one_layout(L,
-    k)`; i8 (int8): case (L), array_flag (1); b (bool): conflict (L), sp_valid ((L - 1) k);
-    n (int64): sp_count (L - 1). Each as solve_aligned writes it for a batch of one (DN,
-    gamma, the array outputs and the spaces only when it writes them). Returns the first
-    input field it rejects (solve_aligned's flag column), -1 for none.
+    theta (1), then b_B (3), alpha_current, sigma, tol (2) and the hold tolerance
+    (reference.HOLD_TOL). codes (int64): the ONE_CODES integers, the L kind codes, then the
+    offsets `one_layout(L, k)`. Outputs: f (float64) the ONE_FLOATS at those offsets; i8
+    (int8): case (L), array_flag (1); b (bool): conflict (L), holds (L: violation <= the hold
+    tolerance), sp_valid ((L - 1) k); n (int64): sp_count (L - 1). Each as solve_aligned
+    writes it for a batch of one (DN, gamma, the array outputs and the spaces only when it
+    writes them). Returns the first input field it rejects (solve_aligned's flag column), -1
+    for none.
 
     Six arrays instead of solve_aligned's 36 parameters (tuples of MAX_LEVELS arrays, 21
     outputs) save numba's conversion of each array at the call: most of a lone scenario's
@@ -854,11 +888,11 @@ def solve_one(x, codes, f, i8, b, n):
     L, ia, ip, k = codes[0], codes[1], codes[2], codes[6]
     has_array, has_sigma, diagnostics = codes[3] != 0, codes[4] != 0, codes[5] != 0
     kind = codes[ONE_CODES:ONE_CODES + L]
+    o = codes[ONE_CODES + L:]
     at = np.zeros(MAX_LEVELS, np.int64)  # entries from L on are never read: row 0 serves
     for j in range(L):
         at[j] = 9 + 7 * j
     tail = 9 + 7 * L
-    o = one_layout(L, k)
     bad = np.zeros((1, 4 + 3 * L), np.int8)
     solve_aligned_serial(
         x[0:9].reshape((1, 3, 3)), _level_rows(x, at, 3), _level_rows(x, at + 3, 3),
@@ -870,10 +904,13 @@ def solve_one(x, codes, f, i8, b, n):
         f[o[12]:o[13]].reshape((1, L)), i8[0:L].reshape((1, L)), b[0:L].reshape((1, L)),
         f[o[6]:o[7]], f[o[7]:o[8]], f[o[8]:o[9]], f[o[4]:o[5]].reshape((1, 3)), f[o[9]:o[10]],
         i8[L:L + 1], f[o[13]:o[14]].reshape((L - 1, 1, k)), f[o[14]:o[15]].reshape((L - 1, 1, k)),
-        b[L:L + (L - 1) * k].reshape((L - 1, 1, k)), n[0:L - 1].reshape((L - 1, 1)), bad)
+        b[2 * L:2 * L + (L - 1) * k].reshape((L - 1, 1, k)), n[0:L - 1].reshape((L - 1, 1)), bad)
     for field in range(bad.shape[1]):
         if bad[0, field]:
             return field
+    hold = x[tail + 7]
+    for j in range(L):
+        b[L + j] = f[o[11] + j] <= hold
     return -1
 
 

@@ -254,16 +254,11 @@ def supports(kinds: object) -> bool:
     return known and _alignment_index(kinds) >= 0
 
 
-def _order(requirements: list) -> int:
-    """Index of the alignment; InputError for what is not a requirement, UnsupportedOrder for
-    an order without a closed form."""
-    return _order_of(tuple(map(type, requirements)))[1]
-
-
 @cache
 def _order_of(types: tuple[type, ...]) -> tuple[tuple[str, ...], int]:
-    """(kinds, index of the alignment) of requirements of these types (`_order`; a kind is a
-    class attribute, so the types decide it)."""
+    """(kinds, index of the alignment) of requirements of these types (a kind is a class
+    attribute, so the types decide it); InputError for what is not a requirement,
+    UnsupportedOrder for an order without a closed form."""
     for i, t in enumerate(types):
         if not issubclass(t, _REQUIREMENT_TYPES):
             raise InputError(f"requirements[{i}]", "not an analytic requirement (Align, Power, "
@@ -604,8 +599,10 @@ def _is_float64(x: object, shape: tuple[int, ...]) -> bool:
 
 _NO_ARRAY = [0.0] * 5
 """solve_one's b_B, alpha_current and sigma without an array (never read)."""
-_TOLERANCE_LIST = _TOLERANCES.tolist()
+_ONE_TAIL = [*_TOLERANCES.tolist(), HOLD_TOL]
+"""The end of solve_one's x: the tolerances of solve_aligned's `tol`, then HOLD_TOL."""
 _ND = np.ndarray
+FLOAT64_SCALAR = np.float64
 
 
 def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
@@ -624,7 +621,7 @@ def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
                 and u.shape == (3,) and v.shape == (3,)):
             return None
         p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
-        if type(p) is not float:
+        if type(p) is not float and type(p) is not FLOAT64_SCALAR:
             if not _is_float64(p, ()):
                 return None
             p = float(p)
@@ -640,23 +637,25 @@ def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
             return None
         x += array.b_B.tolist()
         x += (float(array.alpha_current), float(sigma))
-    x += _TOLERANCE_LIST
-    return np.array(x)
+    x += _ONE_TAIL
+    return np.fromiter(x, FLOAT64, len(x))
 
 
 def _packed(rows: list[np.ndarray], array: ArrayGeometry | None) -> np.ndarray:
     """solve_one's x from the one-row inputs of `_batch_inputs` (one scenario)."""
     tail = [np.array(_NO_ARRAY)] if array is None else []
-    return np.concatenate([r.ravel() for r in rows] + tail + [_TOLERANCES])
+    return np.concatenate([r.ravel() for r in rows] + tail + [np.array(_ONE_TAIL)])
 
 
 @cache
 def _one_plan(kinds: tuple[str, ...], ia: int, ip: int, has_array: bool, has_sigma: bool,
               diagnostics: bool, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
-    """solve_one's `codes` (read only) and its output layout (kernels.one_layout)."""
+    """solve_one's `codes` (read only: the flags, the kind codes, then the output layout) and
+    the layout (kernels.one_layout)."""
+    layout = kernels.one_layout(len(kinds), k)
     codes = np.array([len(kinds), ia, ip, has_array, has_sigma, diagnostics, k,
-                      *_kind_codes(kinds)], np.int64)
-    return codes, tuple(kernels.one_layout(len(kinds), k).tolist())
+                      *_kind_codes(kinds), *layout], np.int64)
+    return codes, tuple(layout.tolist())
 
 
 def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: int, ip: int,
@@ -670,7 +669,8 @@ def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: in
         codes, o = _one_plan(kinds, ia, ip, has_array, has_array and array.sigma is not None,
                              diagnostics, k)
         f, i8 = np.empty(o[-1]), np.empty(L + 1, np.int8)
-        b, n = np.empty(L + (L - 1) * k, bool), np.empty(L - 1, np.int64)
+        b = np.empty(2 * L + (L - 1) * k, bool)
+        n = np.empty(L - 1, np.int64) if diagnostics else _UNREAD_COUNTS
         rejected = kernels.solve_one(x, codes, f, i8, b, n)
         if rejected >= 0:
             raise InputError(_kernel_field(rejected, requirements), _REJECTED)
@@ -684,7 +684,7 @@ def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: in
     out = {"kinds": kinds, "RN": f[o[0]:o[1]].reshape(3, 3), "sigma_RN": f[o[3]:o[4]],
            "q_RN": f[o[2]:o[3]], "DN": None, "psi": f[o[5], ...], "spaces": None,
            "cosine": cosine, "violation": violation_, "margin": margin,
-           "holds": violation_ <= HOLD_TOL, "case": i8[:L], "conflict": b[:L],
+           "holds": b[L:2 * L], "case": i8[:L], "conflict": b[:L],
            "alignment_error": f[o[6], ...], "gamma": f[o[7], ...] if ip >= 0 else None,
            "alpha": None, "b_R_B": None, "epsilon": None, "array_flag": None}
     if has_array:
@@ -692,12 +692,17 @@ def _solve_one(x: np.ndarray, kinds: tuple[str, ...], requirements: list, ia: in
                    array_flag=i8[L, ...])
     if diagnostics:
         start, stop = f[o[13]:o[14]].reshape(L - 1, k), f[o[14]:o[15]].reshape(L - 1, k)
-        valid = b[L:].reshape(L - 1, k)
+        valid = b[2 * L:].reshape(L - 1, k)
         out["DN"] = f[o[1]:o[2]].reshape(3, 3)
         out["spaces"] = tuple(_fields_set(ArcSet, {"start": start[j, :w], "stop": stop[j, :w],
                                                    "valid": valid[j, :w]})
                               for j, w in enumerate(widths))
     return out
+
+
+_UNREAD_COUNTS = np.empty(kernels.MAX_LEVELS, np.int64)
+"""solve_one's `n` without diagnostics: the kernel writes no counts then, so every call may
+pass this one."""
 
 
 def _fields_set(cls: type, fields: dict) -> object:
@@ -734,7 +739,7 @@ def _batch_inputs(BN: object, requirements: list, array: ArrayGeometry | None) -
 
 
 def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometry | None,
-                    diagnostics: bool) -> tuple:
+                    diagnostics: bool, kinds: tuple[str, ...] | None = None) -> tuple:
     """The problem with the alignment at index ia (0, or 1 after a first power requirement) by
     the compiled kernel: (the same dict as `_solve`, batch, False), or for one scenario (the
     Reference's fields, (), True).
@@ -744,9 +749,11 @@ def _solve_compiled(BN: object, requirements: list, ia: int, array: ArrayGeometr
     names the first (the caller lets `_parse` explain it). One scenario (batch ()) goes to
     kernels.solve_one packed in one array (`_single_inputs` reads float64 inputs as they are;
     others are converted by `_batch_inputs` first); a batch below kernels.PARALLEL_MIN runs
-    the kernel in this thread (kernels.solve_aligned_serial)."""
+    the kernel in this thread (kernels.solve_aligned_serial). `kinds`: the requirements' kinds
+    when the caller has them (`_order_of`)."""
     L = len(requirements)
-    kinds = _order_of(tuple(map(type, requirements)))[0]
+    if kinds is None:
+        kinds = _order_of(tuple(map(type, requirements)))[0]
     ip = kinds.index("power") if "power" in kinds else _power_index(requirements, array)
     x = _single_inputs(BN, requirements, array)
     if x is None:
@@ -850,10 +857,11 @@ def _reference(BN: object, requirements: list, array: ArrayGeometry | None,
     requirements = list(requirements)
     if not requirements:
         raise InputError("requirements", "empty: at least an alignment is needed")
-    ia = _order(requirements)
+    kinds, ia = _order_of(tuple(map(type, requirements)))
     if compiled and len(requirements) <= kernels.MAX_LEVELS:
         try:
-            out, batch, shaped = _solve_compiled(BN, requirements, ia, array, diagnostics)
+            out, batch, shaped = _solve_compiled(BN, requirements, ia, array, diagnostics,
+                                                 kinds)
         except InputError:
             _parse(BN, requirements, array)  # names the first defect in the documented order
             raise

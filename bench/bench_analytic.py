@@ -162,7 +162,7 @@ def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
     x = ref_mod._single_inputs(BN, reqs, None)
     codes, o = ref_mod._one_plan(kinds, 0, 1, False, False, False, ref_mod.SPACE_CAPACITY)
     buffers = (np.empty(o[-1]), np.empty(len(reqs) + 1, np.int8),
-               np.empty(len(reqs) + (len(reqs) - 1) * ref_mod.SPACE_CAPACITY, bool),
+               np.empty(2 * len(reqs) + (len(reqs) - 1) * ref_mod.SPACE_CAPACITY, bool),
                np.empty(len(reqs) - 1, np.int64))
     L, pad = len(reqs), kernels.MAX_LEVELS - len(reqs)
     rows = [BN[None]] + [y for r in reqs for y in (r.u_B[None], r.v_N[None], np.zeros((1, 1)))]
@@ -174,7 +174,7 @@ def one_scenario_stages(calls: int = 2000, seed: int = 0) -> dict[str, float]:
             8 + 6 * L, ref_mod._TOLERANCES, False, *(fresh[k] for k in kernels.OUTPUTS))
     stages = {
         "whole call": lambda: an.reference(BN, reqs, diagnostics=False),
-        "order check": lambda: ref_mod._order(reqs),
+        "order check": lambda: ref_mod._order_of(tuple(map(type, reqs))),
         "inputs packed": lambda: ref_mod._single_inputs(BN, reqs, None),
         "packed kernel (kernels.solve_one)": lambda: kernels.solve_one(x, codes, *buffers),
         "for scale: the 36-parameter one-thread kernel": lambda: kernels.solve_aligned_serial(

@@ -165,32 +165,46 @@ def runner_overhead(rows: list[dict[str, Any]], n: int) -> dict[str, float]:
             "files_s": best_of(files, 3) / n}
 
 
+def children_cpu() -> float:
+    """CPU seconds (user and system) of this process's finished children so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def xcheck_run(env: dict[str, str]) -> dict[str, Any]:
     """The real `xcheck run` (default campaign, figures and report) into a fresh folder, in a
-    subprocess with `env`: wall seconds, exit code and its stderr."""
+    subprocess with `env`, as a user starts it: wall seconds, CPU seconds of it and every
+    process it started (workers, compile, JVM), exit code and its stderr."""
     xcheck = Path(sys.executable).parent / "xcheck"
     with tempfile.TemporaryDirectory(prefix="bench-xcheck-") as tmp:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), children_cpu()
         done = subprocess.run([str(xcheck), "run", "--out", tmp], cwd=ROOT, env=env,
                               capture_output=True, text=True, check=False)
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, children_cpu() - cpu
     if done.returncode not in (0, 1):
         raise RuntimeError(f"xcheck run failed ({done.returncode}): {done.stderr[-2000:]}")
-    return {"seconds": seconds, "exit": done.returncode, "stderr": done.stderr}
+    return {"seconds": seconds, "cpu_s": cpu, "exit": done.returncode, "stderr": done.stderr}
 
 
 def cold_start() -> dict[str, Any]:
     """Target 3: `xcheck run` twice on one empty kernel cache (NUMBA_CACHE_DIR a fresh
     directory): the first run compiles the kernels, the second loads them. Wall seconds of
     both, the cache files the first wrote (one index per compiled function) and whether the
-    first printed the compile notice before its progress bar."""
+    first printed the compile notice before its progress bar. Also the CPU seconds of each
+    run (all its processes) and the load average (1 min) before each: on a loaded host the
+    warm run's two workers get less than two cores while the first run's compile needed one,
+    so the wall ratio reads lower there than on a quiet host; the CPU seconds do not move
+    with the load."""
     with tempfile.TemporaryDirectory(prefix="bench-numba-cache-") as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        load_cold = os.getloadavg()[0]
         cold = xcheck_run(env)
         files = sorted(p.name for p in Path(cache).rglob("*.nbi"))
+        load_warm = os.getloadavg()[0]
         warm = xcheck_run(env)
-    return {"cold_s": cold["seconds"], "warm_s": warm["seconds"], "cold_exit": cold["exit"],
-            "warm_exit": warm["exit"], "index_files": files,
+    return {"cold_s": cold["seconds"], "warm_s": warm["seconds"], "cold_cpu_s": cold["cpu_s"],
+            "warm_cpu_s": warm["cpu_s"], "load_before": [load_cold, load_warm],
+            "cold_exit": cold["exit"], "warm_exit": warm["exit"], "index_files": files,
             "notice": "compiling kernels" in cold["stderr"]}
 
 
@@ -226,7 +240,8 @@ def main(argv: list[str]) -> int:
     print({k: f"{v / oracle_per:.3%} of the oracle" for k, v in over.items()})
     cold = cold_start()
     print(f"xcheck run: {cold['cold_s']:.1f} s on an empty kernel cache, {cold['warm_s']:.1f} s "
-          f"warm ({cold['cold_s'] / cold['warm_s']:.2f}x)")
+          f"warm ({cold['cold_s'] / cold['warm_s']:.2f}x); CPU {cold['cold_cpu_s']:.1f} s and "
+          f"{cold['warm_cpu_s']:.1f} s")
     return 0
 
 

@@ -10,8 +10,9 @@ links the former), then every `kernels.Threaded` kernel's one-thread copy. --thr
 threaded copies (`parallel=True`: `solve_aligned` on kernels.PARALLEL_MIN scenarios, the small
 kernels on PARALLEL_MIN rows). --inline compiles the one-thread kernel from copies of the
 module source with `inline="always"` kept only on the helpers listed in INLINE_VARIANTS
-(cache off), and times the result on 200,000 target-1 scenarios (CPU ns per scenario, best of
-5). CPU time is less disturbed by other load than wall time; nothing is asserted.
+(cache off; the one-thread copies follow the decorators), and times the result on 200,000
+target-1 scenarios (CPU ns per scenario, best of 5). CPU time is less disturbed by other load
+than wall time; nothing is asserted.
 """
 
 from __future__ import annotations
@@ -32,10 +33,14 @@ ARRAY_HELPERS = ("_cut", "band", "intersect", "contains", "nearest", "points", "
 """The inline helpers of analytic/kernels.py that take arrays."""
 SCALAR_HELPERS = ("wrap", "small_atan2", "_acos_clipped", "finite", "violation_of", "bounds",
                   "half_widths")
-INLINE_VARIANTS = {"all (as shipped)": None, "those taking arrays": ARRAY_HELPERS,
+INLINE_VARIANTS = {"all (as in the threaded kernel)": None,
+                   "those taking arrays (as shipped in the one-thread copies)": ARRAY_HELPERS,
                    "those taking arrays and scalar ones": ARRAY_HELPERS + SCALAR_HELPERS,
                    "none": ()}
-"""Helpers kept `inline="always"` in each variant (None: the module as it is)."""
+"""Helpers kept `inline="always"` in each variant (None: every helper the module marks)."""
+ONE_THREAD_RULE = ' and _takes_arrays(f)'
+"""The clause of kernels._serial that keeps only the helpers taking arrays inlined in the
+one-thread copies; a variant drops it, so that the copies follow the decorators it edits."""
 
 
 def _cpu() -> float:
@@ -89,10 +94,14 @@ def child_compile_costs(threaded: bool) -> dict[str, float]:
 
 
 def variant_source(keep: tuple[str, ...] | None) -> str:
-    """analytic/kernels.py with the cache off and `inline="always"` only on `keep`."""
+    """analytic/kernels.py with the cache off and `inline="always"` only on `keep` (None: on
+    every helper the module marks), in the one-thread copies too."""
     from analytic import kernels
 
     src = Path(kernels.__file__).read_text().replace("cache=True", "cache=False")
+    if ONE_THREAD_RULE not in src:
+        raise RuntimeError(f"kernels._serial no longer has {ONE_THREAD_RULE!r}")
+    src = src.replace(ONE_THREAD_RULE, "")
     if keep is None:
         return src
     lines = src.split("\n")

@@ -192,7 +192,7 @@ def batch_growth(sizes: list[int]) -> dict:
 STAGES = {
     "compiled kernel (analytic.kernels, alignment to choice)": ("solve_aligned",),
     "inputs (validation, normalisation, broadcast)": (
-        "dcm", "_bounds", "unit_vectors", "_array_inputs", "flat", "_order", "_parse",
+        "dcm", "_bounds", "unit_vectors", "_array_inputs", "flat", "_order_of", "_parse",
         "_flat_input", "matrix_array", "vector_array", "as_float", "_batch"),
     "alignment (Eq. 7 frame, aligned attitude)": ("align_frame", "aligned_attitude", "_tilt"),
     "coefficients (m, p, q)": ("circle_coefficients",),

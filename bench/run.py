@@ -98,8 +98,11 @@ def cold_rows(out: dict) -> list[Row]:
     cold = bench_campaign.cold_start()
     out["cold_start"] = cold
     notice = "compile notice printed" if cold["notice"] else "NO compile notice"
+    load = ", ".join(f"{x:.1f}" for x in cold["load_before"])
     return [Row(f"3. xcheck run, empty kernel cache (exit {cold['cold_exit']}; "
-                f"{len(cold['index_files'])} kernel index files; {notice})", cold["cold_s"], "s",
+                f"{len(cold['index_files'])} kernel index files; {notice}; CPU of all its "
+                f"processes {cold['cold_cpu_s']:.0f} s against {cold['warm_cpu_s']:.0f} s warm; "
+                f"load average {load} before each)", cold["cold_s"], "s",
                 cold["warm_s"], "s warm (same cache, next run)", cold["cold_s"] / cold["warm_s"],
                 TARGETS["cold_warm"], "<=")]
 

@@ -73,3 +73,4 @@ def test_compile_variants_keep_inline_exactly_the_helpers_they_name() -> None:
         src = bench_compile.variant_source(keep)
         assert inlined(src) == (every if keep is None else set(keep)), label
         assert "cache=True" not in src
+        assert bench_compile.ONE_THREAD_RULE not in src  # the copies follow the decorators

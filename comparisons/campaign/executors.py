@@ -9,12 +9,14 @@ import functools
 import multiprocessing
 import os
 import socket
+import subprocess
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
 from typing import Any, TextIO
 
-from comparisons.campaign.worker import load_kernels, pool_setup
+from comparisons.campaign.worker import load_kernels, load_set_kernels, pool_setup
 from comparisons.errors import InputError
 
 WORKER_ENV = {
@@ -101,15 +103,39 @@ def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = 
     of each compiling the same kernels at once; with the cache cold, a one-line notice goes
     to `notice` first. Once per process; nothing for a remote scheduler (its workers have
     their own cache). The analytic solver on the built-in edge cases compiles every kernel
-    a campaign calls, with the same signatures."""
+    a campaign calls, with the same signatures; on a cold cache a second process compiles
+    the set kernels (worker.load_set_kernels: the figures' and the spaces') meanwhile, on the
+    other core, so that a first `xcheck run` does not wait for them later."""
     global _kernels_warm
     if _kernels_warm or (dask is not None and parse_dask(dask)[0] != "local"):
         return
-    if notice is not None and not kernels_cached():
-        print(f"compiling kernels (first run only, about {COMPILE_SECONDS} s)", file=notice,
-              flush=True)
-    load_kernels()
+    if kernels_cached():
+        load_kernels()
+    else:
+        if notice is not None:
+            print(f"compiling kernels (first run only, about {COMPILE_SECONDS} s)",
+                  file=notice, flush=True)
+        with compiled_beside(load_set_kernels):
+            load_kernels()
     _kernels_warm = True
+
+
+@contextmanager
+def compiled_beside(compile_: Callable[[], None]) -> Iterator[None]:
+    """Run the module-level `compile_` in a second Python process (same environment, hence the
+    same numba cache, and the same output streams) while the body runs here; on exit wait
+    for it. Ctrl-C is left to this process, which kills it on any error or interrupt. Its
+    failure costs only time: what it would have cached compiles when first called."""
+    code = ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+            f"from {compile_.__module__} import {compile_.__name__}; {compile_.__name__}()")
+    child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL)
+    try:
+        yield
+    except BaseException:
+        child.kill()
+        raise
+    finally:
+        child.wait()
 
 
 def map_chunks(

@@ -41,6 +41,27 @@ def load_kernels() -> None:
     registry.get("analytic").solve(edge_cases.library())
 
 
+def load_set_kernels() -> None:
+    """Compile (first run) or load the one-thread kernels of analytic's set operations (the
+    power and keep-out spaces, intersection, compaction, Eq. 38, unit vectors, DCM checks) as
+    the figures and the spaces call them. On a cold cache `executors.warm_kernels` runs this
+    in a second process while its own compiles the large kernel (`load_kernels`), so that the
+    two compiles share the machine's cores instead of following each other."""
+    import numpy as np
+
+    import analytic
+    from analytic import inputs
+    from analytic.choice import closest_to
+
+    x, K = np.linspace(-1.0, 1.0, 4), np.full(4, 0.5)
+    Psi = analytic.power_space(x, x[::-1], x, K)
+    Theta = analytic.keepout_space(x[::-1], x, x, K)
+    closest_to(Psi, Psi.intersection(Theta))
+    closest_to(Psi, Theta.compact())
+    inputs.unit_vectors(np.ones((2, 3)), "v")
+    inputs.dcm(np.stack([np.eye(3)] * 2))
+
+
 def pool_setup() -> None:
     """The pool's initializer: freeze the garbage collector when the worker exits.
 

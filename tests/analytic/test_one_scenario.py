@@ -64,3 +64,27 @@ def test_one_scenario_is_the_batch_kernels_answer_for_it(diagnostics):
                     assert x is None, name
                 else:
                     assert x.shape == y.shape[1:] and x.tobytes() == y[i].tobytes(), name
+
+
+def test_the_one_thread_kernel_has_its_own_helpers_inlining_only_those_taking_arrays():
+    """What a first run compiles (the one-thread batch kernel, which one scenario runs too) is
+    the threaded kernel's source with its own copies of the helpers: the ones taking arrays
+    inlined at the IR level, the scalar and tuple ones called (the compile's cost,
+    docs/performance.md); the threaded kernel keeps every helper inlined. That both give the
+    same bits is tests/analytic/test_reference.py's alone-against-batch test."""
+    from analytic import kernels
+
+    serial = kernels.solve_aligned_serial.py_func.__globals__
+    threaded = kernels.solve_aligned.py_func.__globals__
+    assert kernels.solve_aligned_serial.py_func.__code__ is kernels.solve_aligned.py_func.__code__
+    for name in ("refine", "band", "nearest", "points", "quaternion", "_unit_row", "dcm_defect"):
+        assert serial[name].targetoptions["inline"] == "always", name  # take arrays
+    for name in ("wrap", "small_atan2", "half_widths", "_mm", "prv", "align_frame", "tilt",
+                 "circle_terms", "unit3", "bounds"):
+        assert serial[name].targetoptions["inline"] == "never", name  # scalars and tuples
+    for name in ("refine", "wrap", "_mm", "align_frame", "flat_relaxed"):
+        copy, original = serial[name], threaded[name]
+        assert copy is not original and copy.py_func.__code__ is original.py_func.__code__
+        assert copy.py_func.__globals__ is serial  # its own callees are the copies too
+        assert original.targetoptions.get("inline", "never") == (
+            "never" if name == "flat_relaxed" else "always")

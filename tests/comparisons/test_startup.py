@@ -29,6 +29,8 @@ def test_a_cold_cache_is_compiled_once_before_two_workers_start_and_announced_fi
     loaded = re.findall(r"data loaded from '([^']+)'", done.stdout)
     assert saved and all(k == 1 for k in saved.values()), saved
     assert any("solve_aligned" in path for path in loaded)  # the workers loaded, not compiled
+    # the set kernels, compiled beside the large one by a second process, though unused here
+    assert any("solution_space_serial" in path for path in saved), saved
     notice = done.stderr.index("compiling kernels (first run only")
     assert notice < done.stderr.index("campaign:")
 
