@@ -690,12 +690,14 @@ def solve_aligned(BN, U, V, PAR, kind, ia, ip, has_array, b, alpha_c, sigma, has
     N, L = RN.shape[0], kind.shape[0]
     k_out = sp_start.shape[-1]
     for blk in prange((N + BLOCK - 1) // BLOCK):
-        st, sp = np.empty(cap), np.empty(cap)
-        nst, nsp = np.empty(cap), np.empty(cap)
-        w0, w1 = np.empty(2 * cap + 2), np.empty(2 * cap + 2)
-        w2, w3 = np.empty(2), np.empty(2)
-        u_B, v_N, lo, hi = np.empty((L, 3)), np.empty((L, 3)), np.empty(L), np.empty(L)
-        b_B = np.empty((1, 3))
+        ws = np.empty(8 * cap + 8 + 8 * L + 3)  # one allocation: one scenario feels thirteen
+        st, sp, nst, nsp = ws[:cap], ws[cap:2 * cap], ws[2 * cap:3 * cap], ws[3 * cap:4 * cap]
+        w0, w1 = ws[4 * cap:6 * cap + 2], ws[6 * cap + 2:8 * cap + 4]
+        w2, w3 = ws[8 * cap + 4:8 * cap + 6], ws[8 * cap + 6:8 * cap + 8]
+        wl = 8 * cap + 8  # the level inputs
+        u_B, v_N = ws[wl:wl + 3 * L].reshape((L, 3)), ws[wl + 3 * L:wl + 6 * L].reshape((L, 3))
+        lo, hi = ws[wl + 6 * L:wl + 7 * L], ws[wl + 7 * L:wl + 8 * L]
+        b_B = ws[wl + 8 * L:].reshape((1, 3))
         for s in range(blk * BLOCK, min(N, (blk + 1) * BLOCK)):
             err, det = dcm_defect(BN, _row(BN, s))
             good = err <= tol[0] and det >= 0.0
@@ -860,12 +862,15 @@ def one_layout(L: int, k: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def _level_rows(x: np.ndarray, at: np.ndarray, width: int) -> tuple:
-    """The MAX_LEVELS (1, width) views x[at[j]:at[j] + width] (solve_aligned's U, V or PAR)."""
-    return (x[at[0]:at[0] + width].reshape((1, width)), x[at[1]:at[1] + width].reshape((1, width)),
-            x[at[2]:at[2] + width].reshape((1, width)), x[at[3]:at[3] + width].reshape((1, width)),
-            x[at[4]:at[4] + width].reshape((1, width)), x[at[5]:at[5] + width].reshape((1, width)),
-            x[at[6]:at[6] + width].reshape((1, width)), x[at[7]:at[7] + width].reshape((1, width)))
+def _level_rows(x: np.ndarray, at: np.ndarray, shift: int, width: int) -> tuple:
+    """The MAX_LEVELS (1, width) views x[a:a + width], a = at[j] + shift (solve_aligned's U, V
+    or PAR)."""
+    a0, a1, a2, a3 = at[0] + shift, at[1] + shift, at[2] + shift, at[3] + shift
+    a4, a5, a6, a7 = at[4] + shift, at[5] + shift, at[6] + shift, at[7] + shift
+    return (x[a0:a0 + width].reshape((1, width)), x[a1:a1 + width].reshape((1, width)),
+            x[a2:a2 + width].reshape((1, width)), x[a3:a3 + width].reshape((1, width)),
+            x[a4:a4 + width].reshape((1, width)), x[a5:a5 + width].reshape((1, width)),
+            x[a6:a6 + width].reshape((1, width)), x[a7:a7 + width].reshape((1, width)))
 
 
 @njit(cache=True)
@@ -895,8 +900,8 @@ def solve_one(x, codes, f, i8, b, n):
     tail = 9 + 7 * L
     bad = np.zeros((1, 4 + 3 * L), np.int8)
     solve_aligned_serial(
-        x[0:9].reshape((1, 3, 3)), _level_rows(x, at, 3), _level_rows(x, at + 3, 3),
-        _level_rows(x, at + 6, 1), kind, ia, ip, has_array, x[tail:tail + 3].reshape((1, 3)),
+        x[0:9].reshape((1, 3, 3)), _level_rows(x, at, 0, 3), _level_rows(x, at, 3, 3),
+        _level_rows(x, at, 6, 1), kind, ia, ip, has_array, x[tail:tail + 3].reshape((1, 3)),
         x[tail + 3:tail + 4], x[tail + 4:tail + 5], has_sigma, 8 + 6 * L, x[tail + 5:tail + 7],
         diagnostics, f[o[0]:o[1]].reshape((1, 3, 3)), f[o[1]:o[2]].reshape((1, 3, 3)),
         f[o[5]:o[6]], f[o[2]:o[3]].reshape((1, 4)), f[o[3]:o[4]].reshape((1, 3)),

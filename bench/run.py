@@ -100,11 +100,15 @@ def cold_rows(out: dict) -> list[Row]:
     notice = "compile notice printed" if cold["notice"] else "NO compile notice"
     load = ", ".join(f"{x:.1f}" for x in cold["load_before"])
     return [Row(f"3. xcheck run, empty kernel cache (exit {cold['cold_exit']}; "
-                f"{len(cold['index_files'])} kernel index files; {notice}; CPU of all its "
-                f"processes {cold['cold_cpu_s']:.0f} s against {cold['warm_cpu_s']:.0f} s warm; "
-                f"load average {load} before each)", cold["cold_s"], "s",
-                cold["warm_s"], "s warm (same cache, next run)", cold["cold_s"] / cold["warm_s"],
-                TARGETS["cold_warm"], "<=")]
+                f"{len(cold['index_files'])} kernel index files; {notice}; load average {load} "
+                "before each)", cold["cold_s"], "s", cold["warm_s"],
+                "s warm (same cache, next run)", cold["cold_s"] / cold["warm_s"],
+                TARGETS["cold_warm"], "<="),
+            Row("3. the same runs' CPU, all their processes (what the host's load does not "
+                "change; cores delivered: cold "
+                f"{cold['cold_cpu_s'] / cold['cold_s']:.2f}, warm "
+                f"{cold['warm_cpu_s'] / cold['warm_s']:.2f})", cold["cold_cpu_s"], "s",
+                cold["warm_cpu_s"], "s warm", cold["cold_cpu_s"] / cold["warm_cpu_s"])]
 
 
 def oracle_rows(size: dict, out: dict) -> list[Row]:

@@ -54,8 +54,8 @@ def load_set_kernels() -> None:
     from analytic.choice import closest_to
 
     x, K = np.linspace(-1.0, 1.0, 4), np.full(4, 0.5)
-    Psi = analytic.power_space(x, x[::-1], x, K)
-    Theta = analytic.keepout_space(x[::-1], x, x, K)
+    Psi = analytic.power_space(x, -x, x, K)
+    Theta = analytic.keepout_space(-x, x, x, K)
     closest_to(Psi, Psi.intersection(Theta))
     closest_to(Psi, Theta.compact())
     inputs.unit_vectors(np.ones((2, 3)), "v")
