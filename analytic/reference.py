@@ -602,7 +602,7 @@ _NO_ARRAY = [0.0] * 5
 _ONE_TAIL = [*_TOLERANCES.tolist(), HOLD_TOL]
 """The end of solve_one's x: the tolerances of solve_aligned's `tol`, then HOLD_TOL."""
 _ND = np.ndarray
-FLOAT64_SCALAR = np.float64
+_FLOAT64_SCALAR = np.float64
 
 
 def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
@@ -621,7 +621,7 @@ def _single_inputs(BN: object, requirements: list, array: ArrayGeometry | None
                 and u.shape == (3,) and v.shape == (3,)):
             return None
         p = 0.0 if kind == "align" else r.K if kind == "power" else r.theta  # as `_parameter`
-        if type(p) is not float and type(p) is not FLOAT64_SCALAR:
+        if type(p) is not float and type(p) is not _FLOAT64_SCALAR:
             if not _is_float64(p, ()):
                 return None
             p = float(p)
