@@ -121,16 +121,17 @@ def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = 
 
 
 @contextmanager
-def compiled_beside(compile_: Callable[[], None]) -> Iterator[None]:
+def compiled_beside(compile_: Callable[[], object]) -> Iterator[subprocess.Popen]:
     """Run the module-level `compile_` in a second Python process (same environment, hence the
-    same numba cache, and the same output streams) while the body runs here; on exit wait
-    for it. Ctrl-C is left to this process, which kills it on any error or interrupt. Its
-    failure costs only time: what it would have cached compiles when first called."""
+    same numba cache, and the same output streams) while the body runs here (given the
+    process); on exit wait for it. Ctrl-C is left to this process, which kills it on any error
+    or interrupt. Its failure costs only time: what it would have cached compiles when first
+    called."""
     code = ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
             f"from {compile_.__module__} import {compile_.__name__}; {compile_.__name__}()")
     child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL)
     try:
-        yield
+        yield child
     except BaseException:
         child.kill()
         raise

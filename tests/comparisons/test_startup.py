@@ -35,6 +35,20 @@ def test_a_cold_cache_is_compiled_once_before_two_workers_start_and_announced_fi
     assert notice < done.stderr.index("campaign:")
 
 
+def test_the_second_compile_process_is_waited_for_and_killed_when_the_runner_fails():
+    import gc
+    import signal
+
+    from comparisons.campaign.executors import compiled_beside
+
+    with compiled_beside(gc.collect) as child:  # returns at once
+        pass
+    assert child.returncode == 0
+    with pytest.raises(KeyboardInterrupt), compiled_beside(signal.pause) as child:  # never returns
+        raise KeyboardInterrupt
+    assert child.returncode == -signal.SIGKILL
+
+
 def test_a_log_gets_progress_lines_not_frames_and_the_final_count():
     stream = io.StringIO()  # not a terminal
     with progress.Progress(40, 8, True, stream) as bar:
