@@ -78,7 +78,7 @@ def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
                 os.environ[key] = value
 
 
-COMPILE_SECONDS = 40
+COMPILE_SECONDS = 25
 """About how long the one-thread analytic kernels a campaign runs take to compile on one core
 of the reference machine (docs/performance.md); printed in the first run's notice, not used
 for timing."""
