@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import random_dcms, random_units
 
 import analytic as an
 from analytic.alignment import perpendicular
@@ -20,6 +19,7 @@ from analytic.arcs import ArcSet, band_half_widths
 from analytic.choice import nearest_psi, refine, solution_space
 from analytic.coefficients import circle_coefficients
 from analytic.reference import Case, _reference
+from conftest import random_dcms, random_units
 
 
 def _random_problem(rng, n):
