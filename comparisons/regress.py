@@ -76,16 +76,29 @@ def verdict_table(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, str]]:
     return table
 
 
-def diff(baseline: dict[str, dict[str, str]], current: dict[str, dict[str, str]]) -> list[str]:
-    """One line per scenario x solver whose verdict changed, appeared or disappeared."""
-    lines = []
+def verdict_changes(baseline: dict[str, dict[str, str]],
+                    current: dict[str, dict[str, str]]) -> list[dict[str, Any]]:
+    """Every scenario x solver whose verdict changed, appeared or disappeared, in order:
+    {"scenario", "solver", "baseline", "current"} (a label, None where absent)."""
+    out = []
     for sid in sorted(baseline.keys() | current.keys()):
         old, new = baseline.get(sid, {}), current.get(sid, {})
         for solver in sorted(old.keys() | new.keys()):
-            a, b = old.get(solver, "(absent)"), new.get(solver, "(absent)")
+            a, b = old.get(solver), new.get(solver)
             if a != b:
-                lines.append(f"{sid} [{solver}]: {a} -> {b}")
-    return lines
+                out.append({"scenario": sid, "solver": solver, "baseline": a, "current": b})
+    return out
+
+
+def diff(baseline: dict[str, dict[str, str]], current: dict[str, dict[str, str]]) -> list[str]:
+    """One line per scenario x solver whose verdict changed, appeared or disappeared."""
+    return [change_line(c) for c in verdict_changes(baseline, current)]
+
+
+def change_line(change: dict[str, Any]) -> str:
+    """A verdict change as one line: `scenario [solver]: old -> new`."""
+    a, b = (change[k] if change[k] is not None else "(absent)" for k in ("baseline", "current"))
+    return f"{change['scenario']} [{change['solver']}]: {a} -> {b}"
 
 
 def metric_table(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
@@ -105,23 +118,32 @@ def drifted(metric: str, old: float, new: float) -> bool:
     return abs(new - old) > atol + rtol * abs(old)
 
 
-def drift(baseline: dict[str, dict[str, dict[str, float]]],
-          current: dict[str, dict[str, dict[str, float]]]) -> list[str]:
-    """One line per scenario x solver x metric that drifted beyond its threshold, appeared or
-    disappeared (a scenario or solver missing altogether is diff's to report)."""
-    lines = []
+def metric_drifts(baseline: dict[str, dict[str, dict[str, float]]],
+                  current: dict[str, dict[str, dict[str, float]]]) -> list[dict[str, Any]]:
+    """Every scenario x solver x metric that drifted beyond its threshold, appeared or
+    disappeared (a scenario or solver missing altogether is a verdict change), in order:
+    {"scenario", "solver", "metric", "baseline", "current", "atol", "rtol"} (None where
+    absent)."""
+    out = []
     for sid in sorted(baseline.keys() & current.keys()):
         for solver in sorted(baseline[sid].keys() & current[sid].keys()):
             old, new = baseline[sid][solver], current[sid][solver]
             for name in sorted(old.keys() | new.keys()):
                 a, b = old.get(name), new.get(name)
-                if a is None or b is None:
-                    lines.append(f"{sid} [{solver}] {name}: {_value(a)} -> {_value(b)}")
-                elif drifted(name, a, b):
+                if a is None or b is None or drifted(name, a, b):
                     atol, rtol = THRESHOLDS.get(name, DEFAULT_THRESHOLD)
-                    lines.append(f"{sid} [{solver}] {name}: {a:.17g} -> {b:.17g} (drift "
-                                 f"{b - a:.3g}, threshold {atol:g} + {rtol:g} x |old|)")
-    return lines
+                    out.append({"scenario": sid, "solver": solver, "metric": name,
+                                "baseline": a, "current": b, "atol": atol, "rtol": rtol})
+    return out
+
+
+def drift_line(d: dict[str, Any]) -> str:
+    """A metric drift as one line: the values to 17 digits, the drift and the threshold."""
+    a, b = d["baseline"], d["current"]
+    head = f"{d['scenario']} [{d['solver']}] {d['metric']}: {_value(a)} -> {_value(b)}"
+    if a is None or b is None:
+        return head
+    return f"{head} (drift {b - a:.3g}, threshold {d['atol']:g} + {d['rtol']:g} x |old|)"
 
 
 def _value(x: float | None) -> str:
@@ -183,18 +205,55 @@ def compare(
     return compare_all(rows, spec, directory)[0]
 
 
+SPEC_CHANGED = ("the baseline was recorded for another campaign spec; run `xcheck regress "
+                "--update` deliberately")
+
+
+def comparison(
+    rows: Sequence[dict[str, Any]], spec: CampaignSpec, directory: Path = BASELINE
+) -> dict[str, Any]:
+    """A campaign's rows against the baseline: {"spec_matches", "verdicts_changed" (of
+    verdict_changes), "metrics_drifted" (of metric_drifts; empty without a metrics file)}.
+    Nothing is compared when the baseline holds another spec."""
+    baseline = load_baseline(directory)
+    if baseline["spec"] != spec.to_dict():
+        return {"spec_matches": False, "verdicts_changed": [], "metrics_drifted": []}
+    metrics = baseline["metrics"]
+    return {"spec_matches": True,
+            "verdicts_changed": verdict_changes(baseline["verdicts"], verdict_table(rows)),
+            "metrics_drifted": metric_drifts(metrics, metric_table(rows))
+            if metrics is not None else []}
+
+
+def comparison_lines(found: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """(verdict diff, metric drift) lines of a comparison; a spec mismatch is one change."""
+    if not found["spec_matches"]:
+        return [SPEC_CHANGED], []
+    return ([change_line(c) for c in found["verdicts_changed"]],
+            [drift_line(d) for d in found["metrics_drifted"]])
+
+
+def output(found: dict[str, Any] | None, directory: Path, baseline: Path,
+           exit_code: int) -> dict[str, Any]:
+    """What `xcheck regress --json` prints (schema regress-output): the code version, the
+    campaign folder, the baseline folder, the exit code, whether the baseline was rewritten
+    (`found` None: `--update`, so nothing was compared) and the comparison."""
+    from comparisons.campaign import sanitise
+    from comparisons.schemas import SCHEMA_VERSION
+    from comparisons.versions import code_version
+
+    compared = found or {"spec_matches": True, "verdicts_changed": [], "metrics_drifted": []}
+    return sanitise({"schema_version": SCHEMA_VERSION, "code": code_version(),
+                     "directory": str(directory), "baseline": str(baseline),
+                     "exit_code": exit_code, "updated": found is None, **compared})
+
+
 def compare_all(
     rows: Sequence[dict[str, Any]], spec: CampaignSpec, directory: Path = BASELINE
 ) -> tuple[list[str], list[str]]:
     """(verdict diff, metric drift) of a campaign's rows against the baseline; the drift is
     empty without a metrics file."""
-    baseline = load_baseline(directory)
-    if baseline["spec"] != spec.to_dict():
-        return (["the baseline was recorded for another campaign spec; run `xcheck regress "
-                 "--update` deliberately"], [])
-    metrics = baseline["metrics"]
-    return (diff(baseline["verdicts"], verdict_table(rows)),
-            drift(metrics, metric_table(rows)) if metrics is not None else [])
+    return comparison_lines(comparison(rows, spec, directory))
 
 
 def run(

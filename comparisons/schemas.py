@@ -2,10 +2,10 @@
 validation against them with `jsonschema`.
 
 `SCHEMA_VERSION` is the `schema_version` field of every JSON output (`xcheck solve --json`,
-`xcheck campaign --json`, `xcheck experiment --json`, a campaign's `manifest.json`,
-`summary.json`, each `results.jsonl` row and `scenarios.jsonl` line); it changes when a
-field is removed or changes meaning, not when one is added. docs/outputs.md documents each
-schema.
+`xcheck campaign --json`, `xcheck experiment --json`, `xcheck regress --json`, a campaign's
+`manifest.json`, `summary.json`, each `results.jsonl` row and `scenarios.jsonl` line); it
+changes when a field is removed or changes meaning, not when one is added. docs/outputs.md
+documents each schema.
 
 Examples
 --------
@@ -30,10 +30,10 @@ SCHEMA_VERSION = 1
 """The version of the output formats described by the schemas of this package."""
 
 NAMES = ("scenario", "solve", "result-row", "scenario-line", "summary", "manifest",
-         "campaign-output", "experiment-output")
+         "campaign-output", "experiment-output", "regress-output")
 """The schemas: a scenario file, `xcheck solve --json`, one `results.jsonl` row, one
 `scenarios.jsonl` line, a campaign's `summary.json` and its `manifest.json`, `xcheck campaign
---json` and `xcheck experiment --json`."""
+--json`, `xcheck experiment --json` and `xcheck regress --json`."""
 
 
 @cache

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from comparisons import regress
+from comparisons import regress, schemas
 from comparisons.campaign import CampaignSpec, Source
 from comparisons.errors import InputError
 
@@ -90,6 +90,42 @@ def test_a_metric_that_appears_or_disappears_is_a_drift(tmp_path):
                      "s0 [analytic] slew_rad: 1.25 -> (absent)"]
 
 
+def test_regress_json_names_each_change_and_drift_and_fits_its_schema(tmp_path):
+    """One verdict changed, one metric moved by twice its threshold, one within it, one gone:
+    the JSON lists exactly the change and the two drifts, with the values as stored."""
+    rows = [*metric_rows(2e-16, 1.25), {"scenario": "s1", "solver": "analytic",
+                                         "verdict": {"outcome": "agree"}, "metrics": {}}]
+    rows[0]["metrics"]["incidence_rad"] = 0.5
+    regress.save_baseline(regress.verdict_table(rows), SPEC, tmp_path, regress.metric_table(rows))
+
+    def limit(metric, old):
+        atol, rtol = regress.THRESHOLDS[metric]
+        return atol + rtol * abs(old)
+
+    moved = metric_rows(2e-16, 1.25 + 2 * limit("slew_rad", 1.25))
+    del moved[0]["metrics"]["alignment_rad"]
+    moved[0]["metrics"]["incidence_rad"] = 0.5 + 0.5 * limit("incidence_rad", 0.5)
+    moved.append({"scenario": "s1", "solver": "analytic", "verdict": {"outcome": "worse",
+                                                                      "level": 2}, "metrics": {}})
+    found = regress.comparison(moved, SPEC, tmp_path)
+    doc = json.loads(json.dumps(regress.output(found, tmp_path / "run", tmp_path, 1),
+                                allow_nan=False))
+    schemas.validate("regress-output", doc)
+    assert doc["schema_version"] == schemas.SCHEMA_VERSION and doc["code"]["attref-xcheck"]
+    assert (doc["exit_code"], doc["updated"], doc["spec_matches"]) == (1, False, True)
+    assert doc["verdicts_changed"] == [{"scenario": "s1", "solver": "analytic",
+                                        "baseline": "agree", "current": "worse@2"}]
+    assert [(d["metric"], d["baseline"], d["current"]) for d in doc["metrics_drifted"]] == [
+        ("alignment_rad", 2e-16, None), ("slew_rad", 1.25, moved[0]["metrics"]["slew_rad"])]
+    assert (doc["metrics_drifted"][1]["atol"], doc["metrics_drifted"][1]["rtol"]) == \
+        regress.THRESHOLDS["slew_rad"]
+    other = regress.comparison(moved, CampaignSpec("u", SPEC.sources, SPEC.solvers), tmp_path)
+    assert not other["spec_matches"] and not other["verdicts_changed"]
+    schemas.validate("regress-output", regress.output(other, tmp_path, tmp_path, 1))
+    with pytest.raises(InputError):  # exit 0 with a change listed is not a valid document
+        schemas.validate("regress-output", {**doc, "exit_code": 0})
+
+
 def test_every_metric_of_a_campaign_row_has_a_stated_threshold(regression):
     _, out = regression
     rows = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
@@ -99,21 +135,26 @@ def test_every_metric_of_a_campaign_row_has_a_stated_threshold(regression):
 
 @pytest.fixture(scope="module")
 def regression(tmp_path_factory):
-    """`xcheck regress` against the committed baseline, run once for this module."""
+    """`xcheck regress --json` against the committed baseline, run once for this module."""
     out = tmp_path_factory.mktemp("regression")
     done = subprocess.run(
-        [sys.executable, "-m", "comparisons.cli", "regress", "--quiet", "--out", str(out)],
-        capture_output=True, text=True, cwd=ROOT, timeout=600,
+        [sys.executable, "-m", "comparisons.cli", "regress", "--quiet", "--json", "--out",
+         str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600,
     )
     return done, out
 
 
 def test_solver_verdicts_match_the_committed_baseline(regression):
-    done, _ = regression
+    done, out = regression
     assert done.returncode == 0, (
-        "verdicts changed; if deliberate, run `xcheck regress --update`:\n" + done.stdout
+        "verdicts changed; if deliberate, run `xcheck regress --update`:\n" + done.stderr
     )
-    assert "0 verdicts changed, 0 metrics drifted" in done.stdout
+    assert "0 verdicts changed, 0 metrics drifted" in done.stderr
+    doc = json.loads(done.stdout)  # the JSON alone on stdout
+    schemas.validate("regress-output", doc)
+    assert (doc["exit_code"], doc["spec_matches"], doc["verdicts_changed"],
+            doc["metrics_drifted"]) == (0, True, [], [])
+    assert doc["directory"] == str(out) and doc["baseline"] == str(regress.BASELINE)
 
 
 def test_a_changed_verdict_shows_as_one_readable_line(regression, tmp_path):
