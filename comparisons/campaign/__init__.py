@@ -115,6 +115,7 @@ from comparisons.campaign.store import (
     rewrite_rows,
     row_checksum,
     scan_results,
+    scenario_lines,
     sort_rows,
     write_scenarios,
 )
@@ -198,6 +199,7 @@ __all__ = [
     "sanitise",
     "scan_results",
     "scenario_ids",
+    "scenario_lines",
     "scheduler_of",
     "solve_parallel",
     "solve_safely",

@@ -282,9 +282,10 @@ def sanitise(value: Any) -> Any:
 
 
 def write_reproducers(
-    directory: Path, rows: Sequence[dict[str, Any]], scenarios: Sequence[Any]
+    directory: Path, rows: Sequence[dict[str, Any]], scenarios: dict[str, Any]
 ) -> dict[str, str]:
-    """One scenario file per disagreement under reproducers/<solver>/, named by scenario id.
+    """One scenario file per disagreement under reproducers/<solver>/, named by scenario id;
+    `scenarios` by id are those the rows were judged on (store.read_scenarios).
 
     Returns "scenario|solver" -> path relative to `directory`.
     """
@@ -293,7 +294,6 @@ def write_reproducers(
     from comparisons import verdict
     from comparisons.userfiles import path_component
 
-    by_id = dict(zip(scenario_ids(scenarios), scenarios, strict=True))
     fields_of = verdict.Verdict.__dataclass_fields__
     written = {}
     for r in rows:
@@ -301,7 +301,7 @@ def write_reproducers(
             continue
         known = {k: r["verdict"][k] for k in fields_of if k in r["verdict"]}
         v = verdict.Verdict(**{**known, "scenario": r["scenario"]})
-        scenario = replace(by_id[r["scenario"]], name=r["scenario"])
+        scenario = replace(scenarios[r["scenario"]], name=r["scenario"])
         folder = directory / "reproducers" / path_component(r["solver"])
         path = verdict.write_reproducer(scenario, v, folder)
         written[f"{r['scenario']}|{r['solver']}"] = str(path.relative_to(directory))

@@ -31,7 +31,9 @@ from comparisons.campaign.store import (
     clear_campaign,
     prepare_folder,
     read_results,
+    read_scenarios,
     resume_rows,
+    scenario_lines,
     sort_rows,
     write_scenarios,
 )
@@ -85,9 +87,9 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
              frames: Sequence[Frame | None]) -> tuple[list[dict[str, Any]], bool]:
     check_manifest(directory, spec)
     ids = scenario_ids(scenarios)
-    write_scenarios(directory, ids, scenarios,
-                    [ids[f.base] if f is not None else None for f in frames] if frames
-                    else [None] * len(ids))
+    write_scenarios(directory, scenario_lines(
+        ids, scenarios, [ids[f.base] if f is not None else None for f in frames] if frames
+        else [None] * len(ids)))
     tasks = make_tasks(spec, scenarios, frames)
     expected = expected_keys(tasks)
     path = directory / RESULTS
@@ -135,6 +137,6 @@ def run_campaign(
                                  dask=dask, max_chunks=max_chunks, progress=progress,
                                  frames=frames)
         summary = summarise(rows, spec, complete)
-        summary["reproducers"] = write_reproducers(directory, rows, scenarios)
+        summary["reproducers"] = write_reproducers(directory, rows, read_scenarios(directory))
         write_summary(directory, summary)
     return CampaignResult(directory, rows, summary, complete)

@@ -93,29 +93,56 @@ def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
         os.fsync(fh.fileno())
 
 
-def write_scenarios(directory: Path, ids: Sequence[str], scenarios: Sequence[Any],
-                    variant_of: Sequence[str | None]) -> None:
-    """scenarios.jsonl: every scenario's id, the id of its base when it is a frame variant,
-    and its inputs (scenario.to_dict), each line with its checksum; replaced atomically."""
+def scenario_lines(ids: Sequence[str], scenarios: Sequence[Any],
+                   variant_of: Sequence[str | None]) -> list[dict[str, Any]]:
+    """The lines of scenarios.jsonl (without their checksums) for these scenarios: id, the id
+    of its base when it is a frame variant, and its inputs (scenario.to_dict) as JSON holds
+    them."""
     from comparisons.scenario import to_dict
     from comparisons.schemas import SCHEMA_VERSION
 
-    rewrite_rows(directory / SCENARIOS, (
+    return [json.loads(json.dumps(
         {"schema_version": SCHEMA_VERSION, "scenario": sid, "variant_of": base,
-         "inputs": to_dict(sc)} for sid, sc, base in zip(ids, scenarios, variant_of,
-                                                           strict=True)))
+         "inputs": to_dict(sc)}, allow_nan=False))
+        for sid, sc, base in zip(ids, scenarios, variant_of, strict=True)]
 
 
-def read_scenarios(directory: Path) -> dict[str, Any]:
-    """The campaign's scenarios by id, from scenarios.jsonl (reproducers and reports need no
-    regeneration); InputError naming the line when one is damaged."""
-    from comparisons.scenario import from_dict
+def write_scenarios(directory: Path, lines: Sequence[dict[str, Any]]) -> None:
+    """Keep the campaign's scenarios.jsonl if it holds exactly these lines (scenario_lines),
+    write it (each line with its checksum, atomically) if it is missing or damaged, and refuse
+    (InputError) if it holds other scenarios: its rows were judged on those, so a reproducer
+    or a resumed chunk of these would not be what the campaign judged."""
+    path = directory / SCENARIOS
+    stored = _stored_lines(path)
+    if stored is None:
+        rewrite_rows(path, lines)
+        return
+    for n, (was, now) in enumerate(zip(stored, lines, strict=False), start=1):
+        if {k: v for k, v in was.items() if k != "checksum"} != now:
+            raise InputError(f"{SCENARIOS}:{n}", f"{directory} judged scenario "
+                             f"{was['scenario']}, the campaign now makes {now['scenario']} "
+                             f"with {'other' if was['inputs'] != now['inputs'] else 'the same'} "
+                             "inputs there (the code or a generator changed since); --fresh "
+                             "to start over")
+    if len(stored) != len(lines):
+        raise InputError(SCENARIOS, f"{directory} judged {len(stored)} scenarios, the "
+                         f"campaign now makes {len(lines)}; --fresh to start over")
+
+
+def _stored_lines(path: Path) -> list[dict[str, Any]] | None:
+    """The lines of a scenarios.jsonl, or None when it is missing or a line is damaged."""
+    try:
+        return _scenario_lines(path)
+    except (FileNotFoundError, InputError):
+        return None
+
+
+def _scenario_lines(path: Path) -> list[dict[str, Any]]:
+    """The lines of a scenarios.jsonl, each checked; InputError naming the first damaged one
+    (not JSON, not valid by its schema, or its checksum does not match)."""
     from comparisons.schemas import errors
 
-    path = directory / SCENARIOS
-    if not path.exists():
-        raise InputError("scenarios", f"{path} does not exist (a campaign run writes it)")
-    out = {}
+    out = []
     for n, line in enumerate(path.read_bytes().split(b"\n"), start=1):
         if not line.strip():
             continue
@@ -123,12 +150,24 @@ def read_scenarios(directory: Path) -> dict[str, Any]:
             data = json.loads(line.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
             data = None
-        if data is None or errors("scenario-line", data) or data["checksum"] != \
-                row_checksum(data):
+        if data is None or errors("scenario-line", data) or \
+                data["checksum"] != row_checksum(data):
             raise InputError(f"{SCENARIOS}:{n}", "damaged line (run the campaign again to "
                              "rewrite the file)")
-        out[data["scenario"]] = from_dict(data["inputs"])
+        out.append(data)
     return out
+
+
+def read_scenarios(directory: Path) -> dict[str, Any]:
+    """The campaign's scenarios by id, as stored in scenarios.jsonl: what its rows were judged
+    on (reproducers and reports are written from them, not regenerated); InputError naming the
+    line when one is damaged."""
+    from comparisons.scenario import from_dict
+
+    path = directory / SCENARIOS
+    if not path.exists():
+        raise InputError("scenarios", f"{path} does not exist (a campaign run writes it)")
+    return {data["scenario"]: from_dict(data["inputs"]) for data in _scenario_lines(path)}
 
 
 def rewrite_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:

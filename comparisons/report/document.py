@@ -23,12 +23,12 @@ from comparisons.report.markdown import (
 )
 
 
-def campaign_scenarios(spec: dict[str, Any]) -> dict[str, Any]:
-    """The campaign's scenarios by row id, rebuilt from its spec (deterministic)."""
-    from comparisons.campaign import CampaignSpec, build_campaign, scenario_ids
+def judged_scenarios(directory: Path) -> dict[str, Any] | None:
+    """The scenarios the campaign in `directory` judged, by row id, as it stored them
+    (campaign.read_scenarios); None for a folder without scenarios.jsonl."""
+    from comparisons.campaign import SCENARIOS, read_scenarios
 
-    scenarios = build_campaign(CampaignSpec.from_dict(spec))[0]
-    return dict(zip(scenario_ids(scenarios), scenarios, strict=True))
+    return read_scenarios(directory) if (directory / SCENARIOS).exists() else None
 
 
 def peer_campaign_section(summary: dict[str, Any], rows: Sequence[dict[str, Any]],
@@ -80,7 +80,7 @@ def write_report(
         *([line] if (line := explain.code_line(directory)) else []),
     ])
     has_ties = any(r["verdict"]["outcome"] == "tie" for r in rows)
-    scenarios = campaign_scenarios(spec) if has_ties else None
+    scenarios = judged_scenarios(directory) if has_ties else None
     parts = [head, verdict_section(summary) + "\n\n" + explain.meanings_section(summary),
              peers_section(rows, spec["solvers"]), worst_section(summary, reproducers),
              explain.unsupported_section(rows), explain.ties_section(rows, directory, scenarios),
