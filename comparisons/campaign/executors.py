@@ -124,9 +124,10 @@ def map_chunks(
 
     workers: processes of the local pool (None: one per core; 0: run in this process).
     dask: a scheduler address, or `local:N` for a `distributed.LocalCluster` of N workers.
-    check: run on every worker of a remote Dask cluster before the first task; a problem it
-    returns there is raised here as an InputError naming the worker (local workers share this
-    process's packages and path, so the caller's own check holds for them).
+    check: run on a remote Dask cluster's worker before each of its tasks (`_run_batch`), so
+    also on a worker that joins mid-campaign; a problem it returns there is raised here as an
+    InputError naming the worker, never turned into rows (local workers share this process's
+    packages and path, so the caller's own check holds for them).
     `fn` and the tasks must be picklable (module-level function, plain data). Local worker
     processes (pool and `local:N`) run with WORKER_ENV: one numerical thread each; the
     analytic kernels are compiled or loaded here before they start (warm_kernels).
@@ -207,7 +208,19 @@ def scheduler_of(text: str) -> tuple[str, Any]:
         raise InputError("dask", f"{path} holds no certificate and key") from None
 
 
-def _run_batch(fn: Callable[[Any], Any], batch: list[Any]) -> list[Any]:
+class WorkerUnavailable(Exception):
+    """Raised by a Dask task on a worker where the campaign's check found a problem: (worker
+    address, problem). Picklable as it is, so that the client receives it as raised."""
+
+
+def _run_batch(fn: Callable[[Any], Any], check: Callable[[], str | None] | None,
+               batch: list[Any]) -> list[Any]:
+    """The chunks of one Dask task, after `check` (None: no check) passes on this worker."""
+    problem = check() if check is not None else None
+    if problem:
+        from distributed import get_worker
+
+        raise WorkerUnavailable(get_worker().address, problem)
     return [fn(task) for task in batch]
 
 
@@ -290,17 +303,6 @@ def _check_port_free(port: int) -> None:
             raise InputError("port", f"cannot listen on 127.0.0.1:{port}: {exc.strerror}") from None
 
 
-def _check_workers(client: Any, check: Callable[[], str | None]) -> None:
-    """Run `check` on every worker (as a task, not in its event loop); InputError for the first
-    problem it returns."""
-    workers = sorted(client.scheduler_info()["workers"])
-    futures = [client.submit(check, workers=[w], allow_other_workers=False, pure=False)
-               for w in workers]
-    for worker, problem in zip(workers, client.gather(futures), strict=True):
-        if problem:
-            raise InputError("solver", f"on the Dask worker {worker}: {problem}")
-
-
 def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str,
               check: Callable[[], str | None] | None):
     distributed = _distributed()
@@ -315,11 +317,14 @@ def _map_dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str,
             except OSError as exc:
                 raise InputError("dask", f"cannot reach scheduler {address!r}: {exc}") from None
         stack.callback(client.close)  # before the cluster's close (last in, first out)
-        if check is not None and kind != "local":
-            _check_workers(client, check)
         slots = sum(client.nthreads().values()) or 1
         batches = dask_batches(tasks, slots)
-        futures = client.map(functools.partial(_run_batch, fn), batches, pure=False)
+        futures = client.map(functools.partial(_run_batch, fn, check if kind != "local"
+                                               else None), batches, pure=False)
         owner = {f.key: b for f, b in zip(futures, batches, strict=True)}
-        for future, results in distributed.as_completed(futures, with_results=True):
-            yield from zip(owner[future.key], results, strict=True)
+        try:
+            for future, results in distributed.as_completed(futures, with_results=True):
+                yield from zip(owner[future.key], results, strict=True)
+        except WorkerUnavailable as exc:
+            worker, problem = exc.args
+            raise InputError("solver", f"on the Dask worker {worker}: {problem}") from None

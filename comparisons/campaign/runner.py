@@ -105,7 +105,7 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
     initial = sum(len(t.scenarios) for t in tasks if t.index in done)
     with Progress(total, initial, progress) as bar:
         for task, rows in map_chunks(fn, pending, workers=workers, dask=dask, check=partial(
-                registry.unavailable, (spec.truth, *spec.solvers))):
+                registry.unavailable, (spec.truth, *spec.solvers), solver_by_name)):
             append_rows(path, [{**r, "chunk": task.index} for r in rows])
             done.add(task.index)
             bar.update(len(task.scenarios))

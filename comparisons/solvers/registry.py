@@ -230,13 +230,15 @@ def get(name: str, **options: Any) -> Solver:
                      "or module:function")
 
 
-def unavailable(names: Sequence[str]) -> str | None:
-    """Why one of the named solvers cannot be built in this process (a module:function that
-    does not import here, Basilisk or Orekit not installed), or None: what a campaign checks on
-    each worker of a remote Dask cluster before its first chunk (executors.map_chunks)."""
+def unavailable(names: Sequence[str], build: Callable[[str], Any]) -> str | None:
+    """Why one of the named solvers cannot be built in this process by `build` (`get`, or a
+    cache of it), or None: a module:function that does not import here, Basilisk or Orekit
+    not installed. What a campaign checks on a remote Dask worker before each of its tasks,
+    with the worker's own cache of solvers (campaign.solver_by_name, so the check builds the
+    solvers the task then uses; executors.map_chunks)."""
     for name in names:
         try:
-            get(name)
+            build(name)
         except InputError as exc:
             return exc.problem
     return None
