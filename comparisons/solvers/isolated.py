@@ -8,7 +8,7 @@ Messages between the two are length-prefixed pickles over the child's stdin and 
 (the child's own stdout and stderr go to /dev/null); the child is trusted as much as the user's
 code it imports: it is the user's. Ctrl-C is the parent's to handle: the child ignores it,
 and an interrupt of the parent mid-batch stops the child; a child whose parent has gone ends
-by itself (solvers.isolated_child).
+at once, even inside C code that holds the GIL (solvers.isolated_child).
 """
 
 from __future__ import annotations
@@ -91,7 +91,8 @@ class IsolatedSolver:
     def _start(self) -> None:
         read_fd, write_fd = os.pipe()
         child = subprocess.Popen(
-            [sys.executable, "-m", "comparisons.solvers.isolated_child", str(write_fd)],
+            [sys.executable, "-m", "comparisons.solvers.isolated_child", str(write_fd),
+             str(os.getpid())],
             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             pass_fds=(write_fd,), close_fds=True,
         )
@@ -126,7 +127,11 @@ class IsolatedSolver:
         return _cause(code)
 
     def solve(self, scenarios: list[Any]) -> list[Solution]:
-        """The child's Solutions, or failed ones naming why the child gave none."""
+        """The child's Solutions, or failed ones naming why the child gave none. A child that
+        died between batches is started afresh (the kernel ends it with the thread that
+        started it, isolated_child.die_with_parent)."""
+        if self._child is not None and self._child.poll() is not None:
+            self._stop()
         if self._child is None:
             try:
                 self._start()

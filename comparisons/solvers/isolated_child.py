@@ -3,14 +3,18 @@ the first message (solvers.registry.load_user) and answers each batch it is sent
 (solvers.registry.solve_checked), over the pipes of solvers.isolated.
 
 The child's life is its parent's business: it ignores Ctrl-C (SIGINT reaches the whole process
-group; the parent stops the child), and it ends as soon as its parent is gone, even inside the
-user's code: a thread reads the parent's messages and exits the process when the pipe from the
+group; the parent stops the child), and it ends as soon as its parent is gone, whatever the
+user's code does. On Linux the kernel SIGKILLs it when its parent dies (`prctl` with
+PR_SET_PDEATHSIG, set first thing; a parent that died before that is seen by the parent pid
+having changed), even while the user's code holds the GIL in C and no Python thread can run.
+Everywhere, a thread reads the parent's messages and exits the process when the pipe from the
 parent reaches its end (the parent killed, a pool or a Dask worker stopped). The user's code
 sees /dev/null as its stdin, so it cannot read the parent's messages.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import queue
 import signal
@@ -42,8 +46,27 @@ def _private_stdin() -> BinaryIO:
     return from_parent
 
 
-def serve(to_parent: BinaryIO) -> None:
-    """The child: load the solver named in the first message, then answer each batch."""
+PR_SET_PDEATHSIG = 1
+"""prctl(2) option: the signal the kernel sends this process when its parent (the thread
+that started it) dies (linux/prctl.h)."""
+
+
+def die_with_parent(parent: int) -> None:
+    """Have the kernel SIGKILL this process when its parent dies (Linux), and end it now if
+    the parent `parent` (its pid, as the parent passed it) has already died: after that, the
+    kernel would not signal, and this process has another parent."""
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    if os.getppid() != parent:
+        os._exit(0)
+
+
+def serve(to_parent: BinaryIO, parent: int) -> None:
+    """The child of process `parent`: load the solver named in the first message, then
+    answer each batch."""
+    die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     inbox: queue.SimpleQueue = queue.SimpleQueue()
     threading.Thread(target=_read, args=(_private_stdin(), inbox), daemon=True).start()
@@ -64,4 +87,4 @@ def serve(to_parent: BinaryIO) -> None:
 
 
 if __name__ == "__main__":
-    serve(os.fdopen(int(sys.argv[1]), "wb"))
+    serve(os.fdopen(int(sys.argv[1]), "wb"), int(sys.argv[2]))
