@@ -137,6 +137,7 @@ def run_campaign(
                                  dask=dask, max_chunks=max_chunks, progress=progress,
                                  frames=frames)
         summary = summarise(rows, spec, complete)
-        summary["reproducers"] = write_reproducers(directory, rows, read_scenarios(directory))
+        judged = read_scenarios(directory) if any(r["disagreement"] for r in rows) else {}
+        summary["reproducers"] = write_reproducers(directory, rows, judged)
         write_summary(directory, summary)
     return CampaignResult(directory, rows, summary, complete)

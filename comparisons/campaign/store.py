@@ -83,10 +83,15 @@ def read_results(path: Path) -> tuple[list[dict[str, Any]], bool]:
     return rows, clean
 
 
+def json_lines(rows: Iterable[dict[str, Any]]) -> str:
+    """Rows as the JSON Lines text a campaign file holds: each row with its checksum."""
+    return "".join(json.dumps({**r, "checksum": row_checksum(r)}, sort_keys=True,
+                              allow_nan=False) + "\n" for r in rows)
+
+
 def append_rows(path: Path, rows: Iterable[dict[str, Any]]) -> None:
     """Append rows as JSON Lines (each with its checksum) in one write, then flush and fsync."""
-    text = "".join(json.dumps({**r, "checksum": row_checksum(r)}, sort_keys=True,
-                              allow_nan=False) + "\n" for r in rows)
+    text = json_lines(rows)
     with path.open("a", encoding="utf-8") as fh:
         fh.write(text)
         fh.flush()
@@ -113,6 +118,11 @@ def write_scenarios(directory: Path, lines: Sequence[dict[str, Any]]) -> None:
     (InputError) if it holds other scenarios: its rows were judged on those, so a reproducer
     or a resumed chunk of these would not be what the campaign judged."""
     path = directory / SCENARIOS
+    try:
+        if path.read_bytes() == json_lines(lines).encode("utf-8"):
+            return  # the common case, a resume of the same scenarios, without parsing
+    except FileNotFoundError:
+        pass
     stored = _stored_lines(path)
     if stored is None:
         rewrite_rows(path, lines)
