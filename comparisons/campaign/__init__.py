@@ -5,8 +5,9 @@ A campaign directory holds
   process running it, and `.xcheck-campaign.holder`, who that is,
 - `manifest.json`: the campaign spec; a re-run resumes only into the same spec,
 - `scenarios.jsonl`: one line per scenario, its id and its inputs (the scenario as a file
-  holds it), written before the first chunk: reproducers and reports need no regeneration
-  (store.read_scenarios),
+  holds it), written before the first chunk: what the rows were judged on; reproducers and
+  reports are written from it (store.read_scenarios), and a resume that would regenerate
+  other scenarios is refused (store.write_scenarios),
 - `results.jsonl`: one line per scenario x solver (chunk, scenario, solver, verdict, metrics,
   seconds), appended chunk by chunk, flushed and fsynced after each chunk,
 - `summary.json`, `summary.csv`: verdict counts per solver, worst cases, metric percentiles,
