@@ -106,8 +106,11 @@ def test_a_child_that_died_between_batches_is_started_again(tmp_path, monkeypatc
     solver = IsolatedSolver("pid_reporter:solve")
     (first,) = solver.solve([None])
     assert first.status == "unsupported", first.message
-    os.kill(int(first.message), signal.SIGKILL)
-    wait_for(lambda: state(int(first.message)) in (None, "Z"), "end of the first child")
+    child = int(first.message)
+    os.kill(child, signal.SIGKILL)
+    # until the child can be waited for (its threads gone too; not reaped here, WNOWAIT)
+    wait_for(lambda: os.waitid(os.P_PID, child, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+             is not None, "end of the first child")
     (second,) = solver.solve([None])
     assert second.status == "unsupported", second.message  # not `failed`: a new child answered
     assert second.message != first.message
