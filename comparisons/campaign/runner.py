@@ -31,7 +31,9 @@ from comparisons.campaign.store import (
     clear_campaign,
     prepare_folder,
     read_results,
+    read_scenarios,
     resume_rows,
+    scenario_lines,
     sort_rows,
     write_scenarios,
 )
@@ -85,9 +87,9 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
              frames: Sequence[Frame | None]) -> tuple[list[dict[str, Any]], bool]:
     check_manifest(directory, spec)
     ids = scenario_ids(scenarios)
-    write_scenarios(directory, ids, scenarios,
-                    [ids[f.base] if f is not None else None for f in frames] if frames
-                    else [None] * len(ids))
+    write_scenarios(directory, scenario_lines(
+        ids, scenarios, [ids[f.base] if f is not None else None for f in frames] if frames
+        else [None] * len(ids)))
     tasks = make_tasks(spec, scenarios, frames)
     expected = expected_keys(tasks)
     path = directory / RESULTS
@@ -103,7 +105,7 @@ def _execute(spec: CampaignSpec, scenarios: Sequence[Any], directory: Path,
     initial = sum(len(t.scenarios) for t in tasks if t.index in done)
     with Progress(total, initial, progress) as bar:
         for task, rows in map_chunks(fn, pending, workers=workers, dask=dask, check=partial(
-                registry.unavailable, (spec.truth, *spec.solvers))):
+                registry.unavailable, (spec.truth, *spec.solvers), solver_by_name)):
             append_rows(path, [{**r, "chunk": task.index} for r in rows])
             done.add(task.index)
             bar.update(len(task.scenarios))
@@ -135,6 +137,7 @@ def run_campaign(
                                  dask=dask, max_chunks=max_chunks, progress=progress,
                                  frames=frames)
         summary = summarise(rows, spec, complete)
-        summary["reproducers"] = write_reproducers(directory, rows, scenarios)
+        judged = read_scenarios(directory) if any(r["disagreement"] for r in rows) else {}
+        summary["reproducers"] = write_reproducers(directory, rows, judged)
         write_summary(directory, summary)
     return CampaignResult(directory, rows, summary, complete)
