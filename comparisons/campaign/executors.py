@@ -8,9 +8,8 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import signal
 import socket
-import subprocess
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
@@ -120,23 +119,28 @@ def warm_kernels(workers: int | None, dask: str | None, notice: TextIO | None = 
     _kernels_warm = True
 
 
+def _ignoring_sigint(compile_: Callable[[], object]) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the runner's: it kills this process
+    compile_()
+
+
 @contextmanager
-def compiled_beside(compile_: Callable[[], object]) -> Iterator[subprocess.Popen]:
-    """Run the module-level `compile_` in a second Python process (same environment, hence the
-    same numba cache, and the same output streams) while the body runs here (given the
+def compiled_beside(compile_: Callable[[], object]) -> Iterator[multiprocessing.Process]:
+    """Run the module-level `compile_` in a second, spawned process (same environment, hence
+    the same numba cache, and the same output streams) while the body runs here (given the
     process); on exit wait for it. Ctrl-C is left to this process, which kills it on any error
     or interrupt. Its failure costs only time: what it would have cached compiles when first
     called."""
-    code = ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
-            f"from {compile_.__module__} import {compile_.__name__}; {compile_.__name__}()")
-    child = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.DEVNULL)
+    child = multiprocessing.get_context("spawn").Process(target=_ignoring_sigint,
+                                                         args=(compile_,), daemon=True)
+    child.start()
     try:
         yield child
     except BaseException:
         child.kill()
         raise
     finally:
-        child.wait()
+        child.join()
 
 
 def map_chunks(

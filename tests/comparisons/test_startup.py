@@ -43,10 +43,10 @@ def test_the_second_compile_process_is_waited_for_and_killed_when_the_runner_fai
 
     with compiled_beside(gc.collect) as child:  # returns at once
         pass
-    assert child.returncode == 0
+    assert child.exitcode == 0
     with pytest.raises(KeyboardInterrupt), compiled_beside(signal.pause) as child:  # never returns
         raise KeyboardInterrupt
-    assert child.returncode == -signal.SIGKILL
+    assert child.exitcode == -signal.SIGKILL
 
 
 def test_a_log_gets_progress_lines_not_frames_and_the_final_count():
