@@ -29,8 +29,17 @@ qualifications):
   held by its value instead it would leave sqrt(2 e / r) of freedom for a hold excess e.
 - After the solve every level's rounding gain on the aligned circle is checked
   (`oracle.rounding`): a level whose value may lie more than 1e-10 below the exact optimum
-  through freedom that rounding opens above it is `ill_conditioned`, never certified. A band
-  held first and an alignment next take the closed form of `oracle.band_align`.
+  through freedom that rounding opens above it is `ill_conditioned`, never certified; so is
+  one below its bound by no more than that gain, or after a level held below its bound
+  (`oracle.certify.known_to_rounding`: the bound and the value then describe sets that
+  rounding alone parts, and the note gives the interval). A band held first and an alignment
+  next take the closed form of `oracle.band_align`.
+- On the aligned circle the held set's least value lies at one of its ends or stationary
+  points (`oracle.circle`): each level evaluates them too, polished like an IPOPT answer
+  ("held-set end" runs, no IPOPT), and a level no worse than the best of them is certified
+  by them (`Level.certificate` "held-set ends"), whatever its bound's gap: IPOPT cannot
+  follow a row flat to 3e-11 to its end, and the relaxation of a held set that is not
+  connected is loose.
 - The relaxation holds the NLP's attained values, never its own optima: they are no smaller
   than the true ones, so the relaxed set contains the true lexicographic set, each bound is a
   valid lower bound on the same held set, and a value below its bound by more than BOUND_TOL
@@ -45,10 +54,11 @@ A level that one of its warm starts already meets (with every held row) costs no
 optimum is zero, and zero is a lower bound of any violation ("warm start met"; half the power
 levels of random campaign scenarios are met by the aligned attitude).
 
-Multistart, one IPOPT run at a time until the bound certifies the best, at most starts + 2
-runs per level: the warm starts (the previous level's optima, or q_BN), the attitude recovered
-from a rank-one relaxation, then the deterministic super-Fibonacci set and q_BN, or, with an
-alignment held, q_BN and that set interleaved with attitudes evenly spread on its circle.
+Multistart, one IPOPT run at a time until the bound (or the held set's ends) certifies the
+best, at most starts + 2 runs per level: the warm starts (the previous level's optima, or
+q_BN), the attitude recovered from a rank-one relaxation, then the deterministic
+super-Fibonacci set and q_BN, or, with an alignment held, q_BN and that set interleaved with
+attitudes evenly spread on its circle.
 
 Over 500 lines: the levels, their holds, polish and certificates are one loop whose
 invariants (held rows, the same held set for value and bound) must be read together.
@@ -73,9 +83,18 @@ from oracle.attitude import (
 )
 from oracle.band_align import least_alignment_error
 from oracle.bound import MOMENT_DEGREES, BoundResult, relax_level, restrict
+from oracle.certify import (
+    BOUND_TOL,
+    HELD_SET_END,
+    HELD_SET_ENDS,
+    HOLD_SLACK,
+    known_to_rounding,
+    verify_holds,
+)
+from oracle.circle import circle_points
 from oracle.errors import InputError
 from oracle.nlp import NLPResult, Row, solve_level
-from oracle.polish import POLISH_TOL, circle_extrema, polish, row_excess
+from oracle.polish import POLISH_TOL, circle_extrema, polish, project, row_excess
 from oracle.problem import Problem, Requirement, rotation_matrix
 from oracle.results import Level, Solution
 from oracle.rounding import COSINE_ROUNDING, check_levels, sinusoid
@@ -83,12 +102,6 @@ from oracle.rounding import COSINE_ROUNDING, check_levels, sinusoid
 DEFAULT_STARTS = 8
 ZERO_TOL = 1e-11
 """An alignment whose optimum is at most this (1 - c) is held exactly (regular form)."""
-HOLD_SLACK = 1e-13
-"""Largest excess (cosine units) of a polished run over the held rows for it to count, and of
-the final attitude over any level's optimum: the exactness of the lexicographic holds."""
-BOUND_TOL = 1e-9
-"""A value below its own bound by more than this is an inconsistency, never a certificate
-(the conic solves' accuracy; the bound and the value describe the same held set)."""
 DISTINCT_ANGLE = 1e-6
 """Attitudes further apart than this (rad) are distinct local optima."""
 EXACT_ANGLE = 1e-12
@@ -205,14 +218,37 @@ class _Lexicographic:
             out.append(_Run(q, float(value(q)), row_excess(q, self.nlp_rows), res))
         return out
 
+    def circle_runs(self, value, current: Row | None, T: np.ndarray | None,
+                    met_rows: list[Row]) -> list[_Run]:
+        """With the alignment held exactly, the held set's exact ends, the rows' and the
+        objective's extrema and the current requirement's crossings (`oracle.circle`), each
+        polished and evaluated like an IPOPT answer: starts of the oracle's own that no flat
+        row hides. None off the circle."""
+        if self.V.shape[1] != 2:
+            return []
+        forms = [F for F in (T, None if current is None else current.M) if F is not None]
+        out = []
+        for q0 in circle_points(self.V, self.nlp_rows, forms, current):
+            # exact points already: only projected onto the held rows (and, where that
+            # meets the requirement, onto its own rows), no Newton on the objective
+            found = [project(q0, self.nlp_rows)]
+            if met_rows:
+                found.append(project(found[0], self.nlp_rows + met_rows))
+            q = min(found, key=lambda x: (row_excess(x, self.nlp_rows) > HOLD_SLACK, value(x)))
+            out.append(_Run(q, float(value(q)), row_excess(q, self.nlp_rows),
+                            NLPResult(q, 0.0, HELD_SET_END, 0, True)))
+        return out
+
     def best(self, runs: list[_Run]) -> _Run:
         valid = [r for r in runs if r.valid]
         if not valid:
             return min(runs, key=lambda r: (r.residual, r.value))
         low = min(r.value for r in valid)
-        # Among equal optima prefer the one nearest [BN], the tie-break's choice.
-        return max((r for r in valid if r.value <= low + HOLD_SLACK),
-                   key=lambda r: abs(r.q @ self.q_BN))
+        # Among equal optima prefer the one nearest [BN], the tie-break's choice; a zero
+        # optimum only among exact zeros (a held set's end meets its row to rounding, and a
+        # positive value would read as an infeasible level, held and pinned as one).
+        return max((r for r in valid if r.value <= low + HOLD_SLACK
+                    and (low > 0.0 or r.value == 0.0)), key=lambda r: abs(r.q @ self.q_BN))
 
     def already_met(self, index: int, kind: str, warm: list[np.ndarray], value,
                     met_rows: list[Row]) -> Level | None:
@@ -236,16 +272,28 @@ class _Lexicographic:
         """A level: warm starts, bound, multistart if uncertified. Relaxed value + offset is
         the bound in the level's units, on the same held rows as the IPOPT runs."""
         runs = self.runs(warm[:1], value, current, T, met_rows)
+        circle = self.circle_runs(value, current, T, met_rows)
+        ends = [r.value for r in circle if r.valid]
+        runs += circle
         relaxed = relax_level(self.V, self.sdp_rows, current, T)
         bound = None if relaxed.value is None else max(0.0, relaxed.value + offset)
 
+        def by_bound(run: _Run) -> bool:
+            return bound is not None and -BOUND_TOL <= run.value - bound <= self.cert_tol
+
+        def by_ends(run: _Run) -> bool:
+            # the least value over the held set is at one of its ends or stationary points
+            # (`oracle.circle`): a run no worse than the best of them is no worse than the
+            # optimum (how much better, by rounding above, is `oracle.rounding`'s gain)
+            return bool(ends) and run.value <= min(ends) + HOLD_SLACK
+
         def certified(run: _Run) -> bool:
-            return (run.valid and bound is not None
-                    and -BOUND_TOL <= run.value - bound <= self.cert_tol)
+            below = bound is not None and run.value - bound < -BOUND_TOL
+            return run.valid and not below and (by_bound(run) or by_ends(run))
 
         def until_certified(starts: list[np.ndarray]) -> None:
             for q0 in starts:
-                if certified(self.best(runs)) or len(runs) >= self.budget:
+                if certified(self.best(runs)) or _ipopt_runs(runs) >= self.budget:
                     return
                 runs.extend(self.runs([q0], value, current, T, met_rows))
 
@@ -267,16 +315,22 @@ class _Lexicographic:
             top = self.best(runs)
         optima = _distinct(runs)
         level = Level(index, kind, top.value, status=top.result.status,
-                      iterations=top.result.iterations, solves=len(runs), residual=top.residual,
+                      iterations=top.result.iterations, solves=_ipopt_runs(runs),
+                      residual=top.residual,
                       bound=bound, gap=None if bound is None else top.value - bound,
                       certified=certified(top), bound_status=relaxed.status, rank=relaxed.rank,
                       optima=optima)
         notes = []
+        if top.valid:
+            level.certificate = "bound" if by_bound(top) else HELD_SET_ENDS if by_ends(top) else ""
+            if level.certified and level.certificate == HELD_SET_ENDS and level.gap is not None:
+                notes.append(f"certified by the held set's ends on the circle (the bound "
+                             f"leaves {level.gap:.3g} open)")
         if level.gap is not None and level.gap < -BOUND_TOL and top.valid:
             level.status = "inconsistent"
             notes.append(f"value below its own bound by {-level.gap:.3g}: inconsistent")
         near = [q for v, q in optima if v <= top.value + self.cert_tol]
-        if len(near) > 1:
+        if len(near) > 1 and top.value > 0.0:  # a zero optimum's minimisers: the held set
             apart = max(attitude_distance(top.q, q) for q in near)
             level.ambiguous = True
             notes.append(f"{len(near)} minimisers within cert_tol, up to {apart:.3g} rad apart")
@@ -362,6 +416,10 @@ class _Lexicographic:
         return None if best is None else best[1]
 
 
+def _ipopt_runs(runs: list[_Run]) -> int:
+    return sum(r.result.status != HELD_SET_END for r in runs)
+
+
 def _pins(relaxed: BoundResult, q: np.ndarray) -> bool:
     return relaxed.q is not None and attitude_distance(relaxed.q, q) <= PIN_ANGLE
 
@@ -405,18 +463,6 @@ def _check_options(starts: object, hold_tol: object, cert_tol: object) -> None:
     for name, x in (("hold_tol", hold_tol), ("cert_tol", cert_tol)):
         if not isinstance(x, int | float) or not np.isfinite(x) or x < 0:
             raise InputError(name, f"must be a finite non-negative number, got {x!r}")
-
-
-def _verify_holds(levels: list[Level], reqs: tuple[Requirement, ...], RN: np.ndarray) -> None:
-    """Each level's violation at the final attitude and its excess over the level's optimum;
-    a level broken by more than HOLD_SLACK loses its certificate and says so."""
-    for lv in levels:
-        lv.violation = reqs[lv.index].violation(RN)
-        lv.hold_excess = lv.violation - lv.value
-        if lv.hold_excess > HOLD_SLACK:
-            lv.certified = False
-            lv.note = "; ".join(x for x in (lv.note, f"final attitude breaks this level's "
-                                            f"optimum by {lv.hold_excess:.3g}") if x)
 
 
 def _check_held(held: object, start_RN: object, problem: Problem) -> tuple[list[float],
@@ -559,12 +605,13 @@ def solve(
     q_final = lex.q / np.linalg.norm(lex.q)
     q_final = q_final if q_final[0] >= 0 else -q_final
     RN = dcm_from_quaternion(q_final)
-    _verify_holds(levels, reqs, RN)
+    verify_holds(levels, reqs, RN)
     if tie is not None:
         tie.violation = float(max(0.0, 1.0 - (q_final @ lex.q_BN) ** 2))
         tie.hold_excess = tie.violation - tie.value
     if problem.aligned_first and lex.V.shape[1] == 2:
         check_levels(lex.V, q_final, reqs, levels, tie, lex.q_BN, lex.pin_level, lex.hold_tol)
+        known_to_rounding(levels + ([tie] if tie is not None else []))
     if tie is not None and not tie.certified and not tie.note:
         tie.note = "tie-break uncertified: the nearest attitude is not proven"
     held = [angle_between(r.u_B, RN @ r.v_N) for r, lv in zip(reqs, levels, strict=True)

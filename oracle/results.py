@@ -38,7 +38,8 @@ class Level:
     solves: IPOPT runs spent; residual: largest excess of the best attitude over the held rows
     (cosine units); bound: the convex relaxation's lower bound on value (None if not computed);
     gap: value - bound; certified: -BOUND_TOL <= gap <= cert_tol with value and bound on the
-    same held rows and the final attitude within HOLD_SLACK of value (or, for pinned levels,
+    same held rows, or on the aligned circle the held set's ends (`certificate`) with gap >=
+    -BOUND_TOL, and the final attitude within HOLD_SLACK of value (or, for pinned levels,
     the certificate of the level that pinned it); status "inconsistent" when the value lies
     below its own bound by more than BOUND_TOL (never certified; see `note`); bound_status:
     conic solver status; rank: rank of the relaxed Z; optima: distinct local optima found,
@@ -49,8 +50,10 @@ class Level:
     cosine on the aligned circle); rounding: by how much the value may lie below the exact
     lexicographic optimum through freedom that rounding at an earlier level opens (cosine
     units, `oracle.rounding`; 0 off the aligned circle); status "ill_conditioned" when that
-    exceeds ROUNDING_GAIN = 1e-10 (never certified); note: what is wrong or ambiguous, in
-    words ("" if nothing).
+    exceeds ROUNDING_GAIN = 1e-10 (never certified); certificate: what certified an optimised
+    level, "bound" (its gap) or "held-set ends" (on the aligned circle, no better and no worse
+    than the best of the held set's ends and stationary points, `oracle.circle`), "" for the
+    other statuses; note: what is wrong or ambiguous, in words ("" if nothing).
     """
 
     index: int | None
@@ -70,6 +73,7 @@ class Level:
     hold_excess: float = float("nan")
     ambiguous: bool = False
     rounding: float = 0.0
+    certificate: str = ""
     note: str = ""
 
     def to_dict(self) -> dict:
@@ -77,7 +81,7 @@ class Level:
         d = {k: getattr(self, k) for k in (
             "index", "kind", "value", "violation", "status", "iterations", "solves", "residual",
             "bound", "gap", "certified", "bound_status", "rank", "hold_excess", "ambiguous",
-            "rounding", "note")}
+            "rounding", "certificate", "note")}
         d["optima"] = [{"value": v, "q_RN": q} for v, q in self.optima]
         return plain(d)
 
