@@ -131,8 +131,8 @@ def _uncertified(truth: Solution) -> str:
 
 
 def truth_figures(truth: Solution) -> list[float] | None:
-    """Per level, the cosine by which the truth's value may lie below the exact optimum
-    (the oracle's `rounding` gain; 0 for a certified level), when the truth is certified or
+    """Per level, the cosine by which the truth's value may lie from the exact optimum
+    (`level_figure`; at most 1e-10 for a certified level), when the truth is certified or
     every level it leaves uncertified is only `ill_conditioned` (known to that figure); None
     when the truth is not usable."""
     levels = truth.extra.get("levels")
@@ -142,8 +142,21 @@ def truth_figures(truth: Solution) -> list[float] | None:
             not lv.get("certified", True) and lv.get("status") != "ill_conditioned"
             for lv in levels if isinstance(lv, dict)):
         return None
-    figures = [lv.get("rounding") if isinstance(lv, dict) else None for lv in levels]
-    return [float(x) if _finite(x) else 0.0 for x in figures]
+    return [level_figure(lv) if isinstance(lv, dict) else 0.0 for lv in levels]
+
+
+def level_figure(level: dict[str, Any]) -> float:
+    """How far (cosine units) the exact optimum of one level of the truth's evidence may lie
+    from its value: its rounding gain, and for an `ill_conditioned` level that neither its
+    bound nor the held set's ends certified, its bound's open gap too (its exact optimum lies
+    in [bound, value + rounding])."""
+    rounding = level.get("rounding")
+    figure = float(rounding) if _finite(rounding) else 0.0
+    gap = level.get("gap")
+    if (level.get("status") == "ill_conditioned" and level.get("certificate") != "held-set ends"
+            and _finite(gap)):
+        figure = max(figure, float(gap))
+    return figure
 
 
 def level_name(scenario: Scenario, level: int) -> str:
@@ -426,6 +439,8 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
         return all(x <= y + ROUNDING for x, y in zip(a["violations"], b["violations"], strict=True))
 
     tie_certified = truth.extra.get("tie_break_certified", True)
+    figure = tie_break_figure(truth, m_t["slew_rad"])
+    details["tie_break_figure_rad"] = figure
     if not (_finite(excess) and _finite(spread)):
         # fails closed: a slew or a spread that is not a number proves nothing, never a tie
         return Verdict("solver_error" if not _finite(m_c["slew_rad"]) else "truth_uncertified",
@@ -438,6 +453,10 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
                                "tie-break is uncertified", details=details)
             return Verdict("worse", name, "equal violations, but the truth is nearer the "
                            "current attitude", level, "tie-break", excess, details)
+        if margin < -excess <= margin + figure and no_worse(m_c, m_t):
+            return Verdict("tie", name, f"the candidate is {-excess:.3g} rad nearer the current "
+                           "attitude, within the truth's ill-conditioned tie-break figure "
+                           f"({figure:.3g} rad)", details=details)
         if -excess > margin and no_worse(m_c, m_t):
             return Verdict("truth_uncertified", name, "candidate nearer the current attitude "
                            "than the truth: the truth's tie-break failed", level, "tie-break",
@@ -445,6 +464,19 @@ def _tie_break(scenario: Scenario, candidate: Solution, truth: Solution, m_c: di
         if -excess > margin and resolve:
             return _tie_trade(scenario, candidate, truth, m_c, m_t, excess, details)
     return Verdict("tie", name, "different attitude, equal violations", details=details)
+
+
+def tie_break_figure(truth: Solution, slew_rad: float) -> float:
+    """How much nearer (rad) the exact tie-break may lie than the truth's slew `slew_rad` when
+    the truth's tie-break is `ill_conditioned`: its figure r (`level_figure`, in
+    sin^2(slew / 2), the oracle's units) as an angle, slew - 2 asin(sqrt(sin^2(slew / 2) - r));
+    0 otherwise."""
+    tie = truth.extra.get("tie_break")
+    if not (isinstance(tie, dict) and tie.get("status") == "ill_conditioned"
+            and _finite(slew_rad)):
+        return 0.0
+    value = math.sin(0.5 * slew_rad) ** 2
+    return slew_rad - 2.0 * math.asin(math.sqrt(max(0.0, value - level_figure(tie))))
 
 
 def _tie_trade(scenario: Scenario, candidate: Solution, truth: Solution, m_c: dict[str, Any],

@@ -513,3 +513,31 @@ def test_alignment_angles_apart_by_rounding_do_not_hide_a_trade() -> None:
     v = verdict.judge(sc, cand, truth)
     assert v.outcome == "trade" and v.level == 1, v
     assert v.details["gained"] == pytest.approx(m_t["violations"][2] - m_c["violations"][2])
+
+
+def test_a_candidate_nearer_within_the_truths_ill_conditioned_tie_break_is_a_tie() -> None:
+    # the truth stops at the farther root with its tie-break ill-conditioned: a candidate at
+    # the nearer root is a tie when the truth's figure (sin^2(slew / 2) units) covers the
+    # difference, and the truth's failure when it does not
+    near, far = sorted((RN_OF(p) for p in ROOTS), key=slew)
+    needed = math.sin(0.5 * slew(far)) ** 2 - math.sin(0.5 * slew(near)) ** 2
+
+    def truth(rounding: float) -> Solution:
+        tie = {"status": "ill_conditioned", "certified": False, "rounding": rounding,
+               "gap": 0.0, "certificate": "held-set ends"}
+        return ok(far, certified=True, extra={"tie_break_certified": False, "tie_break": tie})
+
+    v = verdict.judge(S, ok(near), truth(1.1 * needed))
+    assert v.outcome == "tie" and "figure" in v.reason, v
+    assert v.details["tie_break_figure_rad"] >= slew(far) - slew(near)
+    assert verdict.judge(S, ok(near), truth(0.5 * needed)).outcome == "truth_uncertified"
+
+
+def test_an_ill_conditioned_level_is_known_to_its_open_gap_unless_its_ends_certify_it() -> None:
+    # known to [bound, value + rounding]: the gap widens the figure when neither the bound nor
+    # the held set's ends certified the level
+    level = {"status": "ill_conditioned", "certified": False, "rounding": 1e-3, "gap": 0.02}
+    assert verdict.level_figure(level) == 0.02
+    assert verdict.level_figure({**level, "certificate": "held-set ends"}) == 1e-3
+    assert verdict.level_figure({**level, "status": "Solve_Succeeded"}) == 1e-3
+    assert verdict.level_figure({**level, "gap": float("nan")}) == 1e-3
