@@ -281,15 +281,21 @@ class _Lexicographic:
         def by_bound(run: _Run) -> bool:
             return bound is not None and -BOUND_TOL <= run.value - bound <= self.cert_tol
 
+        def ipopt_ran() -> bool:
+            return any(r.result.success for r in runs if r.result.status != HELD_SET_END)
+
         def by_ends(run: _Run) -> bool:
             # the least value over the held set is at one of its ends or stationary points
             # (`oracle.circle`): a run no worse than the best of them is no worse than the
-            # optimum (how much better, by rounding above, is `oracle.rounding`'s gain)
-            return bool(ends) and run.value <= min(ends) + HOLD_SLACK
+            # optimum (how much better, by rounding above, is `oracle.rounding`'s gain); only
+            # beside a bound (value not below it), and, like any certificate, after an IPOPT
+            # run that succeeded: it fails closed when either solver fails
+            return bool(ends) and bound is not None and run.value <= min(ends) + HOLD_SLACK
 
         def certified(run: _Run) -> bool:
             below = bound is not None and run.value - bound < -BOUND_TOL
-            return run.valid and not below and (by_bound(run) or by_ends(run))
+            return (run.valid and ipopt_ran() and not below
+                    and (by_bound(run) or by_ends(run)))
 
         def until_certified(starts: list[np.ndarray]) -> None:
             for q0 in starts:
@@ -314,14 +320,16 @@ class _Lexicographic:
             runs.extend(self.runs([mirror], value, current, T, met_rows))
             top = self.best(runs)
         optima = _distinct(runs)
-        level = Level(index, kind, top.value, status=top.result.status,
+        ipopt = [r for r in runs if r.result.status != HELD_SET_END]
+        status = top.result.status if ipopt_ran() or not ipopt else ipopt[0].result.status
+        level = Level(index, kind, top.value, status=status,
                       iterations=top.result.iterations, solves=_ipopt_runs(runs),
                       residual=top.residual,
                       bound=bound, gap=None if bound is None else top.value - bound,
                       certified=certified(top), bound_status=relaxed.status, rank=relaxed.rank,
                       optima=optima)
         notes = []
-        if top.valid:
+        if top.valid and ipopt_ran():
             level.certificate = "bound" if by_bound(top) else HELD_SET_ENDS if by_ends(top) else ""
             if level.certified and level.certificate == HELD_SET_ENDS and level.gap is not None:
                 notes.append(f"certified by the held set's ends on the circle (the bound "

@@ -33,7 +33,9 @@ class Level:
     (tie-break: 1 - (q_RN . q_BN)^2 = sin^2(slew/2), slew the rotation angle from [BN]);
     violation: the same quantity at the final attitude; status: IPOPT return status of the best
     run, or "trivial" (a top alignment, always exactly achievable), "warm start met" (a warm
-    start already met the requirement: optimum zero, no solve) or "pinned" (the attitude was
+    start already met the requirement: optimum zero, no solve), "held-set end" (the best
+    attitude is one of the held set's exact ends on the aligned circle, `oracle.circle`; the
+    first IPOPT run's status instead when no IPOPT run succeeded) or "pinned" (the attitude was
     already unique, see `oracle.lexicographic`); iterations: IPOPT iterations of the best run;
     solves: IPOPT runs spent; residual: largest excess of the best attitude over the held rows
     (cosine units); bound: the convex relaxation's lower bound on value (None if not computed);
