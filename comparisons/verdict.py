@@ -22,7 +22,8 @@ Outcomes (`OUTCOMES`):
 - `truth_uncertified`: the oracle failed, is not certified, or the candidate beats it (a
   candidate better than the truth, also with its own earlier values held, means the truth
   failed). A truth whose only uncertified levels are `ill_conditioned` (known to their
-  rounding figure, `truth_figures`) still judges, those levels' tolerances widened by it.
+  figure, `level_figure`) still judges, those levels' tolerances widened by it, and an
+  `ill_conditioned` tie-break widens the tie-break's margin (`tie_break_figure`).
 - `solver_error`: the candidate failed or returned something that is not an attitude, or a
   compared metric that is not a number (`not_finite`: NaN fails closed, it is never equal).
 - `unsupported`: the candidate cannot express the scenario's priority order.
