@@ -151,7 +151,8 @@ def _tie_kind(r: dict[str, Any]) -> str:
     excess = abs(float(d.get("slew_excess_rad", 0.0)))
     if excess <= ATTITUDE_RAD:
         return "equally near"
-    if excess <= ATTITUDE_RAD + float(d.get("rounding_spread_rad", 0.0)):
+    if excess <= ATTITUDE_RAD + float(d.get("rounding_spread_rad", 0.0)) + float(
+            d.get("tie_break_figure_rad", 0.0)):
         return "within rounding"
     return "beyond"
 
@@ -217,7 +218,8 @@ def ties_section(rows: Sequence[dict[str, Any]], directory: Path | None = None,
         "(deg; negative: the candidate is nearer). *Equally near*: both within "
         f"{ATTITUDE_RAD:g} rad of the same slew (two optima equally near). *Within rounding*: "
         "the difference is inside what rounding at an ill-conditioned level moves the optimal "
-        "set (the row's `rounding_spread_rad`). *Beyond*: larger; the candidate declares no "
+        "set (the row's `rounding_spread_rad`, and `tie_break_figure_rad` when the truth's "
+        "tie-break is ill-conditioned). *Beyond*: larger; the candidate declares no "
         "least-slew tie-break (Basilisk's modules, Orekit, the two-body law and the Wahba "
         "baseline say so), so a different optimum is not held against it.\n\n"
         + markdown_table(["solver", "ties", "extra slew median (deg)", "p90", "max",
