@@ -102,6 +102,10 @@ from oracle.rounding import COSINE_ROUNDING, check_levels, sinusoid
 DEFAULT_STARTS = 8
 ZERO_TOL = 1e-11
 """An alignment whose optimum is at most this (1 - c) is held exactly (regular form)."""
+ZERO_ROUNDING = 4 * COSINE_ROUNDING
+"""A positive optimum up to this (cosine units) cannot be told from zero (a power band whose
+cosine varies by 1.3e-14 read 3.9e-15 at its extremum where the full DCM meets it): such a
+level is held by its value, never pinned at the extremum of its cosine."""
 DISTINCT_ANGLE = 1e-6
 """Attitudes further apart than this (rad) are distinct local optima."""
 EXACT_ANGLE = 1e-12
@@ -408,9 +412,10 @@ class _Lexicographic:
         extremum of its cosine (`circle_extrema`, exact however flat the cosine, located to
         rounding / amplitude) and meets every held row to rounding: the unique minimiser
         over the whole circle, so over the held set too. None otherwise, and for a cosine
-        constant to rounding (amplitude at most COSINE_ROUNDING: no unique minimiser)."""
-        if level.value <= 0.0 or self.V.shape[1] != 2:
-            return None
+        constant to rounding (amplitude at most COSINE_ROUNDING: no unique minimiser) or an
+        optimum within ZERO_ROUNDING of zero."""
+        if level.value <= ZERO_ROUNDING or self.V.shape[1] != 2:
+            return None  # a positive optimum within rounding of zero may be met: no pin
         F = objective_form(self.q, effective_row(req), None)
         if F is None or np.hypot(*sinusoid(self.V, F)[1:]) <= COSINE_ROUNDING:
             return None  # constant to rounding: every attitude of the circle is a minimiser
@@ -418,7 +423,10 @@ class _Lexicographic:
         for x in circle_extrema(self.V, F):
             x = x / np.linalg.norm(x)
             v = req.violation(dcm_from_quaternion(x))
-            if (v <= level.value + POLISH_TOL and row_excess(x, self.nlp_rows) <= POLISH_TOL
+            # the level's best may read below the extremum by rounding alone (5.7e-15 at a
+            # violation of 0.45, its polished attitude 4e-6 rad away where the violation is
+            # flat to 1e-11): the extremum of a sinusoid is its least over the whole circle
+            if (v <= level.value + HOLD_SLACK and row_excess(x, self.nlp_rows) <= POLISH_TOL
                     and (best is None or v < best[0])):
                 best = (v, x)
         return None if best is None else best[1]

@@ -48,25 +48,29 @@ def test_the_held_sets_least_value_is_at_one_of_its_points(seed):
         x = rng.normal(size=3)
         return x / np.linalg.norm(x)
 
+    t0 = rng.uniform(-np.pi, np.pi)  # every row's band holds the attitude at t0
+    q0 = V @ np.array([np.cos(0.5 * t0), np.sin(0.5 * t0)])
     rows = []
     for _ in range(int(rng.integers(1, 4))):
-        lo, hi = sorted(rng.uniform(-1.0, 1.0, size=2))
-        rows.append(Row(cosine_form(np.outer(unit(), unit())), lo, hi))
+        M = cosine_form(np.outer(unit(), unit()))
+        c0 = float(q0 @ M @ q0)
+        below, above = rng.uniform(0.0, 0.4, size=2)
+        rows.append(Row(M, c0 - below if below > 0.1 else -np.inf, c0 + above))
     F = cosine_form(np.outer(unit(), unit()))
     Q = on_grid(V)
     c = np.stack([np.einsum("ni,ij,nj->n", Q, r.M, Q) for r in rows])
     inside = np.all((c >= np.array([r.lb for r in rows])[:, None] - 1e-12)
                     & (c <= np.array([r.ub for r in rows])[:, None] + 1e-12), axis=0)
-    if not inside.any():
-        pytest.skip("empty held set")
+    assert inside.any()
     objective = np.einsum("ni,ij,nj->n", Q, F, Q)
     grid_best = float(objective[inside].min())
     points = [q for q in circle_points(V, rows, [F])
               if all(r.lb - 1e-12 <= q @ r.M @ q <= r.ub + 1e-12 for r in rows)]
     assert points
     best = min(float(q @ F @ q) for q in points)
-    assert best <= grid_best + 1e-8  # the grid step is 3e-5 rad
-    assert best >= grid_best - 1e-8  # and the points are in the held set
+    assert best <= grid_best + 1e-12  # no grid point of the held set does better
+    # and the grid (step 3.1e-5 rad, slopes at most 1) comes within its step of the points
+    assert best >= grid_best - 4e-5
 
 
 def scenario(family: str, i: int):
