@@ -102,6 +102,8 @@ from oracle.rounding import COSINE_ROUNDING, check_levels, sinusoid
 DEFAULT_STARTS = 8
 ZERO_TOL = 1e-11
 """An alignment whose optimum is at most this (1 - c) is held exactly (regular form)."""
+OPTIMAL = "optimal"
+"""The conic status beside which the held set's ends may certify a level."""
 ZERO_ROUNDING = 4 * COSINE_ROUNDING
 """A positive optimum up to this (cosine units) cannot be told from zero (a power band whose
 cosine varies by 1.3e-14 read 3.9e-15 at its extremum where the full DCM meets it): such a
@@ -288,13 +290,17 @@ class _Lexicographic:
         def ipopt_ran() -> bool:
             return any(r.result.success for r in runs if r.result.status != HELD_SET_END)
 
+        def at_ends(run: _Run) -> bool:
+            return bool(ends) and run.value <= min(ends) + HOLD_SLACK
+
         def by_ends(run: _Run) -> bool:
             # the least value over the held set is at one of its ends or stationary points
             # (`oracle.circle`): a run no worse than the best of them is no worse than the
             # optimum (how much better, by rounding above, is `oracle.rounding`'s gain); only
-            # beside a bound (value not below it), and, like any certificate, after an IPOPT
-            # run that succeeded: it fails closed when either solver fails
-            return bool(ends) and bound is not None and run.value <= min(ends) + HOLD_SLACK
+            # beside a bound solved to optimality (value not below it), and, like any
+            # certificate, after an IPOPT run that succeeded: it fails closed when either
+            # solver fails
+            return at_ends(run) and bound is not None and relaxed.status == OPTIMAL
 
         def certified(run: _Run) -> bool:
             below = bound is not None and run.value - bound < -BOUND_TOL
@@ -334,7 +340,7 @@ class _Lexicographic:
                       optima=optima)
         notes = []
         if top.valid and ipopt_ran():
-            level.certificate = "bound" if by_bound(top) else HELD_SET_ENDS if by_ends(top) else ""
+            level.certificate = "bound" if by_bound(top) else HELD_SET_ENDS if at_ends(top) else ""
             if level.certified and level.certificate == HELD_SET_ENDS and level.gap is not None:
                 notes.append(f"certified by the held set's ends on the circle (the bound "
                              f"leaves {level.gap:.3g} open)")

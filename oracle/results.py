@@ -52,10 +52,11 @@ class Level:
     cosine on the aligned circle); rounding: by how much the value may lie below the exact
     lexicographic optimum through freedom that rounding at an earlier level opens (cosine
     units, `oracle.rounding`; 0 off the aligned circle); status "ill_conditioned" when that
-    exceeds ROUNDING_GAIN = 1e-10 (never certified); certificate: what certified an optimised
-    level, "bound" (its gap) or "held-set ends" (on the aligned circle, no better and no worse
-    than the best of the held set's ends and stationary points, `oracle.circle`), "" for the
-    other statuses; note: what is wrong or ambiguous, in words ("" if nothing).
+    exceeds ROUNDING_GAIN = 1e-10 (never certified); certificate: the evidence of an optimised
+    level, "bound" (its gap) or "held-set ends" (on the aligned circle, no worse than the best
+    of the held set's ends and stationary points, `oracle.circle`: a certificate beside a
+    bound solved to optimality that the value is not below), "" otherwise; note: what is
+    wrong or ambiguous, in words ("" if nothing).
     """
 
     index: int | None
