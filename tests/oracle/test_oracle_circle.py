@@ -114,7 +114,7 @@ def test_the_tie_break_reaches_the_nearest_attitude_of_the_held_set(family, i):
     assert tie.value >= sampled_tie - BAR - tie.rounding, (str(tie), sampled_tie)
 
 
-def test_a_flat_row_cannot_hide_its_end_from_the_tie_break():
+def test_the_tie_break_after_a_flat_row_is_its_end_in_closed_form():
     # align z with z, then a keep-out c(t) = m + 2e-11 cos(t) <= m (met for |t| >= pi / 2, a
     # cosine IPOPT sees as constant) from [BN] = PRV(z, 0.5): the nearest attitude of the
     # held set is its end |t| = pi / 2, (pi / 2 - 0.5) rad from [BN] (closed form)
@@ -130,3 +130,16 @@ def test_a_flat_row_cannot_hide_its_end_from_the_tie_break():
     exact = math.sin(0.5 * (0.5 * math.pi - 0.5)) ** 2
     assert sol.levels[1].violation <= 1e-15
     assert abs(sol.tie_break.value - exact) <= sol.tie_break.rounding + 1e-9, str(sol)
+
+
+def test_an_optimum_within_rounding_of_zero_is_not_pinned_at_its_extremum():
+    # a power band whose cosine varies by 1.3e-14 reads 3.9e-15 at its cosine's extremum
+    # while the full DCM meets it: pinned there, the keep-out after it was 0.30 worse than
+    # the sampling check with a stated figure of 0.026; held by its value it is known to its
+    # figure
+    problem = oracle_problem(scenario("nearly_flat", 276))
+    sol, sampled = solve(problem), sample(problem)
+    assert 0.0 < sol.levels[1].value <= 4e-15
+    keep_out = sol.levels[2]
+    assert keep_out.status == "ill_conditioned", str(keep_out)
+    assert abs(keep_out.violation - sampled.optimum[2]) <= keep_out.rounding + BAR, str(keep_out)
