@@ -235,8 +235,11 @@ class _Lexicographic:
         forms = [F for F in (T, None if current is None else current.M) if F is not None]
         out = []
         for q0 in circle_points(self.V, self.nlp_rows, forms, current):
-            # exact points already: only projected onto the held rows (and, where that
-            # meets the requirement, onto its own rows), no Newton on the objective
+            # exact points already: those outside the held set are no candidates; the others
+            # only projected onto the held rows (and, where that meets the requirement, onto
+            # its own rows), no Newton on the objective
+            if row_excess(q0, self.nlp_rows) > HOLD_SLACK:
+                continue
             found = [project(q0, self.nlp_rows)]
             if met_rows:
                 found.append(project(found[0], self.nlp_rows + met_rows))
