@@ -7,7 +7,8 @@ of [-pi, pi] as in ArcSet.
 One implementation: `sinusoid` (coefficients.sinusoid), `solution_space` (Algorithms 2 and 3
 via choice.solution_space, hence power_space and keepout_space), `intersection`
 (ArcSet.intersection), `closest_to` (Eq. 38, choice.closest_to), `compact` (arcs.from_counts),
-`dcm_defects` (inputs.dcm) and `unit3` (inputs.unit_vectors) are the only implementations of those.
+`dcm_defects` (inputs.dcm) and `unit3` (inputs.unit_vectors) are the only implementations of those;
+so is `surface.on_surface` (erratum 12's surface, in its own module), which both paths call.
 
 Why a second path exists for the whole problem: `solve_aligned` solves both closed-form orders
 (the alignment first, then any sequence of power, keep-in and keep-out; or power, then the
@@ -35,6 +36,8 @@ import types
 
 import numpy as np
 from numba import njit, prange
+
+from analytic import surface
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -620,6 +623,13 @@ def _better(k: np.ndarray, best: np.ndarray) -> bool:
     return k[-1] < best[-1]
 
 
+@njit(cache=True, inline="always")
+def candidate_applies(c: int, a_h1: bool, s_hR1: bool) -> bool:
+    """Whether flat_relaxed compares candidate c: with exactly one pair parallel only the
+    circle that is the set (reference._candidate_applies)."""
+    return a_h1 == s_hR1 or (c == 0 and a_h1) or (c == 1 and s_hR1)
+
+
 @njit(cache=True)
 def flat_relaxed(BN: tuple, tilted: tuple, h1: tuple, hR1: tuple, u_B: np.ndarray,
                  v_N: np.ndarray, lo: np.ndarray, hi: np.ndarray, st: np.ndarray,
@@ -629,13 +639,18 @@ def flat_relaxed(BN: tuple, tilted: tuple, h1: tuple, hR1: tuple, u_B: np.ndarra
     every level refined on the circles about h1 and about the body's hR1 through the tilt and
     through BN turned until h1 is as far from hR1 as in the tilt; each circle's point nearest
     BN, and on the second two the smallest turn of BN that puts hR1 (about h1) or h1 (about
-    hR1) at its nearest place left; the best by level, then slew."""
+    hR1) at its nearest place left; with both pairs parallel the optimum over the surface
+    (surface.on_surface); the best by level, then slew."""
     L = lo.shape[0]
     near = align_frame(BN, h1, hR1, _alignment_error(tilted, h1, hR1))
     k, k_best = np.empty(L + 1), np.empty(L + 1)
     _relaxed_key(tilted, BN, h1, hR1, u_B, v_N, lo, hi, k_best)
     best = tilted
+    a_h1 = _norm(_cross(_v(u_B, 0), h1)) <= surface.PARALLEL
+    s_hR1 = _norm(_cross(_v(v_N, 0), hR1)) <= surface.PARALLEL
     for c in range(6):
+        if not candidate_applies(c, a_h1, s_hR1):
+            continue
         P = tilted if c < 2 else near
         e = h1 if c % 2 == 0 else _mv(P, hR1)
         S_st, S_sp, n = circle_set(e, P, u_B, v_N, lo, hi, 1, st, sp, nst, nsp, w0, w1, w2, w3)
@@ -654,6 +669,14 @@ def flat_relaxed(BN: tuple, tilted: tuple, h1: tuple, hR1: tuple, u_B: np.ndarra
         if _better(k, k_best):
             best = R
             k_best[:] = k
+    flat, Rs = surface.on_surface(np.array(BN).reshape(3, 3), np.array(tilted).reshape(3, 3),
+                                  u_B, v_N, lo, hi, RELAXED_TIE)
+    if flat:  # both pairs parallel: the optimum over the whole surface
+        R = (Rs[0, 0], Rs[0, 1], Rs[0, 2], Rs[1, 0], Rs[1, 1], Rs[1, 2], Rs[2, 0], Rs[2, 1],
+             Rs[2, 2])
+        _relaxed_key(R, BN, h1, hR1, u_B, v_N, lo, hi, k)
+        if _better(k, k_best):
+            best = R
     return best
 
 

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analytic import frames, kernels
+from analytic import frames, kernels, surface
 from analytic.alignment import (
     align_frame,
     aligned_attitude,
@@ -330,8 +330,10 @@ def _flat_relaxed(BN: np.ndarray, tilted: np.ndarray, reqs: list[tuple], h1_B: n
     leave on the circle about h1, its x nearest BN's and the smallest turn of BN that puts hR1
     there (exact when the later levels depend on x alone: cones about +-hR1, e.g. about the
     Sun); the same with h1's inertial direction on the circle about x (cones of body axis
-    +-h1). The best candidate by every level in order (the alignment error at the alignment's
-    place), then slew, ties within RELAXED_TIE (docs/errata.md, erratum 12)."""
+    +-h1). With both pairs parallel, one more: the optimum over the whole surface
+    (`_on_surface`, any cone); with exactly one, only the circle that is the set
+    (`_candidate_applies`). The best candidate by every level in order (the alignment error
+    at the alignment's place), then slew, ties within RELAXED_TIE (docs/errata.md, erratum 12)."""
     near = align_frame(BN, h1_B, hR1_N, alignment_error(tilted, h1_B, hR1_N))
     cands, sets = [], []
     for P in (tilted, near):
@@ -347,6 +349,7 @@ def _flat_relaxed(BN: np.ndarray, tilted: np.ndarray, reqs: list[tuple], h1_B: n
     _, p, q = circle_coefficients(h1_B, tmatvec(BN, h1_B), e_B, P)
     h1_N = tmatvec(aligned_attitude(P, e_B, S.nearest(np.arctan2(q, p))), h1_B)
     cands.append(align_frame(BN, h1_B, h1_N))
+    cands.append(_on_surface(BN, tilted, reqs))
 
     def key(R: np.ndarray) -> np.ndarray:
         levels = [alignment_error(R, h1_B, hR1_N) if j == 1 else
@@ -355,17 +358,40 @@ def _flat_relaxed(BN: np.ndarray, tilted: np.ndarray, reqs: list[tuple], h1_B: n
         return np.stack([*levels, -np.trace(R @ np.swapaxes(BN, -1, -2), axis1=-2, axis2=-1)],
                         -1)
 
+    a_h1, s_hR1 = (np.linalg.norm(cross(x, y), axis=-1) <= surface.PARALLEL
+                   for x, y in ((reqs[0][1], h1_B), (reqs[0][2], hR1_N)))
     best, k_best = tilted, key(tilted)
-    for R in cands:
+    for c, R in enumerate(cands):
         k = key(R)
         diff = k[:, :-1] - k_best[:, :-1]
         decisive = np.abs(diff) > RELAXED_TIE
         first = np.argmax(decisive, axis=-1)[:, None]
         better = np.where(decisive.any(-1), np.take_along_axis(diff, first, -1)[:, 0] < 0,
-                          k[:, -1] < k_best[:, -1])
+                          k[:, -1] < k_best[:, -1]) & _candidate_applies(c, a_h1, s_hR1)
         best = np.where(better[:, None, None], R, best)
         k_best = np.where(better[:, None], k, k_best)
     return best
+
+
+def _candidate_applies(c: int, a_h1: np.ndarray, s_hR1: np.ndarray) -> np.ndarray:
+    """Whether candidate c of `_flat_relaxed` is compared: with exactly one pair parallel the
+    set of least error is known exactly (the circle about h1, c = 0, or about the body's hR1,
+    c = 1, both through the tilt), and a point of another circle within RELAXED_TIE of it (a
+    tangency's rounding, 1e-8 rad wide) must not win by slew (kernels.candidate_applies)."""
+    one = a_h1 != s_hR1
+    return ~one | ((c == 0) & a_h1) | ((c == 1) & s_hR1)
+
+
+def _on_surface(BN: np.ndarray, tilted: np.ndarray, reqs: list[tuple]) -> np.ndarray:
+    """Per scenario, where both pairs are parallel, the best attitude of the surface
+    (`surface.on_surface`, the one implementation both paths call); `tilted` elsewhere."""
+    u_B, v_N = (np.stack([x[k] for x in reqs], 1) for k in (1, 2))
+    lo, hi = (np.stack([np.broadcast_to(x[k], BN.shape[:1]) for x in reqs], 1) for k in (3, 4))
+    out = tilted.copy()
+    for i in range(BN.shape[0]):
+        out[i] = surface.on_surface(BN[i], tilted[i], u_B[i], v_N[i], lo[i], hi[i],
+                                    RELAXED_TIE)[1]
+    return out
 
 
 def _levels(reqs: list[tuple], skip: int, h_B: np.ndarray,

@@ -259,26 +259,46 @@ def test_the_sinusoid_is_the_t_form_at_every_angle(rng) -> None:
     assert np.all(r >= 0)
 
 
+def _angle(x: np.ndarray, y: np.ndarray) -> float:
+    return float(np.arctan2(np.linalg.norm(np.cross(x, y)), x @ y))
+
+
+@pytest.mark.parametrize("frame", range(4))
 @pytest.mark.parametrize("beta,delta", [(0.0, 0.3), (0.3, 0.0)])
-@pytest.mark.xfail(strict=True, reason="the nearest attitude of the circle set is found to "
-                   "1e-8 rad, not to rounding (docs/errata.md, erratum 12, open)")
-def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float,
-                                                                delta: float) -> None:
-    # the drive axis on h1 (beta = 0) or the Sun on hR1 (delta = 0): the power level is
-    # constant on the circle and misses K; the least alignment error is arccos(K) - beta -
-    # delta, power holds, and both paths choose the same attitude among those of that error
+def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float, delta: float,
+                                                                frame: int) -> None:
+    # the drive axis on h1 (beta = 0) or the Sun on hR1 (delta = 0), in the xy plane, in the
+    # coordinate frame and in random body and inertial frames: the power level is constant on
+    # the circle and misses K. The attitudes of least alignment error arccos(K) - beta - delta
+    # are those with h1's inertial direction at h1_N* (beta = 0: the point of the band
+    # |h1_N . s| <= K nearest hR1) or hR1's body direction at x* (delta = 0: the point of
+    # |a . x| <= K nearest h1); the nearest of them to BN is the angle from BN^T h1 to h1_N*
+    # (or from BN hR1 to x*) away. Both paths reach it to rounding. Before, the kernel took a
+    # point of another circle 1e-8 rad off the set (a tangency's rounding) that is nearer BN.
     K = 0.5
-    a = [np.cos(beta), np.sin(beta), 0.0]
-    s = [np.cos(delta), -np.sin(delta), 0.0]
-    reqs = [an.Power(a, s, K), an.Align([1.0, 0, 0], [1.0, 0, 0])]
+    Q_B, Q_N = (np.eye(3),) * 2 if frame == 0 else Rotation.random(
+        2, random_state=frame).as_matrix()
+    x = np.array([1.0, 0.0, 0.0])
+    a, s = np.array([np.cos(beta), np.sin(beta), 0.0]), np.array([np.cos(delta), -np.sin(delta),
+                                                                 0.0])
     BN = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix().T
+    rho = np.arccos(K) - beta - delta
+    if beta == 0.0:
+        h1_N = np.array([np.cos(rho), np.sin(rho), 0.0])
+        slew = _angle(BN.T @ x, h1_N)
+    else:
+        x_B = np.array([np.cos(-rho), np.sin(-rho), 0.0])
+        slew = _angle(BN @ x, x_B)
+    reqs = [an.Power(Q_B @ a, Q_N @ s, K), an.Align(Q_B @ x, Q_N @ x)]
+    BN = Q_B @ BN @ Q_N.T
     fast = _reference(BN, reqs, None, compiled=True)
     slow = _reference(BN, reqs, None, compiled=False)
     for ref in (fast, slow):
         assert ref.case[0] == Case.CONSTANT and ref.case[1] == Case.ALIGN_RELAXED
         assert ref.violation[0] <= 1e-12
-        assert float(ref.alignment_error) == pytest.approx(np.arccos(K) - beta - delta,
-                                                           abs=1e-12)
+        assert float(ref.alignment_error) == pytest.approx(rho, abs=1e-12)
+        got = np.arccos(np.clip((np.trace(ref.RN @ BN.T) - 1) / 2, -1, 1))
+        assert got == pytest.approx(slew, abs=1e-12)
     np.testing.assert_allclose(fast.RN, slow.RN, atol=1e-12)
 
 

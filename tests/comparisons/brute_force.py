@@ -256,14 +256,16 @@ def rounding_connected(s: Scenario, R_c: np.ndarray, R_t: np.ndarray) -> bool:
                for x, y in zip(metrics.evaluate(s, R)["violations"], base, strict=True))
 
 
-def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, dict]:
+def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI,
+                  least_error=None) -> tuple[list, dict]:
     """(name, what, size) of every disagreement of the analytic solver with the truths, and
     the largest difference per family (cosine, rad for the alignment). The harness's Tolerances
     (comparisons.scenario): align first, and power first where its band meets the aligned
     circle, no `worse` verdict against `aligned_truth` (comparisons.verdict.judge; a tie-break
     loss counts unless `rounding_connected`); power first otherwise, the power requirement
     held to `violation` (0 is always reachable), the alignment error within `alignment_rad` of
-    `relaxed_alignment`, and where `relaxed_truth` applies no `worse` verdict against it."""
+    `relaxed_alignment` (or `least_error(s)`, a closed form of it), and where `relaxed_truth`
+    applies no `worse` verdict against it."""
     out, worst = [], {}
     for s, sol in zip(scenarios, AnalyticSolver().solve(scenarios), strict=True):
         tol = s.tolerances
@@ -272,7 +274,7 @@ def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI) -> tuple[list, 
             ":pair" if "," in s.name else ":one")
         truth = None
         if s.order[0] == "power":
-            rho = relaxed_alignment(s)
+            rho = (least_error or relaxed_alignment)(s)
             gap = m["alignment_rad"] - rho
             worst[fam] = max(worst.get(fam, 0.0), m["violations"][0], abs(gap))
             if m["violations"][0] > tol.violation or abs(gap) > tol.alignment_rad:
