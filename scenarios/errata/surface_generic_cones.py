@@ -3,9 +3,10 @@
 `surface_generic_cones.py N SEED [--variants]`: the scenario power-first-two-parallel-pairs.toml
 (a = h1, s = hR1 exactly: the attitudes of least alignment error are a surface) with N random
 cones (random axes, half-angles 0.3 to 2.8 rad, keep-in and keep-out in turn) and random
-current attitudes; with --variants each also at +1 ulp of one component of a and of s and in a
-random body and inertial frame (comparisons.variants). Both paths of the analytic solver
-(compiled kernel and numpy) against the best point of a 361 x 361 grid of the surface
+current attitudes; with --variants each also at +-1 and +-4 ulp of one component of a and of s
+(ULPS) and in two random body and inertial frames (comparisons.variants). Both paths of the
+analytic solver (compiled kernel and numpy) against the best point of a 361 x 361 grid of the
+surface
 (tests/comparisons/brute_force.relaxed_truth, scipy only). Prints, per path, how often the cone
 is worse than that witness, and how often both hold the cone but the analytic attitude is
 farther from BN, with the largest of each.
@@ -32,10 +33,15 @@ HOLD = 1e-12
 """A cone holds when its violation is at most this (cosine)."""
 
 
-def _ulp(v: tuple, i: int) -> tuple:
-    """v with component i moved up by one unit in the last place."""
+ULPS = (1, -1, 4, -4)
+"""The neighbours: a and s each moved by this many units in the last place (of one component)."""
+
+
+def _ulp(v: tuple, i: int, k: int) -> tuple:
+    """v with component i moved by k units in the last place."""
     w = list(v)
-    w[i] = float(np.nextafter(w[i], np.inf))
+    for _ in range(abs(k)):
+        w[i] = float(np.nextafter(w[i], np.copysign(np.inf, k)))
     return tuple(w)
 
 
@@ -52,10 +58,11 @@ def cases(n: int, seed: int, variants_too: bool = False) -> list[Scenario]:
         s = Scenario(f"surface-generic-{k}", sigma, (power, align, cone))
         out.append(s)
         if variants_too:
-            nudged = Requirement("power", _ulp(power.body_B, k % 3),
-                                 _ulp(power.inertial_N, (k + 1) % 3), K=power.K)
-            out.append(Scenario(f"{s.name}-ulp1", sigma, (nudged, align, cone)))
-            out += [x.scenario for x in variants.frame_variants(s, 1, seed=k)]
+            for u in ULPS:
+                nudged = Requirement("power", _ulp(power.body_B, (k + u) % 3, u),
+                                     _ulp(power.inertial_N, (k + u + 1) % 3, -u), K=power.K)
+                out.append(Scenario(f"{s.name}-ulp{u:+d}", sigma, (nudged, align, cone)))
+            out += [x.scenario for x in variants.frame_variants(s, 2, seed=k)]
     return out
 
 
@@ -68,25 +75,28 @@ def _requirements(s: Scenario) -> list:
         for r in s.requirements]
 
 
-def compare(s: Scenario, compiled: bool = True) -> dict:
-    """Power violation, alignment error (rad), the cone's excess over the grid witness and,
-    where both hold the cone, the extra slew over it (rad)."""
-    RN = _reference(s.BN[None], _requirements(s), None, compiled=compiled).RN[0]
-    m = metrics.evaluate(s, RN)
+def compare(s: Scenario) -> dict[bool, dict]:
+    """Per path (compiled True or False): power violation, alignment error (rad), the cone's
+    excess over the grid witness and, where both hold the cone, the extra slew over it (rad)."""
     m_t = metrics.evaluate(s, brute_force.relaxed_truth(s, n_surface=361))
-    held = m["violations"][2] <= HOLD and m_t["violations"][2] <= HOLD
-    return dict(power=m["violations"][0], alignment=m["alignment_rad"],
-                cone_excess=m["violations"][2] - m_t["violations"][2],
-                slew_excess=m["slew_rad"] - m_t["slew_rad"] if held else 0.0)
+    out = {}
+    for compiled in (True, False):
+        m = metrics.evaluate(s, _reference(s.BN[None], _requirements(s), None,
+                                           compiled=compiled).RN[0])
+        held = m["violations"][2] <= HOLD and m_t["violations"][2] <= HOLD
+        out[compiled] = dict(power=m["violations"][0], alignment=m["alignment_rad"],
+                             cone_excess=m["violations"][2] - m_t["violations"][2],
+                             slew_excess=m["slew_rad"] - m_t["slew_rad"] if held else 0.0)
+    return out
 
 
 def main() -> None:
     """Print the counts and the largest differences for both paths."""
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     n, seed = (int(args[0]), int(args[1])) if len(args) > 1 else (20, 1)
-    scenarios = cases(n, seed, "--variants" in sys.argv)
+    both = [compare(s) for s in cases(n, seed, "--variants" in sys.argv)]
     for compiled in (True, False):
-        rows = [compare(s, compiled) for s in scenarios]
+        rows = [b[compiled] for b in both]
         worse = sum(r["cone_excess"] > 1e-9 for r in rows)
         farther = sum(r["slew_excess"] > 1e-6 for r in rows)
         power = max(r["power"] for r in rows)

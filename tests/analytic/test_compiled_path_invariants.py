@@ -263,12 +263,14 @@ def _angle(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.arctan2(np.linalg.norm(np.cross(x, y)), x @ y))
 
 
+@pytest.mark.parametrize("ulps", [0, 1, -4])
 @pytest.mark.parametrize("frame", range(4))
 @pytest.mark.parametrize("beta,delta", [(0.0, 0.3), (0.3, 0.0)])
 def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float, delta: float,
-                                                                frame: int) -> None:
+                                                                frame: int, ulps: int) -> None:
     # the drive axis on h1 (beta = 0) or the Sun on hR1 (delta = 0), in the xy plane, in the
-    # coordinate frame and in random body and inertial frames: the power level is constant on
+    # coordinate frame and in random body and inertial frames, exactly or with the pinned
+    # vector's y component moved by `ulps` units in the last place: the power level is constant on
     # the circle and misses K. The attitudes of least alignment error arccos(K) - beta - delta
     # are those with h1's inertial direction at h1_N* (beta = 0: the point of the band
     # |h1_N . s| <= K nearest hR1) or hR1's body direction at x* (delta = 0: the point of
@@ -289,7 +291,11 @@ def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float, del
     else:
         x_B = np.array([np.cos(-rho), np.sin(-rho), 0.0])
         slew = _angle(BN @ x, x_B)
-    reqs = [an.Power(Q_B @ a, Q_N @ s, K), an.Align(Q_B @ x, Q_N @ x)]
+    a, s = Q_B @ a, Q_N @ s
+    for _ in range(abs(ulps)):  # the pinned vector's y in its frame (a generic float there)
+        v = a if beta == 0.0 else s
+        v[1] = np.nextafter(v[1], np.copysign(np.inf, ulps))
+    reqs = [an.Power(a, s, K), an.Align(Q_B @ x, Q_N @ x)]
     BN = Q_B @ BN @ Q_N.T
     fast = _reference(BN, reqs, None, compiled=True)
     slow = _reference(BN, reqs, None, compiled=False)

@@ -71,18 +71,17 @@ def test_the_surface_optimum_is_no_worse_than_a_sampled_torus(seed: int) -> None
     assert keep[-1] and trace[-1] >= trace[keep].max() - 1e-12
 
 
-@pytest.mark.parametrize("compiled", [True, False])
-def test_generic_cones_after_two_parallel_pairs_are_solved_on_the_surface(compiled: bool) -> None:
+def test_generic_cones_after_two_parallel_pairs_are_solved_on_the_surface() -> None:
     # The erratum's scenario (a = h1, s = hR1) with random cones neither about +-hR1 nor of
     # body axis +-h1, exactly, at 1 ulp of both pairs and in a random frame: power held, the
     # alignment error 90 deg, the cone no worse than the best of a 361 x 361 grid of the
-    # surface (brute_force.relaxed_truth) and, where both hold it, no farther from BN. Cases
-    # 3, 4, 10 and 11 failed before (the cone worse by up to 0.27 or 0.75 rad farther).
-    for s in surface_generic_cones.cases(12, 1, variants_too=True):
-        row = surface_generic_cones.compare(s, compiled=compiled)
-        assert row["power"] <= 1e-12 and abs(row["alignment"] - np.pi / 2) <= 1e-9, s.name
-        assert row["cone_excess"] <= 1e-12, s.name
-        assert row["slew_excess"] <= 1e-9, s.name
+    # surface (brute_force.relaxed_truth) and, where both hold it, no farther from BN. Before,
+    # 10 of these 28 failed in both paths (the cone worse by up to 0.27, or 0.50 rad farther).
+    for s in surface_generic_cones.cases(12, 1, variants_too=True)[::3]:
+        for row in surface_generic_cones.compare(s).values():  # both paths
+            assert row["power"] <= 1e-12 and abs(row["alignment"] - np.pi / 2) <= 1e-9, s.name
+            assert row["cone_excess"] <= 1e-12, s.name
+            assert row["slew_excess"] <= 1e-9, s.name
 
 
 def test_the_surface_is_solved_only_when_both_pairs_are_parallel(rng) -> None:

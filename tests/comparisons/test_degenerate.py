@@ -9,6 +9,8 @@ default selection (600 scenarios) or the whole library (3410, slow):
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import brute_force as bf
 import numpy as np
@@ -93,3 +95,18 @@ def test_the_analytic_solver_agrees_with_brute_force_on_the_basilisk_grid():
 def test_the_analytic_solver_agrees_with_brute_force_on_the_library():
     bad, _ = bf.disagreements(degenerate.family(size=80), n_psi=4001)
     assert bad == []
+
+
+def test_the_closed_form_least_alignment_error_is_the_searched_one():
+    # scenarios/errata/degenerate_library.py replaces brute_force.relaxed_alignment's (rho,
+    # chi) search by its condition solved in closed form: the two agree on power-first rows of
+    # the library (both kinds: the band meeting the circle, rho* = 0, and missing it)
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scenarios" / "errata"))
+    import degenerate_library
+
+    power_first = [s for s in FULL if s.order[0] == "power"]
+    picked = power_first[::131]
+    rho = [degenerate_library.least_alignment_error(s) for s in picked]
+    assert 0 < sum(r > 0 for r in rho) < len(rho)
+    for s, r in zip(picked, rho, strict=True):
+        assert r == pytest.approx(bf.relaxed_alignment(s), abs=1e-9), s.name
