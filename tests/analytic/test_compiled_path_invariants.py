@@ -259,10 +259,6 @@ def test_the_sinusoid_is_the_t_form_at_every_angle(rng) -> None:
     assert np.all(r >= 0)
 
 
-def _angle(x: np.ndarray, y: np.ndarray) -> float:
-    return float(np.arctan2(np.linalg.norm(np.cross(x, y)), x @ y))
-
-
 @pytest.mark.parametrize("ulps", [0, 1, -4])
 @pytest.mark.parametrize("frame", range(4))
 @pytest.mark.parametrize("beta,delta", [(0.0, 0.3), (0.3, 0.0)])
@@ -287,10 +283,10 @@ def test_a_constant_power_level_first_is_the_same_in_both_paths(beta: float, del
     rho = np.arccos(K) - beta - delta
     if beta == 0.0:
         h1_N = np.array([np.cos(rho), np.sin(rho), 0.0])
-        slew = _angle(BN.T @ x, h1_N)
+        slew = float(_angle(BN.T @ x, h1_N))
     else:
         x_B = np.array([np.cos(-rho), np.sin(-rho), 0.0])
-        slew = _angle(BN @ x, x_B)
+        slew = float(_angle(BN @ x, x_B))
     a, s = Q_B @ a, Q_N @ s
     for _ in range(abs(ulps)):  # the pinned vector's y in its frame (a generic float there)
         v = a if beta == 0.0 else s
