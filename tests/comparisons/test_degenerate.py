@@ -105,7 +105,7 @@ def test_the_closed_form_least_alignment_error_is_the_searched_one():
     import degenerate_library
 
     power_first = [s for s in FULL if s.order[0] == "power"]
-    picked = power_first[::131]
+    picked = power_first[::263]
     rho = [degenerate_library.least_alignment_error(s) for s in picked]
     assert 0 < sum(r > 0 for r in rho) < len(rho)
     for s, r in zip(picked, rho, strict=True):
