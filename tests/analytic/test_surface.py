@@ -73,7 +73,8 @@ def test_the_surface_optimum_is_no_worse_than_a_sampled_torus(seed: int) -> None
 
 def test_generic_cones_after_two_parallel_pairs_are_solved_on_the_surface() -> None:
     # The erratum's scenario (a = h1, s = hR1) with random cones neither about +-hR1 nor of
-    # body axis +-h1, exactly, at 1 ulp of both pairs and in a random frame: power held, the
+    # body axis +-h1, exactly, at +-1 and +-4 ulp of a and s and in two random frames (every
+    # third of those scenarios, surface_generic_cones.cases): power held, the
     # alignment error 90 deg, the cone no worse than the best of a 361 x 361 grid of the
     # surface (brute_force.relaxed_truth) and, where both hold it, no farther from BN. Before,
     # 10 of these 28 failed in both paths (the cone worse by up to 0.27, or 0.50 rad farther).
