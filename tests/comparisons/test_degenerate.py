@@ -3,7 +3,11 @@ solver agrees with independent brute-force truths on it (tests/comparisons/brute
 
 Acceptance: `brute_force.disagreements` is empty (its docstring states the tolerances). The
 default selection (600 scenarios) or the whole library (3410, slow):
-`.venv/bin/python tests/comparisons/brute_force.py [all]`.
+`.venv/bin/python tests/comparisons/brute_force.py [all]`. The whole library with the closed
+form of the least alignment error instead of its search (checked against it below):
+`.venv/bin/python scenarios/errata/degenerate_library.py all`: 3410 scenarios (1705 align
+first, 1705 power first, one random-frame variant of each case), 0 disagreements, 19 min at
+nice 15 on a loaded host (load 7 to 10).
 """
 
 from __future__ import annotations
