@@ -3,12 +3,18 @@ solver agrees with independent brute-force truths on it (tests/comparisons/brute
 
 Acceptance: `brute_force.disagreements` is empty (its docstring states the tolerances). The
 default selection (600 scenarios) or the whole library (3410, slow):
-`.venv/bin/python tests/comparisons/brute_force.py [all]`.
+`.venv/bin/python tests/comparisons/brute_force.py [all]`. The whole library with the closed
+form of the least alignment error instead of its search (checked against it below):
+`.venv/bin/python scenarios/errata/degenerate_library.py all`: 3410 scenarios (1705 align
+first, 1705 power first, one random-frame variant of each case), 0 disagreements, 19 min at
+nice 15 on a loaded host (load 7 to 10).
 """
 
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import brute_force as bf
 import numpy as np
@@ -93,3 +99,18 @@ def test_the_analytic_solver_agrees_with_brute_force_on_the_basilisk_grid():
 def test_the_analytic_solver_agrees_with_brute_force_on_the_library():
     bad, _ = bf.disagreements(degenerate.family(size=80), n_psi=4001)
     assert bad == []
+
+
+def test_the_closed_form_least_alignment_error_is_the_searched_one():
+    # scenarios/errata/degenerate_library.py replaces brute_force.relaxed_alignment's (rho,
+    # chi) search by its condition solved in closed form: the two agree on power-first rows of
+    # the library (both kinds: the band meeting the circle, rho* = 0, and missing it)
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scenarios" / "errata"))
+    import degenerate_library
+
+    power_first = [s for s in FULL if s.order[0] == "power"]
+    picked = power_first[::263]
+    rho = [degenerate_library.least_alignment_error(s) for s in picked]
+    assert 0 < sum(r > 0 for r in rho) < len(rho)
+    for s, r in zip(picked, rho, strict=True):
+        assert r == pytest.approx(bf.relaxed_alignment(s), abs=1e-9), s.name
