@@ -161,10 +161,10 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def run_mutmut(names: list[str]) -> float:
+def run_mutmut(names: list[str], jobs: int) -> float:
     start = time.monotonic()
     if names:
-        subprocess.run(["nice", "-n", "15", *MUTMUT, "run", "--max-children", "1", *names],
+        subprocess.run(["nice", "-n", "15", *MUTMUT, "run", "--max-children", str(jobs), *names],
                        cwd=ROOT, env=environment(), check=False)
     return time.monotonic() - start
 
@@ -201,18 +201,20 @@ def rows(selection: dict[str, list[str]]) -> dict[str, dict]:
 
 
 def table(result: dict[str, dict]) -> str:
-    """The figures per module, the kill rate over the decided with its Wilson interval."""
-    lines = ["| module | mutants | run | killed | survived | timed out | undecided | "
-             "killed of decided (95 % CI) |", "|---|---|---|---|---|---|---|---|"]
+    """The figures per module, the kill rate over the decided (killed, survived, and no test
+    reaching the mutant: a survivor too) with its Wilson interval."""
+    lines = ["| module | mutants | run | killed | survived | no test reaches it | timed out | "
+             "undecided | killed of decided (95 % CI) |", "|---|---|---|---|---|---|---|---|---|"]
     for module, r in result.items():
         counts = {s: sum(v == s for v in r["status"].values())
-                  for s in ("killed", "survived", "timeout")}
+                  for s in ("killed", "survived", "no tests", "timeout")}
         other = len(r["status"]) - sum(counts.values())
-        decided = counts["killed"] + counts["survived"]
+        decided = counts["killed"] + counts["survived"] + counts["no tests"]
         lo, hi = wilson(counts["killed"], decided)
         rate = f"{counts['killed'] / decided:.1%} ({lo:.1%} to {hi:.1%})" if decided else "-"
         lines.append(f"| {module} | {r['population']} | {len(r['status'])} | {counts['killed']} "
-                     f"| {counts['survived']} | {counts['timeout']} | {other} | {rate} |")
+                     f"| {counts['survived']} | {counts['no tests']} | {counts['timeout']} "
+                     f"| {other} | {rate} |")
     return "\n".join(lines)
 
 
@@ -224,6 +226,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mutants", type=Path, help="re-run these mutants instead of a sample")
     parser.add_argument("--kernel-timeout", type=float, help="seconds per kernel mutant")
     parser.add_argument("--tag", default="sample", help="name of this run's result files")
+    parser.add_argument("--jobs", type=int, default=1, help="mutmut mutants run at once")
     args = parser.parse_args(argv)
     modules = [m for m in args.only.split(",") if m]
     global KERNEL_TREE
@@ -244,7 +247,7 @@ def main(argv: list[str] | None = None) -> int:
         selection[module] = sorted(k for k in population if k in wanted) if wanted \
             else draw(population, args.sample, args.seed, module)
     walls = {"mutmut": run_mutmut([k for m in modules if m in MUTMUT_MODULES
-                                   for k in selection[m]])}
+                                   for k in selection[m]], args.jobs)}
     if "kernels" in modules:
         walls["kernels"] = run_kernels(selection["kernels"], args.kernel_timeout)
     result = rows(selection)
