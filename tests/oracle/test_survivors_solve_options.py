@@ -1,0 +1,66 @@
+"""oracle.solve's documented options and its tie-break level against independent figures:
+no multistart at all (starts = 0) is allowed and still certifies a problem its warm starts
+and bound settle; without the tie-break the local optima are the last level's; the tie-break
+level's value is 1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy); a
+held alignment limit is the octagon circumscribing its cone."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import oracle
+from oracle import Problem, Requirement
+from oracle.attitude import angle_between, attitude_distance, dcm_from_quaternion
+
+X, Y, Z = np.eye(3)
+BN = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix().T
+# the thrust axis z on inertial x, then a drive axis y kept within 0.1 of the Sun's plane
+PROBLEM = Problem([Requirement.align(Z, X), Requirement.power(Y, np.array([0.6, 0.0, 0.8]),
+                                                              K=0.1)], BN)
+
+
+def slew(RN: np.ndarray) -> float:
+    return float(Rotation.from_matrix(RN.T @ BN).magnitude())
+
+
+def test_no_multistart_is_a_valid_option_and_changes_no_answer() -> None:
+    default, bare = oracle.solve(PROBLEM), oracle.solve(PROBLEM, starts=0)
+    assert bare.certified and bare.tie_break_certified
+    assert attitude_distance(bare.q_RN, default.q_RN) < 1e-9
+
+
+def test_the_tie_break_value_is_the_slew_measure_of_the_answer() -> None:
+    sol = oracle.solve(PROBLEM)
+    tie = sol.tie_break
+    assert tie.certified and "uncertified" not in tie.note
+    assert tie.value == pytest.approx(math.sin(0.5 * slew(sol.RN)) ** 2, abs=1e-12)
+    assert tie.violation == pytest.approx(tie.value, abs=1e-12) and tie.hold_excess <= 1e-12
+
+
+@pytest.mark.parametrize("reqs", [
+    [Requirement.align(Z, X)],
+    [Requirement.align(Z, X), Requirement.keep_out(Y, Z, 1.0)],
+])
+def test_without_the_tie_break_the_local_optima_are_the_last_levels(reqs) -> None:
+    sol = oracle.solve(Problem(reqs, BN), tie_break=False)
+    assert sol.tie_break is None and sol.local_optima
+    for q in sol.local_optima:
+        RN = dcm_from_quaternion(q)
+        assert angle_between(Z, RN @ X) < 1e-9  # every optimum keeps the first level
+        assert Problem(reqs, BN).violations(RN)[-1] <= sol.levels[-1].value + 1e-12
+
+
+def test_a_held_alignment_limit_is_an_octagon_about_its_cone() -> None:
+    """held: an alignment limit (rad) is held within the octagon circumscribing that cone, out
+    to limit / cos(pi / 8); the level's value is the cosine form of that outer angle."""
+    limit = 1e-3
+    sol = oracle.solve(PROBLEM, held=[limit])
+    outer = limit / math.cos(math.pi / 8)
+    assert sol.levels[0].status == "held"
+    assert sol.levels[0].value == pytest.approx(1.0 - math.cos(outer), rel=1e-9)
+    # the rows hold to HOLD_SLACK = 1e-13 in cosine, about 1e-13 / sin(outer) = 1e-10 rad
+    assert angle_between(Z, sol.RN @ X) <= outer + 1e-10
