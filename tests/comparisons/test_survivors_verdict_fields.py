@@ -50,10 +50,22 @@ def test_a_nearer_candidate_than_the_truth_states_its_slew_excess_and_the_spread
     assert v.level == 2 and v.level_name == "tie-break"
     assert v.amount == pytest.approx(excess, rel=1e-9) and excess < -1e-3
     assert v.details["slew_excess_rad"] == pytest.approx(excess, rel=1e-9)
-    assert v.details["rounding_spread_rad"] == pytest.approx(CROSSING, rel=1e-6)
+    assert v.details["rounding_spread_rad"] == pytest.approx(CROSSING, rel=1e-6, abs=0.0)
     for side, RN in (("candidate", NEAR), ("truth", FAR)):
         assert v.details[f"slew_{side}_rad"] == pytest.approx(slew(RN), abs=1e-12)
         assert v.details[f"violations_{side}"] == pytest.approx([0.0, 0.0], abs=1e-12)
+
+
+def test_a_worse_level_keeps_the_distance_and_both_violation_vectors() -> None:
+    off, root = on_circle(ROOTS[0] + 1e-3), on_circle(ROOTS[0])
+    v = verdict.judge(S, ok(off), ok(root, certified=True))
+    assert v.outcome == "worse" and v.level == 1
+    distance = Rotation.from_matrix(off.T @ root).magnitude()
+    assert v.details["distance_rad"] == pytest.approx(distance, rel=1e-9)
+    psi = ROOTS[0] + 1e-3
+    assert v.details["violations_candidate"][1] == pytest.approx(
+        abs(M + P * math.cos(psi) + Q * math.sin(psi)), rel=1e-9)
+    assert v.details["violations_truth"] == pytest.approx([0.0, 0.0], abs=1e-12)
 
 
 def test_the_branches_of_the_tie_break_name_their_scenario() -> None:
@@ -107,7 +119,7 @@ def test_rounding_spreads_in_closed_form_for_each_kind_of_level() -> None:
     flat = generators.requirement_on_circle("keep_out", 0.8, eps, 0.0, theta=1.0)
     sc = generators.aligned_scenario("spreads", [met, power, flat])
     spreads = verdict.rounding_spreads(sc)
-    assert spreads[:3] == [0.0, 0.0, pytest.approx(CROSSING, rel=1e-6)]
+    assert spreads[:3] == [0.0, 0.0, pytest.approx(CROSSING, rel=1e-6, abs=0.0)]
     assert spreads[3] == pytest.approx(math.sqrt(2 * verdict.ROUNDING / eps), rel=1e-6)
 
 

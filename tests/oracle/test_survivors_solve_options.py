@@ -1,8 +1,11 @@
-"""oracle.solve's documented options and its tie-break level against independent figures:
-no multistart at all (starts = 0) is allowed and still certifies a problem its warm starts
-and bound settle; without the tie-break the local optima are the last level's; the tie-break
-level's value is 1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy); a
-held alignment limit is the octagon circumscribing its cone."""
+"""oracle.solve's documented options and levels against independent figures: no multistart
+at all (starts = 0) is allowed and still certifies a problem its warm starts and bound settle;
+a start_RN is a warm start only; without the tie-break the local optima are the last level's;
+the top-priority alignment is the trivial level; the tie-break level's value is
+1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy), and a value above its
+bound is never called inconsistent; a held alignment limit is the octagon circumscribing its
+cone, and two exact alignments held (or an alignment and an exact anti-alignment) fix the
+attitude, which certifies, or pins, every later level."""
 
 from __future__ import annotations
 
@@ -14,7 +17,14 @@ from scipy.spatial.transform import Rotation
 
 import oracle
 from oracle import Problem, Requirement
-from oracle.attitude import angle_between, attitude_distance, dcm_from_quaternion
+from oracle.attitude import (
+    angle_between,
+    attitude_distance,
+    dcm_from_quaternion,
+    prv,
+    quaternion_from_dcm,
+)
+from oracle.lexicographic import BOUND_TOL
 
 X, Y, Z = np.eye(3)
 BN = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix().T
@@ -31,12 +41,24 @@ def test_no_multistart_is_a_valid_option_and_changes_no_answer() -> None:
     default, bare = oracle.solve(PROBLEM), oracle.solve(PROBLEM, starts=0)
     assert bare.certified and bare.tie_break_certified
     assert attitude_distance(bare.q_RN, default.q_RN) < 1e-9
+    assert default.levels[0].status == "trivial"  # the top alignment: the smallest rotation
+
+
+def test_a_start_attitude_is_only_a_warm_start() -> None:
+    default = oracle.solve(PROBLEM)
+    started = oracle.solve(PROBLEM, start_RN=prv(Z, 1.0))
+    assert started.certified and attitude_distance(started.q_RN, default.q_RN) < 1e-9
+    with pytest.raises(oracle.InputError) as info:
+        oracle.solve(PROBLEM, held=3)  # not a sequence
+    assert info.value.field == "held"
 
 
 def test_the_tie_break_value_is_the_slew_measure_of_the_answer() -> None:
     sol = oracle.solve(PROBLEM)
     tie = sol.tie_break
     assert tie.certified and "uncertified" not in tie.note
+    assert tie.gap >= -BOUND_TOL and tie.status != "inconsistent"
+    assert "inconsistent" not in tie.note
     assert tie.value == pytest.approx(math.sin(0.5 * slew(sol.RN)) ** 2, abs=1e-12)
     assert tie.violation == pytest.approx(tie.value, abs=1e-12) and tie.hold_excess <= 1e-12
 
@@ -64,3 +86,20 @@ def test_a_held_alignment_limit_is_an_octagon_about_its_cone() -> None:
     assert sol.levels[0].value == pytest.approx(1.0 - math.cos(outer), rel=1e-9)
     # the rows hold to HOLD_SLACK = 1e-13 in cosine, about 1e-13 / sin(outer) = 1e-10 rad
     assert angle_between(Z, sol.RN @ X) <= outer + 1e-10
+
+
+def test_two_exact_alignments_held_certify_every_later_level() -> None:
+    problem = Problem([Requirement.align(Z, X), Requirement.align(X, Y),
+                       Requirement.keep_out(Y, Z, 1.0)], BN)
+    sol = oracle.solve(problem, held=[0.0, 0.0])
+    assert sol.certified and sol.tie_break_certified
+    assert angle_between(Z, sol.RN @ X) < 1e-12 and angle_between(X, sol.RN @ Y) < 1e-12
+
+
+def test_an_exact_anti_alignment_after_the_alignment_pins_the_later_levels() -> None:
+    # z on z, then x kept out of a cone of pi about x: x on -x, the half turn about z
+    problem = Problem([Requirement.align(Z, Z), Requirement.keep_out(X, X, math.pi),
+                       Requirement.keep_in(Y, Y, 0.5)], prv(Z, 0.7))
+    sol = oracle.solve(problem)
+    assert sol.certified and sol.levels[2].status == "pinned"
+    assert attitude_distance(sol.q_RN, quaternion_from_dcm(prv(Z, math.pi))) < 1e-12
