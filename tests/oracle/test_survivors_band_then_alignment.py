@@ -30,7 +30,7 @@ def test_the_alignment_after_a_missed_band_is_the_closed_form_least_error(sun_si
     rho = math.acos(K) - 0.5
     power, align, keep = sol.levels
     assert power.certified and sol.violations[0] <= 1e-12
-    assert align.certified and align.value == pytest.approx(2.0 * math.sin(0.5 * rho) ** 2,
-                                                            rel=1e-12)
+    assert align.certified and align.status == "closed form"
+    assert align.value == pytest.approx(2.0 * math.sin(0.5 * rho) ** 2, rel=1e-12)
     assert angle_between(X, sol.RN @ X) == pytest.approx(rho, abs=1e-12)
     assert keep.status == "pinned" and keep.certified

@@ -2,10 +2,11 @@
 at all (starts = 0) is allowed and still certifies a problem its warm starts and bound settle;
 a start_RN is a warm start only; without the tie-break the local optima are the last level's;
 the top-priority alignment is the trivial level; the tie-break level's value is
-1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy), and a value above its
-bound is never called inconsistent; a held alignment limit is the octagon circumscribing its
-cone, and two exact alignments held (or an alignment and an exact anti-alignment) fix the
-attitude, which certifies, or pins, every later level."""
+1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy), a value above its
+bound is never called inconsistent, and a gap above cert_tol is uncertified and says so; a
+held alignment limit is the octagon circumscribing its cone; two exact alignments held, or an
+alignment and an exact anti-alignment, fix the attitude, which certifies or pins every later
+level; an exact anti-alignment first is held in its regular form."""
 
 from __future__ import annotations
 
@@ -63,6 +64,14 @@ def test_the_tie_break_value_is_the_slew_measure_of_the_answer() -> None:
     assert tie.violation == pytest.approx(tie.value, abs=1e-12) and tie.hold_excess <= 1e-12
 
 
+def test_a_tie_break_gap_above_cert_tol_is_uncertified_and_says_so() -> None:
+    sol = oracle.solve(PROBLEM, cert_tol=0.0, starts=0)  # no gap certifies but zero
+    tie = sol.tie_break
+    assert tie.gap > 0.0 and not tie.certified and not sol.tie_break_certified
+    assert "uncertified" in tie.note
+    assert sol.certified  # the requirement levels: zero gap (the power level is met)
+
+
 @pytest.mark.parametrize("reqs", [
     [Requirement.align(Z, X)],
     [Requirement.align(Z, X), Requirement.keep_out(Y, Z, 1.0)],
@@ -103,3 +112,17 @@ def test_an_exact_anti_alignment_after_the_alignment_pins_the_later_levels() -> 
     sol = oracle.solve(problem)
     assert sol.certified and sol.levels[2].status == "pinned"
     assert attitude_distance(sol.q_RN, quaternion_from_dcm(prv(Z, math.pi))) < 1e-12
+
+
+def test_an_exact_anti_alignment_first_is_held_in_the_regular_form() -> None:
+    """x kept out of a cone of pi about x (x on -x, optimum 0) first: it is held exactly by
+    the regular rows of -x (whose gradients do not vanish there), the power level is met by
+    the held level's optimum projected onto its band (no solve), and the tie-break over the
+    attitudes left certifies."""
+    problem = Problem([Requirement.keep_out(X, X, math.pi), PROBLEM.requirements[1]], BN)
+    sol = oracle.solve(problem)
+    anti, power = sol.levels
+    assert anti.value == 0.0 and sol.violations[0] <= 1e-15
+    assert power.status == "warm start met" and power.solves == 0 and power.value == 0.0
+    tie = sol.tie_break
+    assert tie.certified and tie.status != "inconsistent"
