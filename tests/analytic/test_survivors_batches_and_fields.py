@@ -24,6 +24,8 @@ def test_optimal_pra_of_a_batch_is_each_scenarios_pair_of_roots(rng):
         np.testing.assert_allclose(np.sort(psi[k]), roots, atol=1e-12)
     grid = an.optimal_pra(A.reshape(3, 4), B.reshape(3, 4), C.reshape(3, 4))
     np.testing.assert_array_equal(grid, psi.reshape(3, 4, 2))
+    # f constant (A = C, B = 0): both entries 0, as documented
+    np.testing.assert_array_equal(an.optimal_pra([0.5, -0.3], 0.0, [0.5, -0.3]), np.zeros((2, 2)))
 
 
 @pytest.mark.parametrize("field", ["D", "E", "F", "Q"])

@@ -68,6 +68,14 @@ def test_a_worse_level_keeps_the_distance_and_both_violation_vectors() -> None:
     assert v.details["violations_truth"] == pytest.approx([0.0, 0.0], abs=1e-12)
 
 
+def test_a_farther_candidate_is_worse_at_the_tie_break_level_by_its_slew_excess() -> None:
+    v = verdict.judge(S, ok(FAR), ok(NEAR, certified=True))
+    excess = slew(FAR) - slew(NEAR)
+    assert v.outcome == "worse" and v.level == len(S.requirements)
+    assert v.level_name == "tie-break" and v.amount == pytest.approx(excess, rel=1e-9)
+    assert v.details["slew_excess_rad"] == pytest.approx(excess, rel=1e-9)
+
+
 def test_the_branches_of_the_tie_break_name_their_scenario() -> None:
     uncertified = ok(NEAR, certified=True, extra={"tie_break_certified": False})
     v = verdict.judge(S, ok(FAR), uncertified)

@@ -42,7 +42,8 @@ def test_no_multistart_is_a_valid_option_and_changes_no_answer() -> None:
     default, bare = oracle.solve(PROBLEM), oracle.solve(PROBLEM, starts=0)
     assert bare.certified and bare.tie_break_certified
     assert attitude_distance(bare.q_RN, default.q_RN) < 1e-9
-    assert default.levels[0].status == "trivial"  # the top alignment: the smallest rotation
+    top = default.levels[0]  # the top alignment: the smallest rotation, its trivial bound 0
+    assert top.status == "trivial" and top.bound == 0.0 and top.gap == top.value
 
 
 def test_a_start_attitude_is_only_a_warm_start() -> None:
@@ -102,6 +103,7 @@ def test_two_exact_alignments_held_certify_every_later_level() -> None:
                        Requirement.keep_out(Y, Z, 1.0)], BN)
     sol = oracle.solve(problem, held=[0.0, 0.0])
     assert sol.certified and sol.tie_break_certified
+    assert [lv.value for lv in sol.levels[:2]] == [0.0, 0.0]  # held exactly: no error at all
     assert angle_between(Z, sol.RN @ X) < 1e-12 and angle_between(X, sol.RN @ Y) < 1e-12
 
 
@@ -111,6 +113,7 @@ def test_an_exact_anti_alignment_after_the_alignment_pins_the_later_levels() -> 
                        Requirement.keep_in(Y, Y, 0.5)], prv(Z, 0.7))
     sol = oracle.solve(problem)
     assert sol.certified and sol.levels[2].status == "pinned"
+    assert sol.tie_break.status == "pinned" and sol.tie_break.kind == "tie_break"
     assert attitude_distance(sol.q_RN, quaternion_from_dcm(prv(Z, math.pi))) < 1e-12
 
 
