@@ -100,6 +100,23 @@ def test_a_truth_that_cannot_judge_keeps_the_candidates_metrics() -> None:
         assert v.details["candidate"]["slew_rad"] == pytest.approx(slew(NEAR), abs=1e-12)
 
 
+def test_a_candidate_that_is_not_a_number_names_its_metrics_and_keeps_them() -> None:
+    m = verdict.solution_metrics(S, ok(NEAR))
+    bad = {**m, "requirements": [{**m["requirements"][0], "angle_rad": math.nan},
+                                 *m["requirements"][1:]]}
+    v = verdict.judge_metrics(S, ok(NEAR), ok(NEAR, certified=True), bad, m)
+    assert v.outcome == "solver_error" and "0:align angle_rad" in v.reason
+    assert v.details["candidate"]["slew_rad"] == pytest.approx(slew(NEAR), abs=1e-12)
+
+
+def test_a_candidate_better_than_the_truth_keeps_the_distance() -> None:
+    off = on_circle(ROOTS[0] + 0.01)
+    v = verdict.judge(S, ok(on_circle(ROOTS[0])), ok(off, certified=True))
+    assert v.outcome == "truth_uncertified" and v.level == 1
+    distance = Rotation.from_matrix(off.T @ on_circle(ROOTS[0])).magnitude()
+    assert v.details["distance_rad"] == pytest.approx(distance, rel=1e-9)
+
+
 def test_an_uncertified_truth_names_only_its_uncertified_levels_with_their_notes() -> None:
     levels = [{"index": 0, "kind": "align"},  # says nothing against itself: not listed
               {"index": 1, "kind": "power", "certified": False, "gap": 3e-7,
@@ -136,8 +153,11 @@ def test_the_array_level_is_named_array() -> None:
     assert verdict.level_name(S, 1) == "1:power array"
 
 
-def test_a_reproducer_makes_its_folder(tmp_path) -> None:
+def test_a_reproducer_makes_its_folder_and_is_named_after_its_scenario(tmp_path) -> None:
     v = verdict.judge(S, ok(FAR), ok(NEAR, certified=True))
     path = verdict.write_reproducer(S, v, tmp_path / "deep" / "er")
+    assert path.name == "two-roots.toml"
     back = scenario.load(path)
     assert back.requirements == S.requirements and "tie-break" in back.notes
+    again = verdict.write_reproducer(S, v, tmp_path / "deep" / "er")  # the folder exists now
+    assert again == path

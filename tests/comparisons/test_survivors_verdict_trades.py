@@ -110,3 +110,26 @@ def test_a_candidate_worse_than_the_truth_held_at_its_own_values_is_worse() -> N
     assert v.details["violations_resolved"][2] == pytest.approx(
         0.3 - 0.6 * math.sin(BAND_END), abs=1e-9)
     assert "0..1" in v.reason  # the levels held at the candidate's values
+
+
+SPENT_END = -math.acos((0.5 - 1e-12 - 5e-9) / 0.5)  # the band's end spent by 5e-9
+SPENT_GAIN = 0.6 * (math.sin(-BAND_END) - math.sin(SPENT_END))  # keep-out gained there
+
+
+def test_a_candidate_that_spends_the_band_to_gain_at_the_keep_out_is_a_trade() -> None:
+    truth = Solution("ok", RN=on_circle(-BAND_END), certified=True, extra={"levels": []})
+    v = verdict.judge(BAND, Solution("ok", RN=on_circle(SPENT_END)), truth)
+    assert v.outcome == "trade", v
+    assert v.scenario == BAND.name and v.level == 1 and v.level_name == "1:keep_in"
+    assert v.amount == pytest.approx(5e-9, rel=1e-3)
+    assert v.details["gained"] == pytest.approx(SPENT_GAIN, rel=1e-3)
+    assert v.details["gained_level"] == 2 and v.details["gainedlevel_name"] == "2:keep_out"
+
+
+def test_a_parting_answer_without_a_truth_to_hold_is_not_judged() -> None:
+    truth = Solution("ok", RN=on_circle(-BAND_END), certified=True)  # no evidence levels
+    v = verdict.judge(BAND, Solution("ok", RN=on_circle(SPENT_END)), truth)
+    assert v.outcome == "truth_uncertified" and v.scenario == BAND.name
+    assert v.level == 2 and v.level_name == "2:keep_out"
+    assert v.amount == pytest.approx(-SPENT_GAIN, rel=1e-3)
+    assert v.details["parted_at"] == 1 and "no re-solve" in v.reason
