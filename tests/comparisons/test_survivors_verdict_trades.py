@@ -124,6 +124,7 @@ def test_a_candidate_that_spends_the_band_to_gain_at_the_keep_out_is_a_trade() -
     assert v.amount == pytest.approx(5e-9, rel=1e-3)
     assert v.details["gained"] == pytest.approx(SPENT_GAIN, rel=1e-3)
     assert v.details["gained_level"] == 2 and v.details["gainedlevel_name"] == "2:keep_out"
+    assert "1:keep_in" in v.reason and "2:keep_out" in v.reason  # what was given, and gained
 
 
 def test_a_parting_answer_without_a_truth_to_hold_is_not_judged() -> None:
