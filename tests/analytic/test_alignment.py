@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import prv_scipy, random_dcms, random_units, unit
 
 from analytic import frames
 from analytic.alignment import align_frame, aligned_attitude, alignment_error, vector_angle
 from analytic.choice import nearest_psi
+from conftest import prv_scipy, random_dcms, random_units, unit
 
 
 def _tilted(u: np.ndarray, w: np.ndarray, angle: float) -> np.ndarray:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_dcms, random_units, unit
 
 import analytic as an
 from analytic.alignment import perpendicular
 from analytic.arcs import wrap
 from analytic.array import ArrayFlag
+from conftest import random_dcms, random_units, unit
 
 ALPHAS = np.linspace(-np.pi, np.pi, 200000, endpoint=False)
 

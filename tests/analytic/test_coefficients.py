@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import circle_cosines, random_dcms, random_units
 
 from analytic.alignment import align_frame, vector_angle
 from analytic.coefficients import (
@@ -14,6 +13,7 @@ from analytic.coefficients import (
     quadratic_form,
     sinusoid,
 )
+from conftest import circle_cosines, random_dcms, random_units
 
 
 def _geometry(rng, n):

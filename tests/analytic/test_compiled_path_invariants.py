@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import prv_scipy, random_dcms, random_units
 from scipy.optimize import minimize_scalar
 from scipy.spatial.transform import Rotation
 
 import analytic as an
 import analytic.coefficients
 from analytic.reference import Case, _reference
+from conftest import prv_scipy, random_dcms, random_units
 
 N = 40
 

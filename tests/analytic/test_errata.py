@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import prv_scipy
 from scipy.spatial.transform import Rotation
 
 import analytic as an
@@ -19,6 +18,7 @@ from analytic.alignment import alignment_error
 from analytic.array import ArrayFlag
 from analytic.coefficients import circle_coefficients, quadratic_form
 from analytic.reference import _reference
+from conftest import prv_scipy
 
 DIR = Path(__file__).resolve().parents[2] / "scenarios" / "errata"
 GRID = np.linspace(-np.pi, np.pi, 360000, endpoint=False)

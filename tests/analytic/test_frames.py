@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import prv_scipy, random_dcms, random_units
 from scipy.spatial.transform import Rotation
 
 from analytic import frames
+from conftest import prv_scipy, random_dcms, random_units
 
 
 def test_quaternion_matches_scipy_scalar_last_of_the_transpose(rng):

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_dcms, random_units, unit
 
 import analytic as an
 from analytic.arcs import wrap
 from analytic.power import beta_delta
+from conftest import random_dcms, random_units, unit
 
 FIG34 = (0.777, -1.112, -0.826)
 FIG5 = (-0.863, -0.216, -0.483)

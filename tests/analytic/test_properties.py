@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import prv_scipy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,6 +10,7 @@ import analytic as an
 from analytic.alignment import align_frame, alignment_error
 from analytic.arcs import ArcSet, wrap
 from analytic.coefficients import circle_coefficients
+from conftest import prv_scipy
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 vec = st.tuples(finite, finite, finite).filter(lambda v: np.linalg.norm(v) > 1e-6)

@@ -6,7 +6,6 @@ import itertools
 
 import numpy as np
 import pytest
-from conftest import prv_scipy, random_dcms, random_units
 from scipy.spatial.transform import Rotation
 
 import analytic as an
@@ -15,6 +14,7 @@ from analytic.alignment import vector_angle
 from analytic.choice import closest_to
 from analytic.coefficients import sinusoid
 from analytic.reference import _single_inputs
+from conftest import prv_scipy, random_dcms, random_units
 
 GRID = np.linspace(-np.pi, np.pi, 40000, endpoint=False)
 NOT_WORSE, BETTER = 1e-12, 1e-6

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import prv_scipy, random_units
 from scipy.spatial.transform import Rotation
 
 from analytic import surface
+from conftest import prv_scipy, random_units
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "scenarios" / "errata"))

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_dcms, random_units
 
 import analytic as an
 from analytic.reference import _reference
+from conftest import random_dcms, random_units
 
 
 def test_optimal_pra_of_a_batch_is_each_scenarios_pair_of_roots(rng):
