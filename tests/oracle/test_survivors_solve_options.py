@@ -3,7 +3,8 @@ at all (starts = 0) is allowed and still certifies a problem its warm starts and
 a start_RN is a warm start only; without the tie-break the local optima are the last level's;
 the top-priority alignment is the trivial level; the tie-break level's value is
 1 - (q . q_BN)^2 = sin^2(theta / 2), theta the slew from [BN] (by scipy), a value above its
-bound is never called inconsistent, and a gap above cert_tol is uncertified and says so; a
+bound is never called inconsistent, and a gap above cert_tol is uncertified and says so (off the
+aligned circle, whose ends certify by themselves); a
 held alignment limit is the octagon circumscribing its cone; two exact alignments held, or an
 alignment and an exact anti-alignment, fix the attitude, which certifies or pins every later
 level; an exact anti-alignment first is held in its regular form."""
@@ -66,11 +67,15 @@ def test_the_tie_break_value_is_the_slew_measure_of_the_answer() -> None:
 
 
 def test_a_tie_break_gap_above_cert_tol_is_uncertified_and_says_so() -> None:
-    sol = oracle.solve(PROBLEM, cert_tol=0.0, starts=0)  # no gap certifies but zero
+    # the power requirement alone: its held set is not the aligned circle, whose ends would
+    # certify the tie-break whatever the bound's gap
+    power_only = Problem([PROBLEM.requirements[1]], BN)
+    sol = oracle.solve(power_only, cert_tol=0.0, starts=0)  # no gap certifies but zero
     tie = sol.tie_break
     assert tie.gap > 0.0 and not tie.certified and not sol.tie_break_certified
     assert "uncertified" in tie.note
-    assert sol.certified  # the requirement levels: zero gap (the power level is met)
+    assert sol.certified  # the requirement level: zero gap (the power level is met)
+    assert oracle.solve(power_only).tie_break_certified  # the default cert_tol covers the gap
 
 
 @pytest.mark.parametrize("reqs", [
