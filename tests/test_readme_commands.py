@@ -131,6 +131,14 @@ def regressed(code: int, out: str, cwd: Path) -> None:
     assert "0 verdicts changed, 0 metrics drifted" in out
 
 
+def regressed_json(code: int, out: str, cwd: Path) -> None:
+    from comparisons import schemas
+
+    doc = json.loads(out)
+    schemas.validate("regress-output", doc)
+    assert code == doc["exit_code"] == 0 and doc["spec_matches"] and not doc["updated"]
+
+
 def updated(code: int, out: str, cwd: Path) -> None:
     assert code == 0 and "baseline rewritten" in out
     for name in (regress.BASELINE_FILE, regress.METRICS_FILE):
@@ -238,6 +246,9 @@ CASES: dict[str, Case] = {
         "the regression campaign cut to every 25th edge case and 2 random (small_specs), "
         "against a baseline this test records first; the committed baseline's own check is "
         "tests/comparisons/test_regress.py"),
+    f"{XCHECK} regress --json": Case(
+        ["regress", "--json", *W0, "--baseline", "baseline"], regressed_json,
+        "the campaign and its baseline as in the `xcheck regress` entry"),
     f"{XCHECK} regress --update": Case(
         ["regress", "--update", *W0, "--baseline", "baseline"], updated,
         "into a folder of this test instead of the committed baseline; the campaign as in "
