@@ -206,6 +206,7 @@ class _Lexicographic:
         self.sdp_rows: list[Row] = []
         self.pin: tuple[np.ndarray, bool] | None = None
         self.pin_level: int | None = None
+        self.circle_level: int | None = 0 if plane else None  # the alignment that made V a plane
 
     def polished(self, q: np.ndarray, value, current: Row | None, T: np.ndarray | None,
                  met_rows: list[Row]) -> np.ndarray:
@@ -396,6 +397,8 @@ class _Lexicographic:
             # keeping the relaxation strictly feasible, rather than a face trace(M Z) = 1.
             sign = 1.0 if req.lo >= 1.0 else -1.0
             self.V = restrict(self.V, sign * req.form())
+            if self.V.shape[1] == 2:
+                self.circle_level = level.index
             if self.V.shape[1] == 1 and self.pin is None:
                 # Two independent alignments leave one attitude (and IPOPT no freedom).
                 self.pin, self.pin_level = (self.q, level.certified), level.index
@@ -634,8 +637,11 @@ def solve(
     if tie is not None:
         tie.violation = float(max(0.0, 1.0 - (q_final @ lex.q_BN) ** 2))
         tie.hold_excess = tie.violation - tie.value
-    if problem.aligned_first and lex.V.shape[1] == 2:
-        check_levels(lex.V, q_final, reqs, levels, tie, lex.q_BN, lex.pin_level, lex.hold_tol)
+    if lex.V.shape[1] == 2 and lex.circle_level is not None:
+        # on the circle of the alignment held exactly (first, or after a power level): every
+        # other level is a row there, whose rounding may open freedom for the ones after it
+        check_levels(lex.V, q_final, reqs, [lv for lv in levels if lv.index != lex.circle_level],
+                     tie, lex.q_BN, lex.pin_level, lex.hold_tol)
         known_to_rounding(levels + ([tie] if tie is not None else []))
     if tie is not None and not tie.certified and not tie.note:
         tie.note = "tie-break uncertified: the nearest attitude is not proven"

@@ -99,7 +99,11 @@ def violation_rise(lo: float, hi: float, s: Sinusoid, t: float, spread: float) -
 def row_spread(lo: float, hi: float, s: Sinusoid, t: float, excess: float) -> float:
     """The spread a level held as lo <= c <= hi leaves at t: its rounding neighbourhood
     (`spread_of`, e = excess + 2 COSINE_ROUNDING) where a bound is active, within e of c(t);
-    0 where t is inside the held set by more (bounds beyond +-1 never bind)."""
+    0 where t is inside the held set by more (bounds beyond +-1 never bind), and 0 for a row
+    constant on the circle to rounding (amplitude at most COSINE_ROUNDING: its set is all of
+    the circle or none of it, and then its violation is the same everywhere)."""
+    if math.hypot(s[1], s[2]) <= COSINE_ROUNDING:
+        return 0.0
     e = max(0.0, excess) + 2.0 * COSINE_ROUNDING
     c = value(s, t)
     active = (lo > -1.0 and c <= lo + e) or (hi < 1.0 and c >= hi - e)
@@ -115,13 +119,15 @@ def pin_spread(s: Sinusoid) -> float:
 def check_levels(V: np.ndarray, q: np.ndarray, reqs: Sequence[Requirement],
                  levels: Sequence[Level], tie: Level | None, q_BN: np.ndarray,
                  pin_level: int | None, hold_tol: float) -> None:
-    """Each level's `rounding` gain at the final attitude q on the circle of V (the alignment
-    first, held exactly); a certified level whose gain exceeds ROUNDING_GAIN becomes
-    `ill_conditioned`, uncertified, its note naming the level whose rounding opens it and the
-    figures. Levels after a pin were evaluated, not optimised: they add no spread."""
+    """Each level's `rounding` gain at the final attitude q on the circle of V, `levels` in
+    priority order without the alignment held exactly that makes the circle (the first
+    requirement, or the second after a power level); a certified level whose gain exceeds
+    ROUNDING_GAIN becomes `ill_conditioned`, uncertified, its note naming the level whose
+    rounding opens it and the figures. Levels after a pin were evaluated, not optimised: they
+    add no spread."""
     t = angle_on(V, q)
     spread, source = 0.0, 0
-    for lv in levels[1:]:
+    for lv in levels:
         req = reqs[lv.index]
         s = sinusoid(V, req.form())
         lv.rounding = violation_rise(req.lo, req.hi, s, t, spread)

@@ -143,3 +143,24 @@ def test_an_optimum_within_rounding_of_zero_is_not_pinned_at_its_extremum():
     keep_out = sol.levels[2]
     assert keep_out.status == "ill_conditioned", str(keep_out)
     assert abs(keep_out.violation - sampled.optimum[2]) <= keep_out.rounding + BAR, str(keep_out)
+
+
+def test_power_first_then_the_alignment_counts_the_power_rows_rounding_on_the_circle():
+    """Power first with the Sun 1e-12 from anti-parallel to hR1: on the aligned circle the
+    power cosine varies by 1e-12, so its exact set (two points) is located only to about
+    COSINE_ROUNDING / 1e-12 rad, and a tie-break that spends 3e-17 at the power level lands
+    1e-5 rad nearer BN than the exact answer. The tie-break is `ill_conditioned` with that
+    freedom in its figure, never certified (it was certified when only an alignment first
+    made its levels rows on the circle)."""
+    s_N = np.array([-1.0, 7.5277037677406e-13, 6.582831912265721e-13])
+    problem = Problem([Requirement.power([0.0, 1.0, 0.0], s_N, K=0.0),
+                       Requirement.align([0.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
+                       Requirement.keep_out([1.0, 0.0, 0.0], [0.0, math.sqrt(0.5),
+                                                              math.sqrt(0.5)], 0.6)],
+                      np.eye(3))
+    sol = solve(problem)
+    tie = sol.tie_break
+    assert not tie.certified and not sol.tie_break_certified
+    assert tie.status == "ill_conditioned" and "rounding at level 0" in tie.note
+    # the exact tie-break lies 1.15e-5 rad of slew away, 5.6e-6 in sin^2(theta / 2)
+    assert tie.rounding > 1e-5
