@@ -80,6 +80,12 @@ def requirement_on_circle(kind: str, m: float, p: float, q: float, K: float = 0.
     return Requirement(kind, _tuple(u), _tuple(DN.T @ w), K=K, theta=theta, name=name)  # type: ignore[arg-type]
 
 
+def on_aligned_circle(BN: np.ndarray, psi: float) -> np.ndarray:
+    """RN at psi (rad) on the standard geometry's circle: H1_B on HR1_N, turned by psi about
+    H1_B from the smallest rotation from BN (psi = 0: DN of Eq. 7)."""
+    return frames.prv(np.array(H1_B), psi) @ smallest_rotation_DN(BN, H1_B, HR1_N)
+
+
 def aligned_scenario(name: str, requirements: Sequence[Requirement], notes: str = "",
                      array: ArrayGeometry | None = None) -> Scenario:
     """A scenario of the standard geometry: align H1_B with HR1_N first, then requirements."""

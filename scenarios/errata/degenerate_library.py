@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -45,26 +44,11 @@ def least_alignment_error(s: Scenario) -> float:
 
 
 def main() -> None:
-    """Run the library in chunks and print the counts."""
+    """Run the library in chunks and print the counts (`brute_force.report`)."""
     arg = sys.argv[1] if len(sys.argv) > 1 else "all"
     chunk = int(sys.argv[2]) if len(sys.argv) > 2 else 100
-    scenarios = degenerate.family(size=None if arg == "all" else int(arg))
-    bad, worst, start = [], {}, time.perf_counter()
-    for i in range(0, len(scenarios), chunk):
-        b, w = brute_force.disagreements(scenarios[i:i + chunk], n_psi=4001,
-                                         least_error=least_alignment_error)
-        bad += b
-        for fam, x in w.items():
-            worst[fam] = max(worst.get(fam, 0.0), x)
-        print(f"{min(i + chunk, len(scenarios))}/{len(scenarios)} scenarios, {len(bad)} "
-              f"disagreements, {time.perf_counter() - start:.0f} s", flush=True)
-    orders = {o: sum(s.order[0] == o for s in scenarios) for o in degenerate.ORDERS}
-    print(f"{len(scenarios)} scenarios ({orders['align']} align first, {orders['power']} power "
-          f"first), {len(bad)} disagreements")
-    for row in bad:
-        print("  ", *row)
-    for fam, x in sorted(worst.items()):
-        print(f"{fam:24s} max difference {x:.2e}")
+    brute_force.report(degenerate.family(size=None if arg == "all" else int(arg)), chunk,
+                       least_error=least_alignment_error)
 
 
 if __name__ == "__main__":

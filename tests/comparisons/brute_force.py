@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
@@ -294,18 +295,34 @@ def disagreements(scenarios: list[Scenario], n_psi: int = N_PSI,
     return out, worst
 
 
-def main() -> None:
-    """Print the disagreements and the per-family figures: `brute_force.py [SIZE|all]` (the
-    default selection of degenerate.DEFAULT_SIZE scenarios, or all of them)."""
-    arg = sys.argv[1] if len(sys.argv) > 1 else str(degenerate.DEFAULT_SIZE)
-    size = None if arg == "all" else int(arg)
-    scenarios = degenerate.family(size=size)
-    bad, worst = disagreements(scenarios, n_psi=4001)
-    print(f"{len(scenarios)} scenarios, {len(bad)} disagreements")
+def report(scenarios: list[Scenario], chunk: int | None = None, least_error=None) -> None:
+    """`disagreements` over scenarios (n_psi = 4001), `chunk` at a time with a progress line
+    each (None: at once); prints the counts by order, every disagreement and the largest
+    difference per family."""
+    bad, worst, start = [], {}, time.perf_counter()
+    step = chunk or len(scenarios) or 1
+    for i in range(0, len(scenarios), step):
+        b, w = disagreements(scenarios[i:i + step], n_psi=4001, least_error=least_error)
+        bad += b
+        for fam, x in w.items():
+            worst[fam] = max(worst.get(fam, 0.0), x)
+        if chunk:
+            print(f"{min(i + step, len(scenarios))}/{len(scenarios)} scenarios, {len(bad)} "
+                  f"disagreements, {time.perf_counter() - start:.0f} s", flush=True)
+    orders = {o: sum(s.order[0] == o for s in scenarios) for o in degenerate.ORDERS}
+    print(f"{len(scenarios)} scenarios ({orders['align']} align first, {orders['power']} power "
+          f"first), {len(bad)} disagreements")
     for row in bad:
         print("  ", *row)
     for fam, x in sorted(worst.items()):
         print(f"{fam:24s} max difference {x:.2e}")
+
+
+def main() -> None:
+    """`brute_force.py [SIZE|all]`: `report` on the default selection of
+    degenerate.DEFAULT_SIZE scenarios, or on all of them."""
+    arg = sys.argv[1] if len(sys.argv) > 1 else str(degenerate.DEFAULT_SIZE)
+    report(degenerate.family(size=None if arg == "all" else int(arg)))
 
 
 if __name__ == "__main__":

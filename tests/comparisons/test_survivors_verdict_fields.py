@@ -15,19 +15,17 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from comparisons import frames, generators, scenario, verdict
+from comparisons import generators, scenario, verdict
 from comparisons.solvers import Solution
 
 M, P, Q = 0.1, -0.5, 0.3
 R, PSI0 = math.hypot(P, Q), math.atan2(Q, P)
 ROOTS = (PSI0 - math.acos(-M / R), PSI0 + math.acos(-M / R))
 S = generators.coefficients_scenario("two-roots", M - P, 2 * Q, M + P, 0.0)
-H1 = np.array(generators.H1_B)
-DN = generators.smallest_rotation_DN(S.BN, generators.H1_B, generators.HR1_N)
 
 
 def on_circle(psi: float) -> np.ndarray:
-    return frames.prv(H1, psi) @ DN
+    return generators.on_aligned_circle(S.BN, psi)
 
 
 def slew(RN: np.ndarray) -> float:

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from comparisons import frames, generators, verdict
+from comparisons import generators, verdict
 from comparisons.solvers import Solution
 
 M, R, PSI0, A = 0.2, 0.5, 1.0, 2e-3
@@ -28,12 +28,10 @@ D = 5e-6
 CONE = generators.requirement_on_circle("keep_in", M, R * math.cos(PSI0), R * math.sin(PSI0),
                                         theta=math.acos(LO), name="band")
 SC = generators.aligned_scenario("tie-trade", [CONE])
-H1 = np.array(generators.H1_B)
-DN = generators.smallest_rotation_DN(SC.BN, generators.H1_B, generators.HR1_N)
 
 
 def on_circle(psi: float) -> np.ndarray:
-    return frames.prv(H1, psi) @ DN
+    return generators.on_aligned_circle(SC.BN, psi)
 
 
 def slew(RN: np.ndarray) -> float:

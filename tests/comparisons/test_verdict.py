@@ -20,7 +20,7 @@ H1 = np.array(generators.H1_B)
 
 def circle(s: Scenario):
     DN = generators.smallest_rotation_DN(s.BN, generators.H1_B, generators.HR1_N)
-    return DN, (lambda psi: frames.prv(H1, psi) @ DN)
+    return DN, (lambda psi: generators.on_aligned_circle(s.BN, psi))
 
 
 def power_cosine(s: Scenario, RN: np.ndarray) -> float:

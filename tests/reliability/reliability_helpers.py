@@ -1,16 +1,30 @@
-"""Shared helpers of the reliability tests: the CLI as a subprocess, an independent circle."""
+"""Shared helpers of the reliability tests: the CLI as a subprocess, waiting for an event, an
+independent circle."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = Path(__file__).resolve().parent / "malformed"
+
+
+def wait_until(event: Callable[[], object], what: str, deadline: float) -> None:
+    """Poll `event` until it holds; fail naming `what` if it has not after `deadline` seconds
+    (a hang guard, not a timing: the event is what the test waits for)."""
+    end = time.monotonic() + deadline
+    while not event():
+        if time.monotonic() > end:
+            pytest.fail(f"no {what} within {deadline} s")
+        time.sleep(0.01)
 
 
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 120.0):

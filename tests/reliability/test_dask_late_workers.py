@@ -13,25 +13,16 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 from gated_solver import GATE_ENV, SPEC, Gate
-from reliability_helpers import ROOT
+from reliability_helpers import ROOT, wait_until
 
 from comparisons import campaign
 
 HANG_GUARD = 300.0
 """Seconds after which an awaited event counts as never coming (a failure, not a timing)."""
 CHUNKS = 8
-
-
-def wait_until(event, what: str) -> None:
-    deadline = time.monotonic() + HANG_GUARD
-    while not event():
-        if time.monotonic() > deadline:
-            pytest.fail(f"no {what} within {HANG_GUARD} s")
-        time.sleep(0.01)
 
 
 def rows_of(out) -> list[dict]:
@@ -61,7 +52,7 @@ def test_a_worker_that_joins_mid_campaign_without_the_solver_stops_it_with_exit_
                 text=True)
             gate.allow(1)
             wait_until(lambda: proc.poll() is not None or (rows_of(out) and gate.waiting()),
-                       "chunk written with the first worker waiting at the gate")
+                       "chunk written with the first worker waiting at the gate", HANG_GUARD)
             assert proc.poll() is None, proc.stderr.read()
             late = subprocess.Popen(
                 [sys.executable, "-m", "distributed.cli.dask_worker", cluster.scheduler_address,
@@ -69,12 +60,12 @@ def test_a_worker_that_joins_mid_campaign_without_the_solver_stops_it_with_exit_
                 cwd=tmp_path / "elsewhere", env=late_env, stdout=subprocess.DEVNULL,
                 stderr=subprocess.DEVNULL)
             wait_until(lambda: len(client.scheduler_info()["workers"]) == 2,
-                       "second worker joining")
+                       "second worker joining", HANG_GUARD)
             (joined,) = set(client.scheduler_info()["workers"]) - first
             # the old code gave the late worker's chunks solver_error rows and went on
             wait_until(lambda: proc.poll() is not None or any(
                 r["verdict"]["outcome"] == "solver_error" for r in rows_of(out)),
-                "end of the campaign or a solver_error row")
+                "end of the campaign or a solver_error row", HANG_GUARD)
             gate.open()
             code = proc.wait(timeout=HANG_GUARD)
             err = proc.stderr.read()

@@ -10,10 +10,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from reliability_helpers import wait_until
 
 from comparisons.solvers.isolated import IsolatedSolver
 
@@ -63,14 +63,6 @@ def parent_of(pid: int) -> int:
     return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
 
 
-def wait_for(event, what: str) -> None:
-    deadline = time.monotonic() + DEADLINE
-    while not event():
-        if time.monotonic() > deadline:
-            pytest.fail(f"no {what} within {DEADLINE} s")
-        time.sleep(0.01)
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc and PR_SET_PDEATHSIG")
 def test_a_solver_holding_the_gil_in_c_dies_with_its_killed_parent(tmp_path):
     (tmp_path / "gil_holder.py").write_text(GIL_HOLDER)
@@ -86,13 +78,14 @@ def test_a_solver_holding_the_gil_in_c_dies_with_its_killed_parent(tmp_path):
                 pytest.fail(f"the parent exited ({parent.returncode}): {parent.stderr.read()}")
             return marker.exists()
 
-        wait_for(started, "solver call in the child")
+        wait_until(started, "solver call in the child", DEADLINE)
         child = int(marker.read_text())
         assert parent_of(child) == parent.pid
         parent.kill()
         assert parent.wait(timeout=DEADLINE) == -signal.SIGKILL
         # dead: gone, or a zombie until whoever adopted it reaps it
-        wait_for(lambda: state(child) in (None, "Z"), "end of the solver's process")
+        wait_until(lambda: state(child) in (None, "Z"), "end of the solver's process",
+                   DEADLINE)
     finally:
         if parent.poll() is None:
             parent.kill()
@@ -109,8 +102,8 @@ def test_a_child_that_died_between_batches_is_started_again(tmp_path, monkeypatc
     child = int(first.message)
     os.kill(child, signal.SIGKILL)
     # until the child can be waited for (its threads gone too; not reaped here, WNOWAIT)
-    wait_for(lambda: os.waitid(os.P_PID, child, os.WEXITED | os.WNOHANG | os.WNOWAIT)
-             is not None, "end of the first child")
+    wait_until(lambda: os.waitid(os.P_PID, child, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+               is not None, "end of the first child", DEADLINE)
     (second,) = solver.solve([None])
     assert second.status == "unsupported", second.message  # not `failed`: a new child answered
     assert second.message != first.message
