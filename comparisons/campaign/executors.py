@@ -62,10 +62,19 @@ def dask_batches(tasks: Sequence[Any], slots: int) -> list[list[Any]]:
             + [[t] for t in tasks[split:]])
 
 
+WORKER_UNSET = ("MALLOC_TRIM_THRESHOLD_",)
+"""Variables no local worker inherits (glibc's defaults: see WORKER_ENV), even when the
+runner's own environment has them (Dask's pre-spawn default is one such value; a clean
+clone's test run once had it in the runner's environment, by a path not yet traced)."""
+
+
 @contextmanager
 def worker_environment(env: dict[str, str] = WORKER_ENV) -> Iterator[None]:
-    """Set `env` in os.environ (inherited by processes spawned meanwhile), then restore."""
-    saved = {k: os.environ.get(k) for k in env}
+    """Set `env` and unset WORKER_UNSET in os.environ (seen by processes spawned meanwhile),
+    then restore."""
+    saved = {k: os.environ.get(k) for k in (*env, *WORKER_UNSET)}
+    for key in WORKER_UNSET:
+        os.environ.pop(key, None)
     os.environ.update(env)
     try:
         yield

@@ -93,7 +93,8 @@ def worker_threads(_: int) -> dict:
 ONE_THREAD_ENV = {**campaign.WORKER_ENV, "MALLOC_TRIM_THRESHOLD_": None}
 
 
-def test_pool_workers_run_one_numerical_thread():
+def test_pool_workers_run_one_numerical_thread(monkeypatch):
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # left by an earlier Dask nanny
     before = dict(os.environ)
     got = [r for _, r in campaign.map_chunks(worker_threads, [0, 1, 2, 3], workers=2)]
     assert all(r["numba"] == 1 and r["env"] == ONE_THREAD_ENV for r in got)
